@@ -1,0 +1,240 @@
+//! Anhysteretic magnetization curves, normalized: `Man = Ms * f(z)`, `z = He / a`.
+
+use serde::{Deserialize, Serialize};
+
+/// Which anhysteretic function the model uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Curve {
+    /// Ising spin relation, `f(z) = tanh(z)` (paper eq. 2).
+    Ising,
+    /// Langevin function, `f(z) = coth(z) - 1/z` (paper eq. 1).
+    Langevin,
+}
+
+/// Value and slope of a normalized curve at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurvePoint {
+    /// `f(z)`, in (-1, 1).
+    pub value: f64,
+    /// `f'(z)`, in [0, max_slope].
+    pub slope: f64,
+}
+
+impl Curve {
+    /// `f(z)` and `f'(z)`; finite and accurate for every finite `z`.
+    #[inline]
+    pub fn eval(self, z: f64) -> CurvePoint {
+        match self {
+            Curve::Ising => ising(z),
+            Curve::Langevin => langevin(z),
+        }
+    }
+
+    /// `sup f'`, reached at z = 0: it bounds the slope of the anhysteretic curve.
+    pub fn max_slope(self) -> f64 {
+        match self {
+            Curve::Ising => 1.0,
+            Curve::Langevin => 1.0 / 3.0,
+        }
+    }
+
+    /// The `z` with `f(z) = y`, for `|y| < 1` (saturates to a large finite `z`
+    /// as |y| approaches 1).
+    pub fn inverse(self, y: f64) -> f64 {
+        let y = y.clamp(-1.0 + f64::EPSILON, 1.0 - f64::EPSILON);
+        match self {
+            Curve::Ising => y.atanh(),
+            Curve::Langevin => langevin_inverse(y),
+        }
+    }
+}
+
+#[inline]
+fn ising(z: f64) -> CurvePoint {
+    // sech^2 through cosh rather than 1 - tanh^2, which loses all relative
+    // precision in saturation; 1/cosh underflows to 0 cleanly for huge |z|.
+    let sech = 1.0 / z.cosh();
+    CurvePoint {
+        value: z.tanh(),
+        slope: sech * sech,
+    }
+}
+
+/// Below this |z| the Langevin function is summed from its series: the closed
+/// forms lose about `3*eps/z^2` relative precision to cancellation, which at
+/// |z| = 1 is ~1e-15, the size of the series' own rounding.
+pub const LANGEVIN_SERIES_BELOW: f64 = 1.0;
+
+/// Series terms: the last one at |z| = 1 is below 1e-19 of the value.
+const SERIES_TERMS: usize = 20;
+
+/// `t[n]` with `coth z = 1/z + sum_{n>=1} t[n-1] z^(2n-1)`, so
+/// `L(z) = sum t[n-1] z^(2n-1)`. From `coth' = 1 - coth^2`:
+/// `t_1 = 1/3`, `(2m+1) t_m = -sum_{i=1}^{m-1} t_i t_{m-i}`.
+const COTH_SERIES: [f64; SERIES_TERMS] = coth_series();
+
+const fn coth_series() -> [f64; SERIES_TERMS] {
+    let mut t = [0.0; SERIES_TERMS];
+    t[0] = 1.0 / 3.0;
+    let mut m = 2;
+    while m <= SERIES_TERMS {
+        let mut sum = 0.0;
+        let mut i = 1;
+        while i < m {
+            sum += t[i - 1] * t[m - i - 1];
+            i += 1;
+        }
+        t[m - 1] = -sum / (2 * m + 1) as f64;
+        m += 1;
+    }
+    t
+}
+
+#[inline]
+fn langevin_series(z: f64) -> CurvePoint {
+    let w = z * z;
+    let mut value = 0.0;
+    let mut slope = 0.0;
+    let mut n = SERIES_TERMS;
+    while n > 0 {
+        let t = COTH_SERIES[n - 1];
+        value = value * w + t;
+        slope = slope * w + (2 * n - 1) as f64 * t;
+        n -= 1;
+    }
+    CurvePoint {
+        value: value * z,
+        slope,
+    }
+}
+
+#[inline]
+fn langevin_closed(z: f64) -> CurvePoint {
+    // 1/tanh and 1/sinh instead of cosh/sinh: no overflow for any finite z
+    // (1/sinh(z) underflows to 0 where sinh overflows).
+    let inv_z = 1.0 / z;
+    let csch = 1.0 / z.sinh();
+    CurvePoint {
+        value: 1.0 / z.tanh() - inv_z,
+        slope: inv_z * inv_z - csch * csch,
+    }
+}
+
+#[inline]
+fn langevin(z: f64) -> CurvePoint {
+    if z.abs() < LANGEVIN_SERIES_BELOW {
+        langevin_series(z)
+    } else {
+        langevin_closed(z)
+    }
+}
+
+/// Solves `L(z) = y` by Newton's method from a bracketing-safe start; L is odd,
+/// increasing and concave for z > 0, so Newton from above converges monotonically.
+fn langevin_inverse(y: f64) -> f64 {
+    if y == 0.0 {
+        return 0.0;
+    }
+    let s = y.signum();
+    let y = y.abs();
+    // 1/(1-y) >= L^{-1}(y) for all y in (0,1) (since L(z) > 1 - 1/z), and 3y
+    // is an upper bound too (L(z) < z/3); take the tighter.
+    let mut z = (3.0 * y).min(1.0 / (1.0 - y));
+    for _ in 0..100 {
+        let p = langevin(z);
+        let dz = (p.value - y) / p.slope;
+        z -= dz;
+        if dz.abs() <= 1e-15 * z.abs() {
+            break;
+        }
+    }
+    s * z
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn series_coefficients_match_bernoulli_closed_forms() {
+        // 2^(2n) B_2n / (2n)!: 1/3, -1/45, 2/945, -1/4725, 2/93555.
+        let known = [1.0 / 3.0, -1.0 / 45.0, 2.0 / 945.0, -1.0 / 4725.0, 2.0 / 93555.0];
+        for (t, k) in COTH_SERIES.iter().zip(known) {
+            assert!((t - k).abs() <= 1e-16 * k.abs(), "{t} vs {k}");
+        }
+        // And the asymptotic size |t_n| ~ 2 / pi^(2n).
+        let n = SERIES_TERMS as i32;
+        let asym = 2.0 / std::f64::consts::PI.powi(2 * n);
+        let last = COTH_SERIES[SERIES_TERMS - 1].abs();
+        assert!((last / asym - 1.0).abs() < 1e-6, "{last} vs {asym}");
+    }
+
+    #[test]
+    fn langevin_branches_agree_at_the_switch() {
+        for z in [LANGEVIN_SERIES_BELOW, -LANGEVIN_SERIES_BELOW] {
+            let s = langevin_series(z);
+            let c = langevin_closed(z);
+            let rv = ((s.value - c.value) / c.value).abs();
+            let rs = ((s.slope - c.slope) / c.slope).abs();
+            assert!(rv < 3e-15, "value mismatch {rv:e}");
+            assert!(rs < 3e-15, "slope mismatch {rs:e}");
+        }
+    }
+
+    #[test]
+    fn langevin_near_zero_matches_leading_terms() {
+        for z in [1e-300, 1e-12, 1e-6, 1e-3] {
+            let p = langevin(z);
+            let v = z / 3.0 - z * z * z / 45.0;
+            let d = 1.0 / 3.0 - z * z / 15.0;
+            assert!(((p.value - v) / v).abs() < 1e-15);
+            assert!(((p.slope - d) / d).abs() < 1e-15);
+        }
+        let p = langevin(0.0);
+        assert_eq!(p.value, 0.0);
+        assert_eq!(p.slope, 1.0 / 3.0);
+    }
+
+    #[test]
+    fn slopes_match_finite_differences() {
+        for curve in [Curve::Ising, Curve::Langevin] {
+            for &z in &[-30.0, -5.0, -1.0001, -0.9999, -0.3, 0.01, 0.5, 0.99, 1.01, 2.0, 8.0] {
+                let h = 1e-5 * (1.0f64).max(z.abs());
+                let fd = (curve.eval(z + h).value - curve.eval(z - h).value) / (2.0 * h);
+                let s = curve.eval(z).slope;
+                assert!((fd - s).abs() <= 1e-8 * s.abs() + 1e-14, "{curve:?} z={z}: {fd} vs {s}");
+            }
+        }
+    }
+
+    #[test]
+    fn large_arguments_saturate_without_overflow() {
+        for curve in [Curve::Ising, Curve::Langevin] {
+            for z in [50.0, 400.0, 800.0, 1e10, 1e300, f64::MAX] {
+                for s in [1.0, -1.0] {
+                    let p = curve.eval(s * z);
+                    assert!(p.value.is_finite() && p.slope.is_finite(), "{curve:?} {z}");
+                    assert!(p.value.abs() <= 1.0 && p.slope >= 0.0);
+                }
+            }
+        }
+        // Langevin approaches 1 - 1/z.
+        let p = langevin(1e6);
+        assert!((p.value - (1.0 - 1e-6)).abs() < 1e-15);
+        assert!((p.slope - 1e-12).abs() < 1e-24);
+    }
+
+    #[test]
+    fn inverse_undoes_the_curve() {
+        for curve in [Curve::Ising, Curve::Langevin] {
+            for &z in &[-20.0, -3.0, -0.7, -1e-9, 0.0, 1e-6, 0.4, 1.0, 2.5, 9.0] {
+                let y = curve.eval(z).value;
+                let back = curve.inverse(y);
+                assert!(
+                    (curve.eval(back).value - y).abs() < 4e-16,
+                    "{curve:?} z={z} back={back}"
+                );
+            }
+        }
+    }
+}
