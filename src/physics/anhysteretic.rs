@@ -158,7 +158,13 @@ mod tests {
     #[test]
     fn series_coefficients_match_bernoulli_closed_forms() {
         // 2^(2n) B_2n / (2n)!: 1/3, -1/45, 2/945, -1/4725, 2/93555.
-        let known = [1.0 / 3.0, -1.0 / 45.0, 2.0 / 945.0, -1.0 / 4725.0, 2.0 / 93555.0];
+        let known = [
+            1.0 / 3.0,
+            -1.0 / 45.0,
+            2.0 / 945.0,
+            -1.0 / 4725.0,
+            2.0 / 93555.0,
+        ];
         for (t, k) in COTH_SERIES.iter().zip(known) {
             assert!((t - k).abs() <= 1e-16 * k.abs(), "{t} vs {k}");
         }
@@ -198,11 +204,16 @@ mod tests {
     #[test]
     fn slopes_match_finite_differences() {
         for curve in [Curve::Ising, Curve::Langevin] {
-            for &z in &[-30.0, -5.0, -1.0001, -0.9999, -0.3, 0.01, 0.5, 0.99, 1.01, 2.0, 8.0] {
+            for &z in &[
+                -30.0, -5.0, -1.0001, -0.9999, -0.3, 0.01, 0.5, 0.99, 1.01, 2.0, 8.0,
+            ] {
                 let h = 1e-5 * (1.0f64).max(z.abs());
                 let fd = (curve.eval(z + h).value - curve.eval(z - h).value) / (2.0 * h);
                 let s = curve.eval(z).slope;
-                assert!((fd - s).abs() <= 1e-8 * s.abs() + 1e-14, "{curve:?} z={z}: {fd} vs {s}");
+                assert!(
+                    (fd - s).abs() <= 1e-8 * s.abs() + 1e-14,
+                    "{curve:?} z={z}: {fd} vs {s}"
+                );
             }
         }
     }

@@ -44,6 +44,8 @@ pub enum ParamName {
     Alpha,
     K,
     C,
+    /// The compensator's field limit.
+    FieldLimit,
 }
 
 impl ParamName {
@@ -54,6 +56,7 @@ impl ParamName {
             ParamName::Alpha => "alpha",
             ParamName::K => "k",
             ParamName::C => "c",
+            ParamName::FieldLimit => "v_max",
         }
     }
 }
@@ -85,7 +88,13 @@ impl Params {
     /// Checks every range of MODEL.md. `alpha` is checked against the curve
     /// because the single-valuedness bound differs between Ising and Langevin.
     pub fn new(raw: RawParams, curve: Curve) -> Result<Params, ParamError> {
-        let err = |name, value, condition| Err(ParamError { name, value, condition });
+        let err = |name, value, condition| {
+            Err(ParamError {
+                name,
+                value,
+                condition,
+            })
+        };
         if !(raw.ms.is_finite() && raw.ms > 0.0) {
             return err(ParamName::Ms, raw.ms, "finite and Ms > 0");
         }

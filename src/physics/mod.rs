@@ -1,0 +1,42 @@
+//! The hysteresis model: pure, safe Rust with no knowledge of FMI.
+//!
+//! * [`anhysteretic`]: the Ising and Langevin curves.
+//! * [`params`]: the five parameters, validated.
+//! * [`susceptibility`]: `F(H, M; delta)` of MODEL.md, with the pole rule.
+//! * [`integrator`]: the adaptive Dormand-Prince path integrator with switch location.
+//! * [`forward`] / [`inverse`]: the actuator `N` and the compensator `N^-1`.
+
+pub mod anhysteretic;
+pub mod forward;
+pub mod integrator;
+pub mod inverse;
+pub mod params;
+pub mod susceptibility;
+
+pub use anhysteretic::Curve;
+pub use forward::{Forward, ForwardEval};
+pub use integrator::PathError;
+pub use inverse::{Inverse, InverseEval};
+pub use params::{ParamError, ParamName, Params, RawParams, PAPER};
+pub use susceptibility::{Direction, Model, Susceptibility, POLE_FLOOR};
+
+/// Default relative tolerance (of Ms) of the path integrator: keeps the error on
+/// the paper's loops below 1e-7*Ms (measured by the tests against an independent
+/// reference).
+pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+
+/// Tolerances outside this range are clamped into it: tighter than 1e-14 is
+/// below double rounding; looser than 1e-3 is no longer a hysteresis model.
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-14, 1e-3);
+
+/// Default compensator field limit `v_max`, A/m.
+pub const DEFAULT_FIELD_LIMIT: f64 = 1e6;
+
+/// Clamps a requested tolerance into [`TOLERANCE_RANGE`]; NaN gives the default.
+pub fn clamp_tolerance(tol: f64) -> f64 {
+    if tol.is_nan() {
+        DEFAULT_TOLERANCE
+    } else {
+        tol.clamp(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1)
+    }
+}
