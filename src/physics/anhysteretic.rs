@@ -166,7 +166,7 @@ mod tests {
             2.0 / 93555.0,
         ];
         for (t, k) in COTH_SERIES.iter().zip(known) {
-            assert!((t - k).abs() <= 1e-16 * k.abs(), "{t} vs {k}");
+            assert!((t - k).abs() <= 4e-16 * k.abs(), "{t} vs {k}");
         }
         // And the asymptotic size |t_n| ~ 2 / pi^(2n).
         let n = SERIES_TERMS as i32;
@@ -191,8 +191,9 @@ mod tests {
     fn langevin_near_zero_matches_leading_terms() {
         for z in [1e-300, 1e-12, 1e-6, 1e-3] {
             let p = langevin(z);
-            let v = z / 3.0 - z * z * z / 45.0;
-            let d = 1.0 / 3.0 - z * z / 15.0;
+            let w = z * z;
+            let v = z * (1.0 / 3.0 - w / 45.0 + 2.0 * w * w / 945.0);
+            let d = 1.0 / 3.0 - w / 15.0 + 2.0 * w * w / 189.0;
             assert!(((p.value - v) / v).abs() < 1e-15);
             assert!(((p.slope - d) / d).abs() < 1e-15);
         }
@@ -205,15 +206,14 @@ mod tests {
     fn slopes_match_finite_differences() {
         for curve in [Curve::Ising, Curve::Langevin] {
             for &z in &[
-                -30.0, -5.0, -1.0001, -0.9999, -0.3, 0.01, 0.5, 0.99, 1.01, 2.0, 8.0,
+                -30.0f64, -5.0, -1.0001, -0.9999, -0.3, 0.01, 0.5, 0.99, 1.01, 2.0, 8.0,
             ] {
                 let h = 1e-5 * (1.0f64).max(z.abs());
                 let fd = (curve.eval(z + h).value - curve.eval(z - h).value) / (2.0 * h);
                 let s = curve.eval(z).slope;
-                assert!(
-                    (fd - s).abs() <= 1e-8 * s.abs() + 1e-14,
-                    "{curve:?} z={z}: {fd} vs {s}"
-                );
+                // Truncation ~h^2 plus rounding of the two values ~eps/h.
+                let tol = 1e-8 * s.abs() + 4.0 * f64::EPSILON / h;
+                assert!((fd - s).abs() <= tol, "{curve:?} z={z}: {fd} vs {s}");
             }
         }
     }

@@ -1,5 +1,31 @@
-//! Adaptive path integrator (stub; being implemented).
+//! Adaptive path integrator for one scalar ODE `dy/dx = f(x, y)` along a
+//! monotone path in `x`.
+//!
+//! The scheme is the Dormand-Prince 5(4) pair with Shampine's dense output, and
+//! it integrates *ahead*: the last accepted step is kept as a [`Segment`], and a
+//! later target that falls inside it is read off the dense output without a new
+//! evaluation. The step sequence therefore depends only on the path's reversal
+//! points, never on how densely the path is sampled, which is what makes the
+//! operators rate-independent.
+//!
+//! Two events stop a step where they occur instead of being stepped across:
+//! * the sign change of a switching function `g(x, y)` (the dtilde switch of
+//!   MODEL.md), located by root-finding on the dense output and then stepped to
+//!   exactly, so that the kink of the right-hand side falls on a step boundary;
+//! * optionally, `y` reaching a limit in the direction of motion (the
+//!   compensator's field limit).
+
+use super::susceptibility::Direction;
+use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// The system being integrated.
+pub trait PathOde {
+    /// `dy/dx`.
+    fn rhs(&self, x: f64, y: f64) -> f64;
+    /// The switching function; the branch of `rhs` changes with its sign.
+    fn switch(&self, x: f64, y: f64) -> f64;
+}
 
 /// Why a path could not be integrated.
 #[derive(Debug, Clone, PartialEq)]
@@ -8,6 +34,8 @@ pub enum PathError {
     NonFinite(f64),
     /// The step size fell below the resolution of the independent variable.
     StepUnderflow { at: f64 },
+    /// More steps than [`MAX_STEPS`] for one move.
+    TooManySteps { at: f64 },
 }
 
 impl fmt::Display for PathError {
@@ -15,7 +43,436 @@ impl fmt::Display for PathError {
         match self {
             PathError::NonFinite(x) => write!(f, "path end {x} is not finite"),
             PathError::StepUnderflow { at } => write!(f, "integration step underflow at {at}"),
+            PathError::TooManySteps { at } => {
+                write!(
+                    f,
+                    "more than {MAX_STEPS} integration steps in one move, stopped at {at}"
+                )
+            }
         }
     }
 }
+
 impl std::error::Error for PathError {}
+
+/// Bound on the work of one move, so that no input can hang the caller.
+pub const MAX_STEPS: usize = 1_000_000;
+
+// Dormand-Prince 5(4) tableau.
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const B1: f64 = 35.0 / 384.0;
+const B3: f64 = 500.0 / 1113.0;
+const B4: f64 = 125.0 / 192.0;
+const B5: f64 = -2187.0 / 6784.0;
+const B6: f64 = 11.0 / 84.0;
+// Difference of the 5th- and 4th-order weights: the local error estimate.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Shampine's 4th-order continuous extension.
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// One accepted step with its dense output
+/// `y(theta) = r1 + theta*(r2 + (1-theta)*(r3 + theta*(r4 + (1-theta)*r5)))`,
+/// `theta = (x - x0)/(x1 - x0)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    pub x0: f64,
+    pub x1: f64,
+    r: [f64; 5],
+    /// `f(x1, y1)`: the first stage of the next step (FSAL).
+    f1: f64,
+}
+
+impl Segment {
+    /// A segment of zero length at one point.
+    fn point(x: f64, y: f64, f: f64) -> Segment {
+        Segment {
+            x0: x,
+            x1: x,
+            r: [y, 0.0, 0.0, 0.0, 0.0],
+            f1: f,
+        }
+    }
+
+    pub fn y1(&self) -> f64 {
+        self.r[0] + self.r[1]
+    }
+
+    #[inline]
+    fn at_theta(&self, t: f64) -> f64 {
+        let [r1, r2, r3, r4, r5] = self.r;
+        let u = 1.0 - t;
+        r1 + t * (r2 + u * (r3 + t * (r4 + u * r5)))
+    }
+
+    /// Dense output at `x` (which should lie in `[x0, x1]`).
+    #[inline]
+    pub fn at(&self, x: f64) -> f64 {
+        if x == self.x1 {
+            return self.y1();
+        }
+        let span = self.x1 - self.x0;
+        if span == 0.0 {
+            return self.r[0];
+        }
+        self.at_theta((x - self.x0) / span)
+    }
+}
+
+/// Integration state along one monotone stretch of a path.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Path {
+    /// The last accepted step; the next one starts at its end.
+    pub seg: Segment,
+    pub dir: Direction,
+    /// Size of the next step to try (magnitude).
+    pub step: f64,
+    /// The side of the switching function the integration is on (`g > 0`).
+    pub above: bool,
+}
+
+impl Path {
+    /// Starts a stretch at `(x, y)`. `step0` is the first trial step: a scale of
+    /// the problem, not of the sampling, so that results do not depend on it.
+    pub fn start<O: PathOde>(ode: &O, x: f64, y: f64, dir: Direction, step0: f64) -> Path {
+        Path {
+            seg: Segment::point(x, y, ode.rhs(x, y)),
+            dir,
+            step: step0,
+            above: ode.switch(x, y) > 0.0,
+        }
+    }
+}
+
+/// Where a move ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Advance {
+    pub path: Path,
+    /// `y` at the target, or at the limit if it was reached first.
+    pub y: f64,
+    /// `Some(x)` when `y` reached the limit at `x` before the target.
+    pub limited_at: Option<f64>,
+}
+
+/// Accuracy and shape of one integration.
+#[derive(Debug, Clone, Copy)]
+pub struct Settings {
+    /// Absolute tolerance on the local error of `y` per step.
+    pub atol: f64,
+    /// Largest step, a scale of the problem.
+    pub max_step: f64,
+    /// `|y|` may not exceed this in the direction of motion.
+    pub limit: Option<f64>,
+}
+
+struct Trial {
+    seg: Segment,
+    err: f64,
+}
+
+#[inline]
+fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
+    let k2 = ode.rhs(x + C2 * h, y + h * (A21 * k1));
+    let k3 = ode.rhs(x + C3 * h, y + h * (A31 * k1 + A32 * k2));
+    let k4 = ode.rhs(x + C4 * h, y + h * (A41 * k1 + A42 * k2 + A43 * k3));
+    let k5 = ode.rhs(
+        x + C5 * h,
+        y + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4),
+    );
+    let x1 = x + h;
+    let k6 = ode.rhs(
+        x1,
+        y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5),
+    );
+    let dy = h * (B1 * k1 + B3 * k3 + B4 * k4 + B5 * k5 + B6 * k6);
+    let y1 = y + dy;
+    let k7 = ode.rhs(x1, y1);
+    let err = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
+    let r3 = h * k1 - dy;
+    let r4 = dy - h * k7 - r3;
+    let r5 = h * (D1 * k1 + D3 * k3 + D4 * k4 + D5 * k5 + D6 * k6 + D7 * k7);
+    Trial {
+        seg: Segment {
+            x0: x,
+            x1,
+            r: [y, dy, r3, r4, r5],
+            f1: k7,
+        },
+        err: err.abs(),
+    }
+}
+
+/// The root in `(0, 1]` of `g(theta)` with `g(0)` and `g(1)` of opposite signs
+/// (or `g(0) == 0`), by the Illinois variant of regula falsi.
+fn root_in_unit(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64) -> f64 {
+    if g0 == 0.0 {
+        return 0.0;
+    }
+    let (mut a, mut fa, mut b, mut fb) = (0.0, g0, 1.0, g1);
+    let mut side = 0;
+    for _ in 0..100 {
+        let t = (a * fb - b * fa) / (fb - fa);
+        let t = if t > a && t < b { t } else { 0.5 * (a + b) };
+        let ft = g(t);
+        if ft == 0.0 || (b - a) <= 1e-14 {
+            return t;
+        }
+        if (ft > 0.0) == (fb > 0.0) {
+            b = t;
+            fb = ft;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = t;
+            fa = ft;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    // The sign change lies in [a, b]; b is on the far side.
+    b
+}
+
+/// Integrates from the end of `path.seg` until `target` is covered, returning
+/// `y(target)` from the dense output and the state to continue from.
+pub fn advance<O: PathOde>(
+    ode: &O,
+    path: &Path,
+    target: f64,
+    set: &Settings,
+) -> Result<Advance, PathError> {
+    if !target.is_finite() {
+        return Err(PathError::NonFinite(target));
+    }
+    let mut p = *path;
+    let s = p.dir.sign();
+    let mut steps = 0usize;
+    // Events found at the very start of a step flip the side without moving;
+    // more than two in a row would be an oscillation of rounding, not a switch.
+    let mut idle_flips = 0u32;
+    loop {
+        if s * (target - p.seg.x1) <= 0.0 {
+            return Ok(Advance {
+                path: p,
+                y: p.seg.at(target),
+                limited_at: None,
+            });
+        }
+        steps += 1;
+        if steps > MAX_STEPS {
+            return Err(PathError::TooManySteps { at: p.seg.x1 });
+        }
+        let x = p.seg.x1;
+        let y = p.seg.y1();
+        let f0 = p.seg.f1;
+        let mut h = s * p.step.min(set.max_step);
+        let min_step = 1e-13 * x.abs().max(set.max_step * 1e-3);
+        let (trial, grow) = loop {
+            if h.abs() < min_step {
+                return Err(PathError::StepUnderflow { at: x });
+            }
+            let t = dp_step(ode, x, y, f0, h);
+            let err = t.err / set.atol;
+            if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
+                let grow = if err == 0.0 {
+                    5.0
+                } else {
+                    (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                };
+                break (t, grow);
+            }
+            let shrink = if err.is_finite() {
+                (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+            } else {
+                0.1
+            };
+            h *= shrink;
+        };
+        let next_step = (h.abs() * grow).min(set.max_step);
+        let seg = trial.seg;
+
+        // Earliest event inside the step, as a fraction of it.
+        let g1 = ode.switch(seg.x1, seg.y1());
+        let switch_at = if (g1 > 0.0) != p.above && g1 != 0.0 {
+            let g0 = ode.switch(x, y);
+            let g0 = if (g0 > 0.0) == p.above { g0 } else { 0.0 };
+            Some(root_in_unit(
+                |t| ode.switch(x + t * h, seg.at_theta(t)),
+                g0,
+                g1,
+            ))
+        } else {
+            None
+        };
+        let limit_at = set.limit.and_then(|lim| {
+            let over = |t: f64| s * seg.at_theta(t) - lim;
+            let o1 = over(1.0);
+            (o1 >= 0.0).then(|| root_in_unit(over, over(0.0).min(0.0), o1))
+        });
+        let event = match (switch_at, limit_at) {
+            (None, None) => None,
+            (Some(a), None) => Some((a, false)),
+            (None, Some(b)) => Some((b, true)),
+            (Some(a), Some(b)) => Some(if b <= a { (b, true) } else { (a, false) }),
+        };
+        let Some((theta, is_limit)) = event else {
+            p.seg = seg;
+            p.step = next_step;
+            idle_flips = 0;
+            continue;
+        };
+        if idle_flips >= 2 && !is_limit {
+            // Rounding dither around g = 0: take the step, trust its end sign.
+            p.seg = seg;
+            p.step = next_step;
+            p.above = g1 > 0.0;
+            idle_flips = 0;
+            continue;
+        }
+        let h_event = theta * h;
+        if h_event.abs() > min_step {
+            // Step exactly to the event so its kink lies on a step boundary.
+            p.seg = dp_step(ode, x, y, f0, h_event).seg;
+            idle_flips = 0;
+        } else {
+            idle_flips += 1;
+        }
+        p.step = next_step;
+        if is_limit {
+            let lim = set.limit.unwrap_or(f64::INFINITY);
+            return Ok(Advance {
+                path: p,
+                y: s * lim,
+                limited_at: Some(p.seg.x1),
+            });
+        }
+        p.above = !p.above;
+        // The target may lie before the event point: the loop head reads it off.
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = y: closed form e^x.
+    struct Exp;
+    impl PathOde for Exp {
+        fn rhs(&self, _x: f64, y: f64) -> f64 {
+            y
+        }
+        fn switch(&self, _x: f64, _y: f64) -> f64 {
+            1.0
+        }
+    }
+
+    /// y' = |x - 1|-kinked slope: y' = 0 for x < 1, y' = 2(x - 1) beyond:
+    /// switch g = x - 1; closed form y = max(x-1, 0)^2.
+    struct Kink;
+    impl PathOde for Kink {
+        fn rhs(&self, x: f64, _y: f64) -> f64 {
+            2.0 * (x - 1.0).max(0.0)
+        }
+        fn switch(&self, x: f64, _y: f64) -> f64 {
+            x - 1.0
+        }
+    }
+
+    fn settings(atol: f64) -> Settings {
+        Settings {
+            atol,
+            max_step: 1.0,
+            limit: None,
+        }
+    }
+
+    #[test]
+    fn exponential_to_tolerance_and_dense_output_is_accurate() {
+        let p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
+        let a = advance(&Exp, &p, 2.0, &settings(1e-12)).unwrap();
+        assert!((a.y - 2f64.exp()).abs() < 1e-10, "{}", a.y - 2f64.exp());
+        // Dense output of the kept segment.
+        let seg = a.path.seg;
+        for i in 0..=10 {
+            let x = seg.x0 + (seg.x1 - seg.x0) * i as f64 / 10.0;
+            assert!((seg.at(x) - x.exp()).abs() < 1e-9, "x={x}");
+        }
+    }
+
+    #[test]
+    fn backwards_path() {
+        let p = Path::start(&Exp, 0.0, 1.0, Direction::Down, 1e-3);
+        let a = advance(&Exp, &p, -3.0, &settings(1e-13)).unwrap();
+        assert!((a.y - (-3f64).exp()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn dense_output_has_fourth_order() {
+        // Halving one step divides the midpoint error by ~2^5.
+        let err = |h: f64| {
+            let t = dp_step(&Exp, 0.0, 1.0, 1.0, h);
+            (t.seg.at_theta(0.5) - (0.5 * h).exp()).abs()
+        };
+        let ratio = err(0.2) / err(0.1);
+        assert!(ratio > 25.0 && ratio < 40.0, "{ratio}");
+    }
+
+    #[test]
+    fn switch_is_located_not_stepped_across() {
+        let p = Path::start(&Kink, 0.0, 0.0, Direction::Up, 0.7);
+        let a = advance(&Kink, &p, 3.0, &settings(1e-12)).unwrap();
+        assert!((a.y - 4.0).abs() < 1e-11, "{}", a.y - 4.0);
+        assert!(a.path.above);
+    }
+
+    #[test]
+    fn limit_stops_the_path() {
+        let p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
+        let mut set = settings(1e-12);
+        set.limit = Some(10.0);
+        let a = advance(&Exp, &p, 5.0, &set).unwrap();
+        let x = a.limited_at.unwrap();
+        assert!((x - 10f64.ln()).abs() < 1e-9, "{x}");
+        assert_eq!(a.y, 10.0);
+    }
+
+    #[test]
+    fn non_finite_target_is_refused() {
+        let p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
+        assert!(matches!(
+            advance(&Exp, &p, f64::NAN, &settings(1e-9)),
+            Err(PathError::NonFinite(_))
+        ));
+    }
+}

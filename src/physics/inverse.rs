@@ -1,10 +1,49 @@
-//! The compensator N^-1: desired magnetization u_d -> field command v (stub API).
-use super::integrator::PathError;
-use super::params::ParamError;
-use super::susceptibility::Model;
+//! The compensator N^-1: desired magnetization u_d -> field command v.
+//!
+//! Paper eq. 9: `dH/dM = 1/F(H, M; delta)` integrated along the desired
+//! magnetization, delta = sign(dM) (F >= 0, so H and M move together).
+
+use super::forward::Forward;
+use super::integrator::{self, Path, PathError, PathOde, Settings};
+use super::params::{ParamError, ParamName};
+use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
+
+/// Where F vanishes (c = 0 on a reversible stretch, or deep saturation) the field
+/// must jump; the slope dH/dM is capped here so the jump is a steep, finite ramp
+/// that the switch or the field limit ends.
+const MAX_INVERSE_SLOPE: f64 = 1e12;
+
+struct MagnetizationOde<'a> {
+    model: &'a Model,
+    dir: Direction,
+    pole: Cell<bool>,
+}
+
+impl PathOde for MagnetizationOde<'_> {
+    #[inline]
+    fn rhs(&self, m: f64, h: f64) -> f64 {
+        let f = self.model.susceptibility(h, m, self.dir);
+        if f.pole {
+            self.pole.set(true);
+        }
+        if f.value * MAX_INVERSE_SLOPE > 1.0 {
+            1.0 / f.value
+        } else {
+            MAX_INVERSE_SLOPE
+        }
+    }
+    #[inline]
+    fn switch(&self, m: f64, h: f64) -> f64 {
+        self.dir.sign() * self.model.offset(h, m)
+    }
+}
 
 /// Inverse operator with committed state (v, M) and a field limit v_max.
+///
+/// `m` is the magnetization the actuator model has at `v`: equal to the last
+/// u_d when it was reachable, the value at the limit when not.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Inverse {
     model: Model,
@@ -12,6 +51,10 @@ pub struct Inverse {
     v_max: f64,
     v: f64,
     m: f64,
+    dir: Direction,
+    /// At the field limit in direction `dir`.
+    saturated: bool,
+    path: Option<Path>,
 }
 
 /// Result of [`Inverse::evaluate`].
@@ -21,52 +64,241 @@ pub struct InverseEval {
     pub v: f64,
     /// Magnetization the model reaches at `v` (= u_d unless saturated).
     pub m: f64,
-    /// dv/du_d = 1/F at the end (0 while saturated).
-    pub slope: f64,
+    pub dir: Direction,
     /// u_d was not reachable within |v| <= v_max: v sits at the limit.
     pub saturated: bool,
     pub pole: bool,
+    path: Option<Path>,
+}
+
+fn check_field_limit(v_max: f64) -> Result<f64, ParamError> {
+    if v_max.is_finite() && v_max > 0.0 {
+        Ok(v_max)
+    } else {
+        Err(ParamError {
+            name: ParamName::FieldLimit,
+            value: v_max,
+            condition: "finite and v_max > 0",
+        })
+    }
 }
 
 impl Inverse {
     /// Demagnetized (v = 0, M = 0). `v_max` must be finite and > 0.
     pub fn new(model: Model, tol: f64, v_max: f64) -> Result<Inverse, ParamError> {
-        todo!("{model:?}{tol}{v_max}")
+        Ok(Inverse {
+            model,
+            tol: super::clamp_tolerance(tol),
+            v_max: check_field_limit(v_max)?,
+            v: 0.0,
+            m: 0.0,
+            dir: Direction::Up,
+            saturated: false,
+            path: None,
+        })
     }
+
+    fn settings(&self) -> Settings {
+        let p = &self.model.params;
+        Settings {
+            // A field error dv shows as F*dv in the actuator's output; F is at
+            // most about the anhysteretic susceptibility at the origin.
+            atol: self.tol * p.ms() / self.model.anhysteretic_susceptibility_max().max(1.0),
+            max_step: 0.5 * p.ms(),
+            limit: Some(self.v_max),
+        }
+    }
+
+    /// The field that takes the model from the committed (v, M) to `u_d`; state unchanged.
     pub fn evaluate(&self, u_d: f64) -> Result<InverseEval, PathError> {
-        todo!("{u_d}")
+        if !u_d.is_finite() {
+            return Err(PathError::NonFinite(u_d));
+        }
+        let unchanged = |dir, saturated| InverseEval {
+            v: self.v,
+            m: self.m,
+            dir,
+            saturated,
+            pole: false,
+            path: self.path,
+        };
+        let Some(dir) = Direction::between(self.m, u_d) else {
+            return Ok(unchanged(self.dir, self.saturated));
+        };
+        if self.saturated && dir == self.dir {
+            return Ok(unchanged(dir, true));
+        }
+        let ode = MagnetizationOde {
+            model: &self.model,
+            dir,
+            pole: Cell::new(false),
+        };
+        let path = match self.path {
+            Some(p) if p.dir == dir => p,
+            _ => Path::start(&ode, self.m, self.v, dir, 1e-3 * self.model.params.ms()),
+        };
+        let adv = match integrator::advance(&ode, &path, u_d, &self.settings()) {
+            Ok(adv) => adv,
+            // dH/dM is singular where F vanishes on an irreversible stretch
+            // (c = 0 right after the switch or at the virgin start, H ~ sqrt(M)):
+            // solve through the forward model, which is regular there.
+            Err(PathError::StepUnderflow { .. } | PathError::TooManySteps { .. }) => {
+                return self.evaluate_through_forward(u_d, dir);
+            }
+            Err(e) => return Err(e),
+        };
+        let (v, m, saturated) = match adv.limited_at {
+            Some(m_limit) => (adv.y, m_limit, true),
+            None => (adv.y, u_d, false),
+        };
+        Ok(InverseEval {
+            v,
+            m,
+            dir,
+            saturated,
+            pole: ode.pole.get(),
+            path: Some(adv.path),
+        })
     }
+
+    /// The inverse as a root of the forward model: the field v in the direction
+    /// of motion with `N(v) = u_d` from the committed state, by regula falsi
+    /// (Illinois) on a bracket that ends at the field limit.
+    fn evaluate_through_forward(&self, u_d: f64, dir: Direction) -> Result<InverseEval, PathError> {
+        let mut fwd = Forward::new(self.model, self.tol);
+        fwd.set_state(self.v, self.m);
+        let s = dir.sign();
+        let miss = |v: f64| fwd.evaluate(v).map(|e| s * (e.m - u_d));
+        let (mut a, mut fa) = (self.v, s * (self.m - u_d));
+        let (mut b, mut fb) = (s * self.v_max, miss(s * self.v_max)?);
+        let done = |v: f64, m: f64, saturated| InverseEval {
+            v,
+            m,
+            dir,
+            saturated,
+            pole: false,
+            path: None,
+        };
+        if fb < 0.0 || s * self.v >= self.v_max {
+            return Ok(done(s * self.v_max, u_d + s * fb, true));
+        }
+        let tol = 0.1 * self.tol * self.model.params.ms();
+        let mut side = 0;
+        for _ in 0..200 {
+            let v = (a * fb - b * fa) / (fb - fa);
+            let v = if (v - a) * (v - b) < 0.0 {
+                v
+            } else {
+                0.5 * (a + b)
+            };
+            let fv = miss(v)?;
+            if fv.abs() <= tol || a == b {
+                return Ok(done(v, u_d, false));
+            }
+            if fv > 0.0 {
+                b = v;
+                fb = fv;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            } else {
+                a = v;
+                fa = fv;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        Ok(done(0.5 * (a + b), u_d, false))
+    }
+
     pub fn commit(&mut self, eval: InverseEval) {
         self.v = eval.v;
         self.m = eval.m;
+        self.dir = eval.dir;
+        self.saturated = eval.saturated;
+        self.path = eval.path;
     }
+
+    /// Evaluate and commit in one go; returns v.
+    pub fn step(&mut self, u_d: f64) -> Result<f64, PathError> {
+        let e = self.evaluate(u_d)?;
+        let v = e.v;
+        self.commit(e);
+        Ok(v)
+    }
+
     pub fn v(&self) -> f64 {
         self.v
     }
     pub fn m(&self) -> f64 {
         self.m
     }
-    /// dv/du_d at the committed state in the last direction.
-    pub fn slope(&self) -> f64 {
-        todo!()
+    pub fn saturated(&self) -> bool {
+        self.saturated
     }
+
+    fn slope_of(&self, v: f64, m: f64, dir: Direction, saturated: bool) -> f64 {
+        if saturated {
+            return 0.0;
+        }
+        let f = self.model.susceptibility(v, m, dir).value;
+        if f * MAX_INVERSE_SLOPE > 1.0 {
+            1.0 / f
+        } else {
+            MAX_INVERSE_SLOPE
+        }
+    }
+
+    /// dv/du_d at the committed state in the last direction (0 while saturated).
+    pub fn slope(&self) -> f64 {
+        self.slope_of(self.v, self.m, self.dir, self.saturated)
+    }
+
+    /// dv/du_d at the end of an evaluation.
+    pub fn slope_at(&self, eval: &InverseEval) -> f64 {
+        self.slope_of(eval.v, eval.m, eval.dir, eval.saturated)
+    }
+
     pub fn model(&self) -> &Model {
         &self.model
     }
+
+    /// New parameters; the state (v, M) carries over.
     pub fn set_model(&mut self, model: Model) {
-        self.model = model;
+        if model != self.model {
+            self.model = model;
+            self.path = None;
+            self.saturated = false;
+        }
     }
+
     pub fn field_limit(&self) -> f64 {
         self.v_max
     }
+
     /// Must be finite and > 0; on error nothing changes.
     pub fn set_field_limit(&mut self, v_max: f64) -> Result<(), ParamError> {
-        todo!("{v_max}")
+        let v_max = check_field_limit(v_max)?;
+        if v_max != self.v_max {
+            self.v_max = v_max;
+            self.path = None;
+            self.saturated = false;
+        }
+        Ok(())
     }
+
     pub fn tolerance(&self) -> f64 {
         self.tol
     }
+
     pub fn set_tolerance(&mut self, tol: f64) {
-        self.tol = super::clamp_tolerance(tol);
+        let tol = super::clamp_tolerance(tol);
+        if tol != self.tol {
+            self.tol = tol;
+            self.path = None;
+        }
     }
 }

@@ -1,0 +1,288 @@
+//! The operators against independent references: the uncondensed model,
+//! resampled paths, and the forward operator run on the inverse's output.
+
+mod common;
+
+use common::uncondensed::{RefCurve, RefParams, Reference};
+use common::{piecewise, MAJOR_AND_MINOR};
+use jiles_atherton::physics::{
+    Curve, Forward, Inverse, Model, RawParams, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER,
+};
+
+const CURVES: [Curve; 2] = [Curve::Ising, Curve::Langevin];
+
+fn model(curve: Curve) -> Model {
+    Model::new(PAPER, curve).unwrap()
+}
+
+fn reference(raw: RawParams, curve: Curve, dh: f64) -> Reference {
+    let curve = match curve {
+        Curve::Ising => RefCurve::Ising,
+        Curve::Langevin => RefCurve::Langevin,
+    };
+    Reference::new(
+        RefParams {
+            ms: raw.ms,
+            a: raw.a,
+            alpha: raw.alpha,
+            k: raw.k,
+            c: raw.c,
+            curve,
+        },
+        dh,
+    )
+}
+
+/// Largest |operator - reference| over a path, in units of Ms.
+fn max_forward_error(raw: RawParams, curve: Curve, tol: f64, path: &[f64]) -> f64 {
+    let mut fwd = Forward::new(Model::new(raw, curve).unwrap(), tol);
+    let mut r = reference(raw, curve, 2.0);
+    path.iter()
+        .map(|&h| (fwd.step(h).unwrap() - r.go(h)).abs() / raw.ms)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn forward_agrees_with_uncondensed_model_on_major_and_minor_loops() {
+    let path = piecewise(&MAJOR_AND_MINOR, 40);
+    for curve in CURVES {
+        let err = max_forward_error(PAPER, curve, 1e-12, &path);
+        println!("{curve:?}: max |M - M_ref| = {err:.2e} Ms");
+        assert!(err <= 1e-8, "{curve:?}: {err:e}");
+    }
+}
+
+#[test]
+fn default_tolerance_is_within_1e7_ms_on_the_papers_loops() {
+    let path = piecewise(&MAJOR_AND_MINOR, 250);
+    for curve in CURVES {
+        let err = max_forward_error(PAPER, curve, DEFAULT_TOLERANCE, &path);
+        println!("{curve:?}: default tolerance error {err:.2e} Ms");
+        assert!(err <= 1e-7, "{curve:?}: {err:e}");
+    }
+}
+
+#[test]
+fn forward_agrees_with_reference_for_other_parameters() {
+    // A soft, strongly coupled material and one without reversible part.
+    let soft = RawParams {
+        ms: 1.6e6,
+        a: 60.0,
+        alpha: 3.0e-5,
+        k: 40.0,
+        c: 0.3,
+    };
+    let stiff = RawParams { c: 0.0, ..PAPER };
+    for (raw, tips) in [
+        (soft, vec![0.0, 200.0, -200.0, 120.0, -50.0, 200.0]),
+        (stiff, vec![0.0, 3e5, -3e5, 1e5, -1e5, 3e5]),
+    ] {
+        for curve in CURVES {
+            let path = piecewise(&tips, 30);
+            let mut fwd = Forward::new(Model::new(raw, curve).unwrap(), 1e-12);
+            let mut r = reference(raw, curve, (tips[1] - tips[0]) / 2e4);
+            let err = path
+                .iter()
+                .map(|&h| (fwd.step(h).unwrap() - r.go(h)).abs() / raw.ms)
+                .fold(0.0, f64::max);
+            println!("{raw:?} {curve:?}: {err:.2e} Ms");
+            assert!(err <= 1e-8, "{raw:?} {curve:?}: {err:e}");
+        }
+    }
+}
+
+#[test]
+fn rate_independence_across_sampling_densities() {
+    // One period of a +-3e5 triangle, then a minor loop; tips on every grid.
+    let tips: [f64; 6] = [0.0, 3e5, -3e5, 3e5, -1.5e5, 1.5e5];
+    for curve in CURVES {
+        let runs: Vec<(usize, Vec<f64>)> = [16usize, 64, 1024, 65536]
+            .iter()
+            .map(|&n| {
+                // n samples per period = n/4 per quarter-period leg of 3e5 A/m.
+                let per = n / 4;
+                let mut fwd = Forward::new(model(curve), DEFAULT_TOLERANCE);
+                let mut out = Vec::new();
+                for w in tips.windows(2) {
+                    let legs = ((w[1] - w[0]).abs() / 3e5 * per as f64).round() as usize;
+                    for i in 1..=legs {
+                        out.push(
+                            fwd.step(w[0] + (w[1] - w[0]) * i as f64 / legs as f64)
+                                .unwrap(),
+                        );
+                    }
+                }
+                (per, out)
+            })
+            .collect();
+        let (coarse_per, coarse) = &runs[0];
+        for (per, fine) in &runs[1..] {
+            let ratio = per / coarse_per;
+            let err = coarse
+                .iter()
+                .enumerate()
+                .map(|(i, m)| (m - fine[(i + 1) * ratio - 1]).abs())
+                .fold(0.0, f64::max)
+                / PAPER.ms;
+            println!("{curve:?}: {per} vs {coarse_per} per leg: {err:.2e} Ms");
+            assert!(err <= 1e-7, "{curve:?} {per}: {err:e}");
+        }
+    }
+}
+
+#[test]
+fn rate_independence_on_an_irregular_path() {
+    // A polyline through a phase-shifted sine sampled at 16 per period (tips
+    // at irregular fields), then the same polyline refined 4, 64 and 4096 times.
+    let coarse_tips: Vec<f64> = (0..=32)
+        .map(|i| 3e5 * (2.0 * std::f64::consts::PI * i as f64 / 16.0 + 0.3).sin())
+        .collect();
+    let tips: Vec<f64> = std::iter::once(0.0).chain(coarse_tips).collect();
+    for curve in CURVES {
+        let run = |refine: usize| {
+            let mut fwd = Forward::new(model(curve), DEFAULT_TOLERANCE);
+            piecewise(&tips, refine)
+                .iter()
+                .map(|&h| fwd.step(h).unwrap())
+                .collect::<Vec<_>>()
+        };
+        let base = run(1);
+        for refine in [4usize, 64, 4096] {
+            let fine = run(refine);
+            let err = base
+                .iter()
+                .enumerate()
+                .map(|(i, m)| (m - fine[(i + 1) * refine - 1]).abs())
+                .fold(0.0, f64::max)
+                / PAPER.ms;
+            println!("{curve:?}: refined x{refine}: {err:.2e} Ms");
+            assert!(err <= 1e-7, "{curve:?} {refine}: {err:e}");
+        }
+    }
+}
+
+fn triangle_with_minor_loops(per_leg: usize) -> Vec<f64> {
+    let u = 0.8 * PAPER.ms;
+    let tips = [0.0, u, -u, u, 0.2 * u, 0.6 * u, -0.5 * u, 0.3 * u, -u, u];
+    piecewise(&tips, per_leg)
+}
+
+#[test]
+fn inverse_round_trip() {
+    for curve in CURVES {
+        // 16 samples per period = 4 per leg; and fine.
+        for per_leg in [4usize, 250] {
+            let path = triangle_with_minor_loops(per_leg);
+            let mut inv =
+                Inverse::new(model(curve), DEFAULT_TOLERANCE, DEFAULT_FIELD_LIMIT).unwrap();
+            let mut fwd = Forward::new(model(curve), DEFAULT_TOLERANCE);
+            let mut err: f64 = 0.0;
+            for &u in &path {
+                let v = inv.step(u).unwrap();
+                assert!(!inv.saturated());
+                err = err.max((fwd.step(v).unwrap() - u).abs());
+            }
+            println!(
+                "{curve:?} {per_leg}/leg: round trip {:.2e} Ms",
+                err / PAPER.ms
+            );
+            assert!(
+                err <= 1e-7 * PAPER.ms,
+                "{curve:?} {per_leg}: {:e}",
+                err / PAPER.ms
+            );
+        }
+    }
+}
+
+#[test]
+fn inverse_agrees_with_uncondensed_model() {
+    // v from the compensator fed to the independent model reproduces u_d.
+    for curve in CURVES {
+        let path = triangle_with_minor_loops(20);
+        let mut inv = Inverse::new(model(curve), 1e-12, DEFAULT_FIELD_LIMIT).unwrap();
+        let mut r = reference(PAPER, curve, 2.0);
+        let err = path
+            .iter()
+            .map(|&u| (r.go(inv.step(u).unwrap()) - u).abs() / PAPER.ms)
+            .fold(0.0, f64::max);
+        println!("{curve:?}: reference(inverse(u)) - u: {err:.2e} Ms");
+        assert!(err <= 1e-8, "{curve:?}: {err:e}");
+    }
+}
+
+#[test]
+fn unreachable_demand_saturates_at_the_field_limit_and_recovers() {
+    for curve in CURVES {
+        let v_max = 3e5;
+        let mut inv = Inverse::new(model(curve), DEFAULT_TOLERANCE, v_max).unwrap();
+        let mut fwd = Forward::new(model(curve), DEFAULT_TOLERANCE);
+        let m_at_limit = fwd.step(v_max).unwrap();
+        // Asking for 0.99 Ms needs far more than 3e5 A/m.
+        let v = inv.step(0.99 * PAPER.ms).unwrap();
+        assert_eq!(v, v_max);
+        assert!(inv.saturated());
+        assert!(
+            (inv.m() - m_at_limit).abs() < 1e-7 * PAPER.ms,
+            "{} vs {m_at_limit}",
+            inv.m()
+        );
+        // Still more: stays put.
+        assert_eq!(inv.step(PAPER.ms * 2.0).unwrap(), v_max);
+        // Back down from the limit: behaves as the forward model reversed at v_max.
+        let v = inv.step(0.0).unwrap();
+        assert!(!inv.saturated());
+        assert!((fwd.step(v).unwrap()).abs() < 1e-7 * PAPER.ms);
+    }
+}
+
+#[test]
+fn no_reversible_part_inverse_jumps_the_field() {
+    // c = 0: after a reversal F = 0 until M meets the anhysteretic curve, so the
+    // compensator must jump v; the round trip must still hold.
+    let raw = RawParams { c: 0.0, ..PAPER };
+    for curve in CURVES {
+        let m = Model::new(raw, curve).unwrap();
+        let mut inv = Inverse::new(m, DEFAULT_TOLERANCE, DEFAULT_FIELD_LIMIT).unwrap();
+        let mut fwd = Forward::new(m, DEFAULT_TOLERANCE);
+        let u = 0.6 * raw.ms;
+        for &x in &piecewise(&[0.0, u, -u, 0.3 * u, -0.2 * u], 10) {
+            let v = inv.step(x).unwrap();
+            let back = fwd.step(v).unwrap();
+            assert!(
+                (back - x).abs() < 1e-6 * raw.ms,
+                "{curve:?} u={x} v={v} back={back}"
+            );
+        }
+    }
+}
+
+#[test]
+fn parameters_change_between_evaluations_and_state_carries_over() {
+    for curve in CURVES {
+        let mut fwd = Forward::new(model(curve), 1e-11);
+        let mut r = reference(PAPER, curve, 2.0);
+        for &h in &piecewise(&[0.0, 2e5, -1e5], 20) {
+            fwd.step(h).unwrap();
+            r.go(h);
+        }
+        let changed = RawParams {
+            k: 6000.0,
+            a: 1.4e5,
+            ..PAPER
+        };
+        fwd.set_model(Model::new(changed, curve).unwrap());
+        assert_eq!(fwd.h(), -1e5);
+        // The reference carries M over: Mirr follows from M under the new parameters.
+        let mut r2 = reference(changed, curve, 2.0);
+        r2.h = r.h;
+        r2.m = r.m;
+        let man = r2.p.man(r.h + changed.alpha * r.m);
+        r2.mirr = (r.m - changed.c * man) / (1.0 - changed.c);
+        let err = piecewise(&[-1e5, 3e5, -3e5], 20)
+            .iter()
+            .map(|&h| (fwd.step(h).unwrap() - r2.go(h)).abs() / PAPER.ms)
+            .fold(0.0, f64::max);
+        assert!(err <= 1e-8, "{curve:?}: {err:e}");
+    }
+}
