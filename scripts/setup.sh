@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Prepare a machine for building and testing the project.
+#
+#  1. As root: install the Debian packages the project needs (apt-get),
+#     running `apt-get update` only when something is missing.
+#  2. Create the Python virtual environment .venv in the repository root
+#     (if missing) and install tests/python/requirements.txt into it,
+#     skipped when the same requirements were already installed.
+#
+# Idempotent, and fast when everything is already in place. Works from any
+# working directory. Environment:
+#   PYTHON=python3.11   interpreter used to create the venv (default: python3)
+#   SETUP_SKIP_APT=1    do not touch Debian packages
+#
+# Then, for example:  .venv/bin/python -m pytest tests/python
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+PYTHON="${PYTHON:-python3}"
+VENV="$ROOT/.venv"
+REQ="$ROOT/tests/python/requirements.txt"
+STAMP="$VENV/.requirements.sha256"
+
+# ---------------------------------------------------------------- Debian
+# libtbb12: runtime of ecospy's native library
+# valgrind: memory checks of the FMU shared library
+# gcc:      C compiler (linker for Rust, C test harnesses)
+DEB_PACKAGES=(libtbb12 valgrind gcc)
+
+deb_installed() {
+    dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"
+}
+
+# A Debian-packaged python3 needs python3-venv for `python3 -m venv`.
+if ! "$PYTHON" -c 'import venv, ensurepip' >/dev/null 2>&1; then
+    DEB_PACKAGES+=(python3-venv)
+fi
+
+if [[ "${SETUP_SKIP_APT:-0}" != 1 ]]; then
+    missing=()
+    for p in "${DEB_PACKAGES[@]}"; do
+        deb_installed "$p" || missing+=("$p")
+    done
+    if ((${#missing[@]})); then
+        if [[ "$(id -u)" -eq 0 ]] && command -v apt-get >/dev/null 2>&1; then
+            echo "setup: installing Debian packages: ${missing[*]}"
+            export DEBIAN_FRONTEND=noninteractive
+            apt-get update -qq
+            apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+            echo "setup: installed ${missing[*]}"
+        else
+            echo "setup: WARNING: missing Debian packages (need root and apt-get to install): ${missing[*]}" >&2
+        fi
+    fi
+fi
+
+# ---------------------------------------------------------------- Python
+if ! "$VENV/bin/python" -c '' >/dev/null 2>&1; then
+    echo "setup: creating virtual environment $VENV"
+    "$PYTHON" -m venv --clear "$VENV"
+fi
+
+# The stamp records what was installed: the requirements and the interpreter.
+want="$( (cat "$REQ"; "$VENV/bin/python" -VV) | sha256sum | cut -d' ' -f1)"
+have="$(cat "$STAMP" 2>/dev/null || true)"
+if [[ "$want" != "$have" ]]; then
+    echo "setup: installing Python packages from tests/python/requirements.txt"
+    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
+        --no-input -r "$REQ"
+    echo "$want" > "$STAMP"
+    echo "setup: Python packages installed"
+else
+    echo "setup: Python packages up to date"
+fi
