@@ -26,6 +26,14 @@ impl PathOde for FieldOde<'_> {
     fn switch(&self, h: f64, m: f64) -> f64 {
         self.dir.sign() * self.model.offset(h, m)
     }
+    #[inline]
+    fn rhs_and_switch(&self, h: f64, m: f64) -> (f64, f64) {
+        let (f, offset) = self.model.susceptibility_and_offset(h, m, self.dir);
+        if f.pole {
+            self.pole.set(true);
+        }
+        (f.value, self.dir.sign() * offset)
+    }
 }
 
 /// Forward operator with committed state (H, M, last direction).

@@ -25,6 +25,11 @@ pub trait PathOde {
     fn rhs(&self, x: f64, y: f64) -> f64;
     /// The switching function; the branch of `rhs` changes with its sign.
     fn switch(&self, x: f64, y: f64) -> f64;
+    /// `(rhs, switch)` together, for systems where they share work.
+    #[inline]
+    fn rhs_and_switch(&self, x: f64, y: f64) -> (f64, f64) {
+        (self.rhs(x, y), self.switch(x, y))
+    }
 }
 
 /// Why a path could not be integrated.
@@ -195,6 +200,8 @@ pub struct Settings {
 struct Trial {
     seg: Segment,
     err: f64,
+    /// The switching function at the end of the step.
+    g1: f64,
 }
 
 #[inline]
@@ -213,7 +220,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
     );
     let dy = h * (B1 * k1 + B3 * k3 + B4 * k4 + B5 * k5 + B6 * k6);
     let y1 = y + dy;
-    let k7 = ode.rhs(x1, y1);
+    let (k7, g1) = ode.rhs_and_switch(x1, y1);
     let err = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
     let r3 = h * k1 - dy;
     let r4 = dy - h * k7 - r3;
@@ -226,6 +233,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             f1: k7,
         },
         err: err.abs(),
+        g1,
     }
 }
 
@@ -323,7 +331,7 @@ pub fn advance<O: PathOde>(
         let seg = trial.seg;
 
         // Earliest event inside the step, as a fraction of it.
-        let g1 = ode.switch(seg.x1, seg.y1());
+        let g1 = trial.g1;
         let switch_at = if (g1 > 0.0) != p.above && g1 != 0.0 {
             let g0 = ode.switch(x, y);
             let g0 = if (g0 > 0.0) == p.above { g0 } else { 0.0 };

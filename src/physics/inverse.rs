@@ -15,6 +15,16 @@ use std::cell::Cell;
 /// that the switch or the field limit ends.
 const MAX_INVERSE_SLOPE: f64 = 1e12;
 
+/// `1/F`, capped at [`MAX_INVERSE_SLOPE`].
+#[inline]
+fn reciprocal_slope(f: f64) -> f64 {
+    if f * MAX_INVERSE_SLOPE > 1.0 {
+        1.0 / f
+    } else {
+        MAX_INVERSE_SLOPE
+    }
+}
+
 struct MagnetizationOde<'a> {
     model: &'a Model,
     dir: Direction,
@@ -24,19 +34,19 @@ struct MagnetizationOde<'a> {
 impl PathOde for MagnetizationOde<'_> {
     #[inline]
     fn rhs(&self, m: f64, h: f64) -> f64 {
-        let f = self.model.susceptibility(h, m, self.dir);
-        if f.pole {
-            self.pole.set(true);
-        }
-        if f.value * MAX_INVERSE_SLOPE > 1.0 {
-            1.0 / f.value
-        } else {
-            MAX_INVERSE_SLOPE
-        }
+        self.rhs_and_switch(m, h).0
     }
     #[inline]
     fn switch(&self, m: f64, h: f64) -> f64 {
         self.dir.sign() * self.model.offset(h, m)
+    }
+    #[inline]
+    fn rhs_and_switch(&self, m: f64, h: f64) -> (f64, f64) {
+        let (f, offset) = self.model.susceptibility_and_offset(h, m, self.dir);
+        if f.pole {
+            self.pole.set(true);
+        }
+        (reciprocal_slope(f.value), self.dir.sign() * offset)
     }
 }
 
@@ -244,12 +254,7 @@ impl Inverse {
         if saturated {
             return 0.0;
         }
-        let f = self.model.susceptibility(v, m, dir).value;
-        if f * MAX_INVERSE_SLOPE > 1.0 {
-            1.0 / f
-        } else {
-            MAX_INVERSE_SLOPE
-        }
+        reciprocal_slope(self.model.susceptibility(v, m, dir).value)
     }
 
     /// dv/du_d at the committed state in the last direction (0 while saturated).

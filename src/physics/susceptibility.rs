@@ -77,6 +77,17 @@ impl Model {
     /// `F(H, M; delta)`.
     #[inline]
     pub fn susceptibility(&self, h: f64, m: f64, dir: Direction) -> Susceptibility {
+        self.susceptibility_and_offset(h, m, dir).0
+    }
+
+    /// `F(H, M; delta)` and `D = Man - M` from one evaluation of the curve.
+    #[inline]
+    pub fn susceptibility_and_offset(
+        &self,
+        h: f64,
+        m: f64,
+        dir: Direction,
+    ) -> (Susceptibility, f64) {
         let p = &self.params;
         let (man, dman) = self.anhysteretic(h + p.alpha() * m);
         // delta*D > 0 is dtilde = 1. There D/(k*delta - alphat*D) equals
@@ -97,7 +108,7 @@ impl Model {
         let c = p.c();
         // 1 - c*alpha*Man' > 1 - alpha*Ms*max_slope/a > 0 for valid parameters.
         let value = (irreversible + c * dman) / (1.0 - c * p.alpha() * dman);
-        Susceptibility { value, pole }
+        (Susceptibility { value, pole }, man - m)
     }
 
     /// Upper bound of the anhysteretic differential susceptibility dMan/dH

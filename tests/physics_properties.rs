@@ -1,0 +1,151 @@
+//! The pole rule and property tests over random parameters and paths.
+
+use jiles_atherton::physics::{
+    Curve, Direction, Forward, Inverse, Model, RawParams, DEFAULT_TOLERANCE, PAPER, POLE_FLOOR,
+};
+use proptest::prelude::*;
+
+#[test]
+fn pole_rule_keeps_susceptibility_finite_non_negative_and_reports_it() {
+    // A nearly vertical anhysteretic curve (alpha at 99.5% of its bound) needs
+    // a susceptibility that only alphat*|D| close to k can give: the pole.
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let alpha = 0.995 * PAPER.a / (PAPER.ms * curve.max_slope());
+        let raw = RawParams { alpha, ..PAPER };
+        let model = Model::new(raw, curve).unwrap();
+        let mut fwd = Forward::new(model, DEFAULT_TOLERANCE);
+        let mut pole_seen = false;
+        let tips = [0.0, 3e5, -3e5, 3e5];
+        for w in tips.windows(2) {
+            for i in 1..=200 {
+                let h = w[0] + (w[1] - w[0]) * i as f64 / 200.0;
+                let e = fwd.evaluate(h).unwrap();
+                pole_seen |= e.pole;
+                assert!(
+                    e.m.is_finite() && e.m.abs() < raw.ms,
+                    "{curve:?} h={h} m={}",
+                    e.m
+                );
+                fwd.commit(e);
+                let f = fwd.slope();
+                assert!(f.is_finite() && f >= 0.0, "{curve:?} F={f}");
+            }
+        }
+        assert!(pole_seen, "{curve:?}: the pole was never reported");
+    }
+}
+
+#[test]
+fn pole_rule_is_continuous_at_the_threshold() {
+    let model = Model::new(PAPER, Curve::Ising).unwrap();
+    let p = &model.params;
+    let alphat = p.alpha() / (1.0 - p.c());
+    // Choose M so that s = Man - M puts k - alphat*s exactly at the floor.
+    let h = 1e5;
+    let s_star = (1.0 - POLE_FLOOR) * p.k() / alphat;
+    let man_at = |m: f64| model.anhysteretic(h + p.alpha() * m).0;
+    // Solve man_at(m) - m = s for m by bisection (man_at(m) - m is decreasing).
+    let m_for = |s: f64| {
+        let (mut lo, mut hi) = (-p.ms(), p.ms());
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if man_at(mid) - mid > s {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let below = model.susceptibility(h, m_for(s_star * (1.0 - 1e-9)), Direction::Up);
+    let above = model.susceptibility(h, m_for(s_star * (1.0 + 1e-9)), Direction::Up);
+    assert!(!below.pole && above.pole);
+    let rel = (below.value - above.value).abs() / below.value;
+    assert!(rel < 1e-6, "jump {rel:e}");
+    // Far beyond the pole (where the plain formula is negative) it stays positive.
+    let deep = model.susceptibility(h, m_for(3.0 * p.k() / alphat), Direction::Up);
+    assert!(deep.pole && deep.value > 0.0 && deep.value.is_finite());
+}
+
+fn valid_params() -> impl Strategy<Value = (RawParams, Curve)> {
+    (
+        1e4f64..2e6,
+        1.0f64..2e5,
+        -0.5f64..0.95,
+        1e-2f64..2.0,
+        0.0f64..0.95,
+        prop::bool::ANY,
+    )
+        .prop_map(|(ms, a, alpha_frac, k_frac, c, ising)| {
+            let curve = if ising { Curve::Ising } else { Curve::Langevin };
+            // alpha as a fraction of its single-valuedness bound; k relative to a.
+            let alpha = alpha_frac * a / (ms * curve.max_slope());
+            (
+                RawParams {
+                    ms,
+                    a,
+                    alpha,
+                    k: k_frac * a,
+                    c,
+                },
+                curve,
+            )
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    #[test]
+    fn forward_is_finite_bounded_and_follows_the_direction(
+        (raw, curve) in valid_params(),
+        tips in prop::collection::vec(-8.0f64..8.0, 2..8),
+        per_leg in 1usize..6,
+    ) {
+        let model = Model::new(raw, curve).unwrap();
+        let mut fwd = Forward::new(model, DEFAULT_TOLERANCE);
+        let slack = 1e-6 * raw.ms;
+        // Tips in units of a, closed by a return to the first extreme field.
+        let mut fields: Vec<f64> = tips.iter().map(|t| t * raw.a).collect();
+        fields.push(fields[0]);
+        let mut prev_h = 0.0;
+        let mut prev_m = 0.0;
+        for &tip in &fields {
+            for i in 1..=per_leg {
+                let h = prev_h + (tip - prev_h) * i as f64 / per_leg as f64;
+                let m = fwd.step(h).unwrap();
+                prop_assert!(m.is_finite() && m.abs() <= raw.ms, "m = {m}");
+                // M moves with H (F >= 0).
+                prop_assert!((m - prev_m) * (h - prev_h) >= -slack * slack.max(1.0),
+                    "h {prev_h}->{h}, m {prev_m}->{m}");
+                prop_assert!(fwd.slope() >= 0.0 && fwd.slope().is_finite());
+                prev_h = h;
+                prev_m = m;
+            }
+        }
+    }
+
+    #[test]
+    fn inverse_is_finite_and_within_the_field_limit(
+        (raw, curve) in valid_params(),
+        tips in prop::collection::vec(-1.2f64..1.2, 2..6),
+        v_max_in_a in 0.5f64..20.0,
+    ) {
+        let model = Model::new(raw, curve).unwrap();
+        let v_max = v_max_in_a * raw.a;
+        let mut inv = Inverse::new(model, DEFAULT_TOLERANCE, v_max).unwrap();
+        let mut prev_u = 0.0;
+        let mut prev_v = 0.0;
+        for &t in &tips {
+            let u = t * raw.ms;
+            let v = inv.step(u).unwrap();
+            prop_assert!(v.is_finite() && v.abs() <= v_max * (1.0 + 1e-12), "v = {v}");
+            // Near saturation the integration error may put M a few tolerances past Ms.
+            prop_assert!(inv.m().abs() <= raw.ms * (1.0 + 1e-6), "m = {}", inv.m());
+            // The field moves with the demand.
+            prop_assert!((v - prev_v) * (u - prev_u) >= -1e-9 * v_max * raw.ms, "u {prev_u}->{u} v {prev_v}->{v}");
+            prev_u = u;
+            prev_v = v;
+        }
+    }
+}
