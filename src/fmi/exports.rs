@@ -1,0 +1,541 @@
+//! The exported FMI 2.0 functions. Each one only converts its C arguments and
+//! calls one method of [`Instance`] through [`run`], which catches panics and
+//! checks the pointer and the call state.
+#![allow(non_snake_case)]
+
+use super::boundary::{out, panic_text, run, slice, slice_mut};
+use super::instance::Instance;
+use super::logger::Logger;
+use super::model_description::GUID;
+use super::state_machine::{allowed, Call};
+use super::types::*;
+use std::ffi::{CStr, CString};
+use std::os::raw::c_char;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// # Safety
+/// `p` is NULL or a NUL-terminated string.
+unsafe fn text<'a>(p: *const c_char, what: &str) -> Result<&'a str, String> {
+    if p.is_null() {
+        return Err(format!("{what} is NULL"));
+    }
+    // SAFETY: non-NULL and NUL-terminated by the caller's promise.
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| format!("{what} is not UTF-8"))
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// Returns NULL when `functions` is NULL (there is nobody to tell why), when
+/// the instance name is NULL or empty, for Model Exchange, and for a GUID that
+/// is not this binary's; all but the first are logged if there is a logger.
+/// A NULL logger is allowed: the instance then works silently. The memory
+/// callbacks are never used (canNotUseMemoryManagementFunctions).
+///
+/// # Safety
+/// Pointers are NULL or valid as the standard describes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    _fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: NULL or a valid struct, by the caller's promise.
+        let Some(functions) = (unsafe { functions.as_ref() }) else {
+            return std::ptr::null_mut();
+        };
+        // SAFETY: as for every string argument.
+        let name = unsafe { text(instanceName, "instanceName") };
+        let name_c = name
+            .as_ref()
+            .ok()
+            .and_then(|n| CString::new(*n).ok())
+            .unwrap_or_default();
+        let logger = Logger::new(
+            functions.logger,
+            functions.componentEnvironment,
+            name_c,
+            loggingOn != fmi2False,
+        );
+        let refuse = |msg: &str| {
+            logger.error(&format!("fmi2Instantiate: {msg}"));
+            std::ptr::null_mut()
+        };
+        match name {
+            Err(e) => return refuse(&e),
+            Ok("") => return refuse("instanceName is empty"),
+            Ok(_) => {}
+        }
+        if fmuType != fmi2CoSimulation {
+            return refuse(&format!(
+                "fmuType {fmuType} is not supported: this FMU is co-simulation only (fmi2CoSimulation = {fmi2CoSimulation})"
+            ));
+        }
+        // SAFETY: as for every string argument.
+        match unsafe { text(fmuGUID, "fmuGUID") } {
+            Err(e) => return refuse(&e),
+            Ok(g) if g != GUID => {
+                return refuse(&format!(
+                    "fmuGUID {g} does not match this binary's GUID {GUID}: the model description and the binary are from different builds"
+                ))
+            }
+            Ok(_) => {}
+        }
+        match Instance::new(logger) {
+            Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
+            Err(e) => {
+                eprintln!("fmi2Instantiate: {e}");
+                std::ptr::null_mut()
+            }
+        }
+    }));
+    result.unwrap_or_else(|p| {
+        eprintln!(
+            "fmi2Instantiate: internal error (panic): {}",
+            panic_text(p.as_ref())
+        );
+        std::ptr::null_mut()
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance; it must not be used afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: c came from Box::into_raw in fmi2Instantiate.
+        let inst = unsafe { Box::from_raw(c as *mut Instance) };
+        debug_assert!(allowed(Call::FreeInstance, inst.state));
+        inst.logger.call(Call::FreeInstance.name());
+        drop(inst);
+    }));
+    if let Err(p) = result {
+        eprintln!(
+            "fmi2FreeInstance: internal error (panic): {}",
+            panic_text(p.as_ref())
+        );
+    }
+}
+
+/// # Safety
+/// Pointers are NULL or valid as the standard describes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    run(c, Call::SetDebugLogging, |i| {
+        let ptrs = slice(categories, nCategories, "categories")?;
+        let mut names = Vec::with_capacity(ptrs.len());
+        for (n, &p) in ptrs.iter().enumerate() {
+            names.push(text(p, &format!("categories[{n}]"))?);
+        }
+        i.set_debug_logging(loggingOn != fmi2False, &names)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    run(c, Call::SetupExperiment, |i| {
+        i.setup_experiment(
+            (toleranceDefined != fmi2False).then_some(tolerance),
+            startTime,
+            (stopTimeDefined != fmi2False).then_some(stopTime),
+        )
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    run(c, Call::EnterInitializationMode, |i| {
+        i.enter_initialization_mode()
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    run(c, Call::ExitInitializationMode, |i| {
+        i.exit_initialization_mode()
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    run(c, Call::Terminate, |i| i.terminate())
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    run(c, Call::Reset, |i| i.reset())
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    run(c, Call::GetReal, |i| {
+        i.get_real(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    run(c, Call::GetInteger, |i| {
+        i.get_integer(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    run(c, Call::GetBoolean, |i| {
+        i.get_boolean(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    run(c, Call::GetString, |i| {
+        slice_mut(value, nvr, "value")?;
+        i.get_string(slice(vr, nvr, "vr")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    run(c, Call::SetReal, |i| {
+        i.set_real(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    run(c, Call::SetInteger, |i| {
+        i.set_integer(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    run(c, Call::SetBoolean, |i| {
+        i.set_boolean(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    run(c, Call::SetString, |i| {
+        slice(value, nvr, "value")?;
+        i.set_string(slice(vr, nvr, "vr")?)
+    })
+}
+
+/// # Safety
+/// `FMUstate` is NULL or valid for reads and writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    run(c, Call::GetFMUstate, |i| {
+        i.get_fmu_state(out(FMUstate, "FMUstate")?)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance; `FMUstate` is checked against the instance's own.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    run(c, Call::SetFMUstate, |i| i.set_fmu_state(FMUstate))
+}
+
+/// # Safety
+/// `FMUstate` is NULL or valid for reads and writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    run(c, Call::FreeFMUstate, |i| {
+        i.free_fmu_state(out(FMUstate, "FMUstate")?)
+    })
+}
+
+/// # Safety
+/// `size` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    run(c, Call::SerializedFMUstateSize, |i| {
+        i.serialized_fmu_state_size(FMUstate, out(size, "size")?)
+    })
+}
+
+/// # Safety
+/// `serializedState` is NULL or valid for `size` bytes of writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    run(c, Call::SerializeFMUstate, |i| {
+        let buffer = slice_mut(serializedState as *mut u8, size, "serializedState")?;
+        i.serialize_fmu_state(FMUstate, buffer)
+    })
+}
+
+/// # Safety
+/// `serializedState` is NULL or valid for `size` bytes; `FMUstate` is NULL or
+/// valid for reads and writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    run(c, Call::DeSerializeFMUstate, |i| {
+        let bytes = slice(serializedState as *const u8, size, "serializedState")?;
+        i.deserialize_fmu_state(bytes, out(FMUstate, "FMUstate")?)
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for their counts.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    run(c, Call::GetDirectionalDerivative, |i| {
+        i.get_directional_derivative(
+            slice(vUnknown_ref, nUnknown, "vUnknown_ref")?,
+            slice(vKnown_ref, nKnown, "vKnown_ref")?,
+            slice(dvKnown, nKnown, "dvKnown")?,
+            slice_mut(dvUnknown, nUnknown, "dvUnknown")?,
+        )
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    run(c, Call::SetRealInputDerivatives, |i| {
+        i.set_real_input_derivatives(
+            slice(vr, nvr, "vr")?,
+            slice(order, nvr, "order")?,
+            slice(value, nvr, "value")?,
+        )
+    })
+}
+
+/// # Safety
+/// Pointers are NULL or valid for `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    run(c, Call::GetRealOutputDerivatives, |i| {
+        i.get_real_output_derivatives(
+            slice(vr, nvr, "vr")?,
+            slice(order, nvr, "order")?,
+            slice_mut(value, nvr, "value")?,
+        )
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    run(c, Call::DoStep, |i| {
+        i.do_step(currentCommunicationPoint, communicationStepSize)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    run(c, Call::CancelStep, |i| i.cancel_step())
+}
+
+/// # Safety
+/// `value` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    run(c, Call::GetStatus, |i| {
+        i.get_status(s, out(value, "value")?)
+    })
+}
+
+/// # Safety
+/// `value` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    run(c, Call::GetRealStatus, |i| {
+        i.get_real_status(s, out(value, "value")?)
+    })
+}
+
+/// # Safety
+/// `value` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    run(c, Call::GetIntegerStatus, |i| {
+        i.get_integer_status(s, out(value, "value")?)
+    })
+}
+
+/// # Safety
+/// `value` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    run(c, Call::GetBooleanStatus, |i| {
+        i.get_boolean_status(s, out(value, "value")?)
+    })
+}
+
+/// # Safety
+/// `value` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    run(c, Call::GetStringStatus, |i| {
+        i.get_string_status(s, out(value, "value")?)
+    })
+}

@@ -1,0 +1,211 @@
+//! The FMI 2.0 co-simulation state machine (standard, section 4.2.4) as one
+//! table: which call is allowed in which state. Nothing else in the crate
+//! decides whether a call is legal in a state.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// States of a co-simulation slave. There is no `stepInProgress`: `fmi2DoStep`
+/// always completes before it returns (canRunAsynchronuously = false).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+impl State {
+    const fn bit(self) -> u16 {
+        1 << self as u16
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            State::Instantiated => "instantiated",
+            State::InitializationMode => "initializationMode",
+            State::StepComplete => "stepComplete",
+            State::StepFailed => "stepFailed",
+            State::StepCanceled => "stepCanceled",
+            State::Terminated => "terminated",
+            State::Error => "error",
+            State::Fatal => "fatal",
+        }
+    }
+}
+
+impl fmt::Display for State {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The functions that act on an instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Call {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+impl Call {
+    pub fn name(self) -> &'static str {
+        match self {
+            Call::SetDebugLogging => "fmi2SetDebugLogging",
+            Call::FreeInstance => "fmi2FreeInstance",
+            Call::SetupExperiment => "fmi2SetupExperiment",
+            Call::EnterInitializationMode => "fmi2EnterInitializationMode",
+            Call::ExitInitializationMode => "fmi2ExitInitializationMode",
+            Call::Terminate => "fmi2Terminate",
+            Call::Reset => "fmi2Reset",
+            Call::GetReal => "fmi2GetReal",
+            Call::GetInteger => "fmi2GetInteger",
+            Call::GetBoolean => "fmi2GetBoolean",
+            Call::GetString => "fmi2GetString",
+            Call::SetReal => "fmi2SetReal",
+            Call::SetInteger => "fmi2SetInteger",
+            Call::SetBoolean => "fmi2SetBoolean",
+            Call::SetString => "fmi2SetString",
+            Call::GetFMUstate => "fmi2GetFMUstate",
+            Call::SetFMUstate => "fmi2SetFMUstate",
+            Call::FreeFMUstate => "fmi2FreeFMUstate",
+            Call::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
+            Call::SerializeFMUstate => "fmi2SerializeFMUstate",
+            Call::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
+            Call::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+            Call::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+            Call::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+            Call::DoStep => "fmi2DoStep",
+            Call::CancelStep => "fmi2CancelStep",
+            Call::GetStatus => "fmi2GetStatus",
+            Call::GetRealStatus => "fmi2GetRealStatus",
+            Call::GetIntegerStatus => "fmi2GetIntegerStatus",
+            Call::GetBooleanStatus => "fmi2GetBooleanStatus",
+            Call::GetStringStatus => "fmi2GetStringStatus",
+        }
+    }
+}
+
+const INS: u16 = State::Instantiated.bit();
+const INI: u16 = State::InitializationMode.bit();
+const SC: u16 = State::StepComplete.bit();
+const SF: u16 = State::StepFailed.bit();
+const SX: u16 = State::StepCanceled.bit();
+const TRM: u16 = State::Terminated.bit();
+const ERR: u16 = State::Error.bit();
+const FAT: u16 = State::Fatal.bit();
+
+/// Everything but `fatal`.
+const RECOVERABLE: u16 = INS | INI | SC | SF | SX | TRM | ERR;
+/// Where variable values can be read (in stepFailed, stepCanceled and error for
+/// diagnosis only, as the standard says).
+const READABLE: u16 = INI | SC | SF | SX | TRM | ERR;
+
+/// The table. `fmi2FreeInstance` is also allowed in `fatal`: the memory is ours
+/// and a host must be able to release it.
+const fn allowed_states(call: Call) -> u16 {
+    match call {
+        Call::SetDebugLogging => RECOVERABLE,
+        Call::FreeInstance => RECOVERABLE | FAT,
+        Call::SetupExperiment => INS,
+        Call::EnterInitializationMode => INS,
+        Call::ExitInitializationMode => INI,
+        Call::Terminate => SC | SF,
+        Call::Reset => RECOVERABLE,
+        Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
+        // Which variables may be set in which of these states is the
+        // variables' business (causality and variability), checked per value.
+        Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => INS | INI | SC,
+        Call::GetFMUstate
+        | Call::SetFMUstate
+        | Call::FreeFMUstate
+        | Call::SerializedFMUstateSize
+        | Call::SerializeFMUstate
+        | Call::DeSerializeFMUstate => RECOVERABLE,
+        Call::GetDirectionalDerivative => READABLE,
+        Call::SetRealInputDerivatives => INS | INI | SC,
+        Call::GetRealOutputDerivatives => SC | SF | SX | TRM | ERR,
+        Call::DoStep => SC,
+        // Only in stepInProgress, which this FMU never enters.
+        Call::CancelStep => 0,
+        Call::GetStatus
+        | Call::GetRealStatus
+        | Call::GetIntegerStatus
+        | Call::GetBooleanStatus
+        | Call::GetStringStatus => SC | SF | SX | TRM,
+    }
+}
+
+/// Whether `call` is legal in `state`.
+pub fn allowed(call: Call, state: State) -> bool {
+    allowed_states(call) & state.bit() != 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn do_step_only_after_initialization() {
+        assert!(allowed(Call::DoStep, State::StepComplete));
+        for s in [
+            State::Instantiated,
+            State::InitializationMode,
+            State::Terminated,
+            State::Error,
+        ] {
+            assert!(!allowed(Call::DoStep, s));
+        }
+    }
+
+    #[test]
+    fn fatal_allows_only_free() {
+        assert!(allowed(Call::FreeInstance, State::Fatal));
+        assert!(!allowed(Call::Reset, State::Fatal));
+        assert!(!allowed(Call::GetReal, State::Fatal));
+    }
+
+    #[test]
+    fn error_allows_recovery() {
+        for c in [
+            Call::Reset,
+            Call::SetFMUstate,
+            Call::GetReal,
+            Call::FreeInstance,
+        ] {
+            assert!(allowed(c, State::Error), "{c:?}");
+        }
+    }
+}
