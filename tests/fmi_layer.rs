@@ -147,7 +147,7 @@ fn unknown_value_references() {
     let r = 1u32;
     let mut s: fmi2String = std::ptr::null();
     assert_eq!(unsafe { fmi2GetString(fmu.c, &r, 1, &mut s) }, fmi2Error);
-    assert!(fmu.last_error().contains("no String variables"));
+    assert!(fmu.last_error().contains("(u_d) is not a String variable"));
 }
 
 #[test]
