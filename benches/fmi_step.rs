@@ -1,1 +1,101 @@
-fn main() {}
+//! Cost of one communication step through the C ABI (set inputs, fmi2DoStep,
+//! get outputs) against the core's cost per sample (evaluate and commit both
+//! operators directly), on the same compensated triangle. Prints numbers;
+//! asserts nothing about time.
+
+use jiles_atherton::fmi::exports::*;
+use jiles_atherton::fmi::model_description::{vr, GUID};
+use jiles_atherton::fmi::types::*;
+use jiles_atherton::physics::{
+    Curve, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER,
+};
+use std::ffi::CString;
+use std::hint::black_box;
+use std::time::Instant;
+
+const STEPS: usize = 20_000;
+const H: f64 = 1e-4;
+
+fn u_d(i: usize) -> f64 {
+    let x = (i % 4000) as f64 / 4000.0;
+    3e5 * if x < 0.25 {
+        4.0 * x
+    } else if x < 0.75 {
+        2.0 - 4.0 * x
+    } else {
+        4.0 * x - 4.0
+    }
+}
+
+fn core_ns_per_sample() -> f64 {
+    let model = Model::new(PAPER, Curve::Ising).expect("paper parameters are valid");
+    let mut inverse =
+        Inverse::new(model, DEFAULT_TOLERANCE, DEFAULT_FIELD_LIMIT).expect("valid limit");
+    let mut forward = Forward::new(model, DEFAULT_TOLERANCE);
+    let start = Instant::now();
+    for i in 0..STEPS {
+        let e = inverse.evaluate(u_d(i)).expect("compensator");
+        let f = forward.evaluate(e.v).expect("actuator");
+        inverse.commit(e);
+        forward.commit(f);
+        black_box(forward.m());
+    }
+    start.elapsed().as_nanos() as f64 / STEPS as f64
+}
+
+fn fmi_ns_per_step() -> f64 {
+    let functions = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let guid = CString::new(GUID).expect("no NUL");
+    unsafe {
+        let c = fmi2Instantiate(
+            c"bench".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &functions,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        let series = vr::SERIES;
+        assert_eq!(fmi2SetBoolean(c, &series, 1, &fmi2True), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+        let input = vr::U_D;
+        let outputs = [vr::V, vr::M];
+        let mut values = [0.0; 2];
+        let start = Instant::now();
+        for i in 0..STEPS {
+            let u = u_d(i);
+            fmi2SetReal(c, &input, 1, &u);
+            fmi2DoStep(c, i as f64 * H, H, fmi2True);
+            fmi2GetReal(c, outputs.as_ptr(), 2, values.as_mut_ptr());
+            black_box(values);
+        }
+        let ns = start.elapsed().as_nanos() as f64 / STEPS as f64;
+        fmi2FreeInstance(c);
+        ns
+    }
+}
+
+fn main() {
+    // Warm up both paths once, then measure in one run.
+    core_ns_per_sample();
+    fmi_ns_per_step();
+    let core = core_ns_per_sample();
+    let fmi = fmi_ns_per_step();
+    println!("core (evaluate + commit, both operators): {core:10.1} ns/sample");
+    println!("FMI  (SetReal + DoStep + GetReal):        {fmi:10.1} ns/step");
+    println!(
+        "overhead of the FMI layer:                {:10.1} ns/step ({:.1}%)",
+        fmi - core,
+        100.0 * (fmi - core) / core
+    );
+}

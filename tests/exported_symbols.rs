@@ -61,7 +61,11 @@ fn only_fmi2_functions_are_exported() {
         .arg(&lib)
         .output()
         .expect("nm runs (binutils)");
-    assert!(out.status.success(), "nm failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "nm failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     let functions: Vec<&str> = text
         .lines()
@@ -72,8 +76,14 @@ fn only_fmi2_functions_are_exported() {
             matches!(kind, "T" | "t" | "W" | "i").then_some(name)
         })
         .collect();
-    let foreign: Vec<&&str> = functions.iter().filter(|n| !n.starts_with("fmi2")).collect();
-    assert!(foreign.is_empty(), "non-FMI functions exported: {foreign:?}");
+    let foreign: Vec<&&str> = functions
+        .iter()
+        .filter(|n| !n.starts_with("fmi2"))
+        .collect();
+    assert!(
+        foreign.is_empty(),
+        "non-FMI functions exported: {foreign:?}"
+    );
     for f in REQUIRED {
         assert!(functions.contains(&f), "{f} is not exported");
     }

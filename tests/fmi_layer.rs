@@ -14,7 +14,10 @@ use std::ffi::{CStr, CString};
 fn version_and_platform() {
     unsafe {
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
-        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(), "default");
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(),
+            "default"
+        );
     }
 }
 
@@ -22,14 +25,21 @@ fn version_and_platform() {
 fn wrong_guid_is_refused_with_a_message() {
     let (fmu, log) = Fmu::try_new("{not-the-guid}", fmi2CoSimulation);
     assert!(fmu.is_none());
-    assert!(log.iter().any(|m| m.status == fmi2Error && m.text.contains("does not match")), "{log:?}");
+    assert!(
+        log.iter()
+            .any(|m| m.status == fmi2Error && m.text.contains("does not match")),
+        "{log:?}"
+    );
 }
 
 #[test]
 fn model_exchange_is_refused() {
     let (fmu, log) = Fmu::try_new(GUID, fmi2ModelExchange);
     assert!(fmu.is_none());
-    assert!(log.iter().any(|m| m.text.contains("co-simulation only")), "{log:?}");
+    assert!(
+        log.iter().any(|m| m.text.contains("co-simulation only")),
+        "{log:?}"
+    );
 }
 
 #[test]
@@ -57,7 +67,15 @@ fn null_callbacks_give_null_and_null_logger_works() {
         componentEnvironment: std::ptr::null_mut(),
     };
     let c = unsafe {
-        fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &functions, 0, 1)
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &functions,
+            0,
+            1,
+        )
     };
     assert!(!c.is_null());
     // Errors are still reported through the status, silently.
@@ -71,7 +89,17 @@ fn null_or_empty_instance_name_is_refused() {
     let functions = callbacks(&log);
     let guid = CString::new(GUID).unwrap();
     for name in [std::ptr::null(), c"".as_ptr()] {
-        let c = unsafe { fmi2Instantiate(name, fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*functions, 0, 0) };
+        let c = unsafe {
+            fmi2Instantiate(
+                name,
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &*functions,
+                0,
+                0,
+            )
+        };
         assert!(c.is_null());
     }
     assert_eq!(log.borrow().len(), 2, "{:?}", log.borrow());
@@ -83,7 +111,10 @@ fn null_component_is_an_error_everywhere() {
     unsafe {
         assert_eq!(fmi2DoStep(n, 0.0, 1.0, 0), fmi2Error);
         assert_eq!(fmi2Reset(n), fmi2Error);
-        assert_eq!(fmi2GetReal(n, std::ptr::null(), 0, std::ptr::null_mut()), fmi2Error);
+        assert_eq!(
+            fmi2GetReal(n, std::ptr::null(), 0, std::ptr::null_mut()),
+            fmi2Error
+        );
         assert_eq!(fmi2SetFMUstate(n, std::ptr::null_mut()), fmi2Error);
         fmi2FreeInstance(n);
     }
@@ -93,7 +124,12 @@ fn null_component_is_an_error_everywhere() {
 fn wrong_state_is_an_error_and_reset_recovers() {
     let fmu = Fmu::new();
     assert_eq!(fmu.step(0.0, 1e-3), fmi2Error);
-    assert!(fmu.last_error().contains("fmi2DoStep: illegal call in state instantiated"), "{}", fmu.last_error());
+    assert!(
+        fmu.last_error()
+            .contains("fmi2DoStep: illegal call in state instantiated"),
+        "{}",
+        fmu.last_error()
+    );
     // Now in state error: only recovery calls.
     assert_eq!(fmu.enter(), fmi2Error);
     assert!(fmu.last_error().contains("illegal call in state error"));
@@ -102,7 +138,9 @@ fn wrong_state_is_an_error_and_reset_recovers() {
     assert_eq!(fmu.setup(), fmi2OK);
     assert_eq!(fmu.enter(), fmi2OK);
     assert_eq!(fmu.setup(), fmi2Error);
-    assert!(fmu.last_error().contains("fmi2SetupExperiment: illegal call in state initializationMode"));
+    assert!(fmu
+        .last_error()
+        .contains("fmi2SetupExperiment: illegal call in state initializationMode"));
 }
 
 #[test]
@@ -118,15 +156,31 @@ fn null_argument_pointers_are_named() {
     let r = vr::MS;
     fmu.setup();
     fmu.enter();
-    assert_eq!(unsafe { fmi2GetReal(fmu.c, &r, 1, std::ptr::null_mut()) }, fmi2Error);
-    assert!(fmu.last_error().contains("value is NULL"), "{}", fmu.last_error());
+    assert_eq!(
+        unsafe { fmi2GetReal(fmu.c, &r, 1, std::ptr::null_mut()) },
+        fmi2Error
+    );
+    assert!(
+        fmu.last_error().contains("value is NULL"),
+        "{}",
+        fmu.last_error()
+    );
     unsafe { fmi2Reset(fmu.c) };
-    assert_eq!(unsafe { fmi2SetReal(fmu.c, std::ptr::null(), 1, &1.0) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetReal(fmu.c, std::ptr::null(), 1, &1.0) },
+        fmi2Error
+    );
     assert!(fmu.last_error().contains("vr is NULL"));
     unsafe { fmi2Reset(fmu.c) };
     // Zero elements need no arrays.
-    assert_eq!(unsafe { fmi2SetReal(fmu.c, std::ptr::null(), 0, std::ptr::null()) }, fmi2OK);
-    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, std::ptr::null_mut()) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetReal(fmu.c, std::ptr::null(), 0, std::ptr::null()) },
+        fmi2OK
+    );
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.c, std::ptr::null_mut()) },
+        fmi2Error
+    );
     assert!(fmu.last_error().contains("FMUstate is NULL"));
 }
 
@@ -134,13 +188,21 @@ fn null_argument_pointers_are_named() {
 fn unknown_value_references() {
     let fmu = Fmu::new();
     assert_eq!(fmu.set_real(&[999], &[1.0]), fmi2Error);
-    assert!(fmu.last_error().contains("unknown value reference 999"), "{}", fmu.last_error());
+    assert!(
+        fmu.last_error().contains("unknown value reference 999"),
+        "{}",
+        fmu.last_error()
+    );
     unsafe { fmi2Reset(fmu.c) };
     fmu.setup();
     fmu.enter();
     // A Boolean's reference through the Real functions.
     assert_eq!(fmu.get_real(vr::SERIES).0, fmi2Error);
-    assert!(fmu.last_error().contains("(series) is not a Real variable"), "{}", fmu.last_error());
+    assert!(
+        fmu.last_error().contains("(series) is not a Real variable"),
+        "{}",
+        fmu.last_error()
+    );
     unsafe { fmi2Reset(fmu.c) };
     fmu.setup();
     fmu.enter();
@@ -155,7 +217,11 @@ fn non_finite_inputs_are_refused() {
     for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let fmu = Fmu::new();
         assert_eq!(fmu.set_real(&[vr::U_D], &[x]), fmi2Error);
-        assert!(fmu.last_error().contains("input u_d"), "{}", fmu.last_error());
+        assert!(
+            fmu.last_error().contains("input u_d"),
+            "{}",
+            fmu.last_error()
+        );
         assert_eq!(fmu.real(vr::U_D), 0.0);
     }
 }
@@ -176,7 +242,11 @@ fn invalid_parameters_name_the_condition_and_keep_the_old_value() {
         fmu.enter();
         let old = fmu.real(r);
         assert_eq!(fmu.set_real(&[r], &[x]), fmi2Error);
-        assert!(fmu.last_error().contains(expected), "{} vs {expected}", fmu.last_error());
+        assert!(
+            fmu.last_error().contains(expected),
+            "{} vs {expected}",
+            fmu.last_error()
+        );
         assert_eq!(fmu.real(r), old);
     }
 }
@@ -191,7 +261,12 @@ fn set_real_is_all_or_nothing() {
     fmu.setup();
     fmu.enter();
     // alpha*Ms/a = 2 alone would be refused; with a larger a in the same call it is valid.
-    assert_eq!(fmu.set_real(&[vr::ALPHA, vr::A], &[0.4, 4e5]), fmi2OK, "{}", fmu.last_error());
+    assert_eq!(
+        fmu.set_real(&[vr::ALPHA, vr::A], &[0.4, 4e5]),
+        fmi2OK,
+        "{}",
+        fmu.last_error()
+    );
     assert_eq!(fmu.real(vr::ALPHA), 0.4);
     assert_eq!(fmu.real(vr::A), 4e5);
 }
@@ -207,12 +282,20 @@ fn outputs_cannot_be_set() {
 fn anhysteretic_items_and_their_alpha_bound() {
     let fmu = Fmu::new();
     assert_eq!(fmu.set_integer(vr::ANHYSTERETIC, 3), fmi2Error);
-    assert!(fmu.last_error().contains("must be 1 (Ising) or 2 (Langevin)"));
+    assert!(fmu
+        .last_error()
+        .contains("must be 1 (Ising) or 2 (Langevin)"));
     unsafe { fmi2Reset(fmu.c) };
     // alpha*Ms/a = 2: invalid for Ising, valid for Langevin (2/3 < 1).
-    assert_eq!(fmu.set_integer(vr::ANHYSTERETIC, items::ANHYSTERETIC_LANGEVIN), fmi2OK);
+    assert_eq!(
+        fmu.set_integer(vr::ANHYSTERETIC, items::ANHYSTERETIC_LANGEVIN),
+        fmi2OK
+    );
     assert_eq!(fmu.set_real(&[vr::ALPHA], &[2.0 * 1.5e5 / 7.65e5]), fmi2OK);
-    assert_eq!(fmu.set_integer(vr::ANHYSTERETIC, items::ANHYSTERETIC_ISING), fmi2Error);
+    assert_eq!(
+        fmu.set_integer(vr::ANHYSTERETIC, items::ANHYSTERETIC_ISING),
+        fmi2Error
+    );
     assert!(fmu.last_error().contains("alpha"), "{}", fmu.last_error());
     let mut x = 0;
     let r = vr::ANHYSTERETIC;
@@ -236,17 +319,31 @@ fn fixed_parameters_can_be_set_in_initialization_mode() {
 fn debug_logging_categories() {
     let fmu = Fmu::new();
     let bad = [c"logNonsense".as_ptr()];
-    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, 1, 1, bad.as_ptr()) }, fmi2Error);
-    assert!(fmu.last_error().contains("unknown log category \"logNonsense\""));
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(fmu.c, 1, 1, bad.as_ptr()) },
+        fmi2Error
+    );
+    assert!(fmu
+        .last_error()
+        .contains("unknown log category \"logNonsense\""));
     unsafe { fmi2Reset(fmu.c) };
     let calls = [c"logCalls".as_ptr()];
-    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, 0, 1, calls.as_ptr()) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(fmu.c, 0, 1, calls.as_ptr()) },
+        fmi2OK
+    );
     fmu.clear_log();
     fmu.setup();
     assert!(fmu.messages().iter().all(|m| m.category != "logCalls"));
-    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, 1, 0, std::ptr::null()) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(fmu.c, 1, 0, std::ptr::null()) },
+        fmi2OK
+    );
     fmu.enter();
-    assert!(fmu.messages().iter().any(|m| m.category == "logCalls" && m.text == "fmi2EnterInitializationMode"));
+    assert!(fmu
+        .messages()
+        .iter()
+        .any(|m| m.category == "logCalls" && m.text == "fmi2EnterInitializationMode"));
 }
 
 #[test]
@@ -266,13 +363,19 @@ fn status_functions() {
     let fmu = Fmu::new();
     let mut s = fmi2OK;
     // Not before the first step.
-    assert_eq!(unsafe { fmi2GetStatus(fmu.c, fmi2DoStepStatus, &mut s) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2GetStatus(fmu.c, fmi2DoStepStatus, &mut s) },
+        fmi2Error
+    );
 }
 
 #[test]
 fn fmu_state_round_trip_before_initialization() {
     let fmu = Fmu::new();
-    assert_eq!(fmu.set_real(&[vr::MS, vr::K, vr::U_D], &[6.1e5, 4321.5, 0.1 + 0.2]), fmi2OK);
+    assert_eq!(
+        fmu.set_real(&[vr::MS, vr::K, vr::U_D], &[6.1e5, 4321.5, 0.1 + 0.2]),
+        fmi2OK
+    );
     let state = fmu.get_state();
     let bytes = fmu.serialize(state);
 
@@ -320,8 +423,11 @@ fn corrupt_truncated_and_foreign_buffers_are_refused() {
     let last = c.len() - 1;
     c[last] ^= 0x40;
     assert!(expect_refused(&c, "corrupt").contains("checksum"));
-    assert!(expect_refused(b"PK\x03\x04 this is some other file entirely, long enough for a header", "foreign")
-        .contains("magic"));
+    assert!(expect_refused(
+        b"PK\x03\x04 this is some other file entirely, long enough for a header",
+        "foreign"
+    )
+    .contains("magic"));
     let mut v = bytes.clone();
     v[8] = 9;
     assert!(expect_refused(&v, "version").contains("format version 9"));
@@ -362,11 +468,23 @@ fn serialize_buffer_of_the_wrong_size_is_refused() {
 #[test]
 fn tolerance_outside_the_range_is_clamped_with_a_warning() {
     let fmu = Fmu::new();
-    assert_eq!(unsafe { fmi2SetupExperiment(fmu.c, 1, 1e-30, 0.0, 0, 0.0) }, fmi2Warning);
-    assert!(fmu.messages().iter().any(|m| m.status == fmi2Warning && m.text.contains("tolerance")));
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(fmu.c, 1, 1e-30, 0.0, 0, 0.0) },
+        fmi2Warning
+    );
+    assert!(fmu
+        .messages()
+        .iter()
+        .any(|m| m.status == fmi2Warning && m.text.contains("tolerance")));
     unsafe { fmi2Reset(fmu.c) };
-    assert_eq!(unsafe { fmi2SetupExperiment(fmu.c, 1, -1.0, 0.0, 0, 0.0) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(fmu.c, 1, -1.0, 0.0, 0, 0.0) },
+        fmi2Error
+    );
     unsafe { fmi2Reset(fmu.c) };
-    assert_eq!(unsafe { fmi2SetupExperiment(fmu.c, 0, 0.0, 1.0, 1, 0.5) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(fmu.c, 0, 0.0, 1.0, 1, 0.5) },
+        fmi2Error
+    );
     assert!(fmu.last_error().contains("before startTime"));
 }

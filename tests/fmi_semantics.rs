@@ -12,7 +12,11 @@ const H: f64 = 1e-3;
 
 fn stepped(fmu: &Fmu, t: &mut f64) {
     let s = fmu.step(*t, H);
-    assert!(s == fmi2OK || s == fmi2Warning, "step at {t}: {}", fmu.last_error());
+    assert!(
+        s == fmi2OK || s == fmi2Warning,
+        "step at {t}: {}",
+        fmu.last_error()
+    );
     *t += H;
 }
 
@@ -43,7 +47,10 @@ fn outputs_after_a_step_are_the_values_at_its_end() {
     // a: H held at 2e4 over the step; b: H moves from 0 to 2e4 linearly.
     a.set_real(&[vr::H], &[2e4]);
     let (r, o, d) = (vr::H, 1, 2e4 / H);
-    assert_eq!(unsafe { fmi2SetRealInputDerivatives(b.c, &r, 1, &o, &d) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetRealInputDerivatives(b.c, &r, 1, &o, &d) },
+        fmi2OK
+    );
     assert_eq!(a.step(0.0, H), fmi2OK);
     assert_eq!(b.step(0.0, H), fmi2OK);
     assert_eq!(b.real(vr::H), 2e4);
@@ -60,7 +67,12 @@ fn communication_point_and_step_size_are_checked() {
     let mut t = 0.0;
     stepped(&fmu, &mut t);
     assert_eq!(fmu.step(5.0, H), fmi2Error);
-    assert!(fmu.last_error().contains("is not the end of the previous step"), "{}", fmu.last_error());
+    assert!(
+        fmu.last_error()
+            .contains("is not the end of the previous step"),
+        "{}",
+        fmu.last_error()
+    );
 
     let fmu = Fmu::new();
     fmu.initialize();
@@ -117,7 +129,11 @@ fn unreachable_u_d_warns_once_and_saturates() {
     assert_eq!(fmu.step(0.0, H), fmi2Warning);
     assert_eq!(fmu.real(vr::V), 2e4);
     assert_eq!(fmu.step(H, H), fmi2OK);
-    let warnings = fmu.messages().iter().filter(|m| m.status == fmi2Warning).count();
+    let warnings = fmu
+        .messages()
+        .iter()
+        .filter(|m| m.status == fmi2Warning)
+        .count();
     assert_eq!(warnings, 1);
     // Leaving and re-entering is a new excursion.
     fmu.set_real(&[vr::U_D], &[0.0]);
@@ -143,7 +159,14 @@ fn series_mode_tracks_u_d_without_delay() {
     for i in 0..400 {
         // Triangle 0 -> 3e5 -> -3e5 -> 0.
         let x = i as f64 / 400.0;
-        let u = 3e5 * if x < 0.25 { 4.0 * x } else if x < 0.75 { 2.0 - 4.0 * x } else { 4.0 * x - 4.0 };
+        let u = 3e5
+            * if x < 0.25 {
+                4.0 * x
+            } else if x < 0.75 {
+                2.0 - 4.0 * x
+            } else {
+                4.0 * x - 4.0
+            };
         fmu.set_real(&[vr::U_D, vr::H], &[u, 9e9]);
         stepped(&fmu, &mut t);
         worst = worst.max((fmu.real(vr::M) - u).abs());
@@ -241,20 +264,33 @@ fn directional_and_output_derivatives() {
 
     let (refs, orders, ders) = ([vr::H, vr::U_D], [1, 1], [1e6, 2e6]);
     assert_eq!(
-        unsafe { fmi2SetRealInputDerivatives(fmu.c, refs.as_ptr(), 2, orders.as_ptr(), ders.as_ptr()) },
+        unsafe {
+            fmi2SetRealInputDerivatives(fmu.c, refs.as_ptr(), 2, orders.as_ptr(), ders.as_ptr())
+        },
         fmi2OK
     );
     let mut out = [0.0; 2];
     let (o_refs, o_orders) = ([vr::M, vr::V], [1, 1]);
     assert_eq!(
-        unsafe { fmi2GetRealOutputDerivatives(fmu.c, o_refs.as_ptr(), 2, o_orders.as_ptr(), out.as_mut_ptr()) },
+        unsafe {
+            fmi2GetRealOutputDerivatives(
+                fmu.c,
+                o_refs.as_ptr(),
+                2,
+                o_orders.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        },
         fmi2OK
     );
     assert!((out[0] - dm_dh * 1e6).abs() <= 1e-12 * out[0].abs());
     assert!((out[1] - dv_du * 2e6).abs() <= 1e-12 * out[1].abs());
     let bad = 2;
     let r = vr::M;
-    assert_eq!(unsafe { fmi2GetRealOutputDerivatives(fmu.c, &r, 1, &bad, out.as_mut_ptr()) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2GetRealOutputDerivatives(fmu.c, &r, 1, &bad, out.as_mut_ptr()) },
+        fmi2Error
+    );
     assert!(fmu.last_error().contains("maxOutputDerivativeOrder is 1"));
 }
 
@@ -265,16 +301,28 @@ fn status_after_steps() {
     let mut t = 0.0;
     stepped(&fmu, &mut t);
     let mut s = fmi2Error;
-    assert_eq!(unsafe { fmi2GetStatus(fmu.c, fmi2DoStepStatus, &mut s) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetStatus(fmu.c, fmi2DoStepStatus, &mut s) },
+        fmi2OK
+    );
     assert_eq!(s, fmi2OK);
     let mut last = 0.0;
-    assert_eq!(unsafe { fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut last) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut last) },
+        fmi2OK
+    );
     assert_eq!(last, H);
     let mut b = fmi2True;
-    assert_eq!(unsafe { fmi2GetBooleanStatus(fmu.c, fmi2Terminated, &mut b) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetBooleanStatus(fmu.c, fmi2Terminated, &mut b) },
+        fmi2OK
+    );
     assert_eq!(b, fmi2False);
     let mut i = 0;
-    assert_eq!(unsafe { fmi2GetIntegerStatus(fmu.c, fmi2DoStepStatus, &mut i) }, fmi2Discard);
+    assert_eq!(
+        unsafe { fmi2GetIntegerStatus(fmu.c, fmi2DoStepStatus, &mut i) },
+        fmi2Discard
+    );
     assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
     assert_eq!(fmu.step(t, H), fmi2Error);
 }

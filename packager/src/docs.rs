@@ -5,7 +5,10 @@
 use crate::interface;
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 pub fn render(xml: &str, template: &str) -> Result<String, String> {
@@ -13,11 +16,14 @@ pub fn render(xml: &str, template: &str) -> Result<String, String> {
     let doc = roxmltree::Document::parse(xml).map_err(|e| format!("model description: {e}"))?;
     let mut rows = String::new();
     for v in &iface.variables {
-        let sv = doc
-            .descendants()
-            .find(|n| n.has_tag_name("ScalarVariable") && n.attribute("name") == Some(v.name.as_str()));
+        let sv = doc.descendants().find(|n| {
+            n.has_tag_name("ScalarVariable") && n.attribute("name") == Some(v.name.as_str())
+        });
         let description = sv.and_then(|n| n.attribute("description")).unwrap_or("");
-        let ty = v.declared_type.clone().unwrap_or_else(|| v.base_type.clone());
+        let ty = v
+            .declared_type
+            .clone()
+            .unwrap_or_else(|| v.base_type.clone());
         rows.push_str(&format!(
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             escape(&v.name),

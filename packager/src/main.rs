@@ -21,7 +21,10 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const DEFAULT_XML: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/modelDescription.xml");
+const DEFAULT_XML: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../modelDescription/modelDescription.xml"
+);
 
 fn main() -> ExitCode {
     match run(std::env::args().skip(1).collect()) {
@@ -59,14 +62,20 @@ fn read(path: &PathBuf) -> Result<String, String> {
 }
 
 fn run(args: Vec<String>) -> Result<(), String> {
-    let (command, rest) = args.split_first().ok_or("usage: jiles-atherton-packager xml|fmu [options]")?;
+    let (command, rest) = args
+        .split_first()
+        .ok_or("usage: jiles-atherton-packager xml|fmu [options]")?;
     match command.as_str() {
         "xml" => {
             let opts = options(rest, &["out", "params", "source"])?;
-            let source = opts.get("source").map(PathBuf::from).unwrap_or_else(|| DEFAULT_XML.into());
+            let source = opts
+                .get("source")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| DEFAULT_XML.into());
             let mut xml = read(&source)?;
             if let Some(p) = opts.get("params") {
-                let starts = params::load(&read(&PathBuf::from(p))?).map_err(|e| format!("{p}: {e}"))?;
+                let starts =
+                    params::load(&read(&PathBuf::from(p))?).map_err(|e| format!("{p}: {e}"))?;
                 xml = params::rewrite_starts(&xml, &starts)?;
             }
             let xml = params::with_matching_guid(&xml)?;
@@ -78,7 +87,8 @@ fn run(args: Vec<String>) -> Result<(), String> {
             let xml = read(&required(&opts, "xml")?)?;
             let template = read(&required(&opts, "template")?)?;
             let lib_path = required(&opts, "lib")?;
-            let lib = std::fs::read(&lib_path).map_err(|e| format!("cannot read {}: {e}", lib_path.display()))?;
+            let lib = std::fs::read(&lib_path)
+                .map_err(|e| format!("cannot read {}: {e}", lib_path.display()))?;
             let html = docs::render(&xml, &template)?;
             archive::write(&required(&opts, "out")?, &xml, &lib, &html)
         }

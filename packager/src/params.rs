@@ -16,7 +16,9 @@ pub fn load(json: &str) -> Result<Starts, String> {
     let obj = value.as_object().ok_or("must be a JSON object")?;
     for key in obj.keys() {
         if !["Ms", "a", "alpha", "k", "c", "anhysteretic"].contains(&key.as_str()) {
-            return Err(format!("unknown key \"{key}\" (allowed: Ms, a, alpha, k, c, anhysteretic)"));
+            return Err(format!(
+                "unknown key \"{key}\" (allowed: Ms, a, alpha, k, c, anhysteretic)"
+            ));
         }
     }
     let number = |k: &str| {
@@ -36,7 +38,11 @@ pub fn load(json: &str) -> Result<Starts, String> {
         None => None,
         Some(Value::String(s)) if s == "Ising" => Some(Curve::Ising),
         Some(Value::String(s)) if s == "Langevin" => Some(Curve::Langevin),
-        Some(other) => return Err(format!("\"anhysteretic\" must be \"Ising\" or \"Langevin\", not {other}")),
+        Some(other) => {
+            return Err(format!(
+                "\"anhysteretic\" must be \"Ising\" or \"Langevin\", not {other}"
+            ))
+        }
     };
     Model::new(raw, curve.unwrap_or(Curve::Ising)).map_err(|e| e.to_string())?;
     // `{:?}` of an f64 is its shortest round-trip form.
@@ -110,9 +116,16 @@ mod tests {
     fn fitted_values_are_written_and_the_guid_follows() {
         let starts = load(r#"{"Ms": 8e5, "a": 1.2e5, "alpha": 0.05, "k": 4000, "c": 0.2, "anhysteretic": "Langevin"}"#)
             .expect("valid");
-        let xml = with_matching_guid(&rewrite_starts(XML, &starts).expect("rewrites")).expect("guid");
+        let xml =
+            with_matching_guid(&rewrite_starts(XML, &starts).expect("rewrites")).expect("guid");
         let iface = interface::parse(&xml).expect("parses");
-        let start = |n: &str| iface.variables.iter().find(|v| v.name == n).and_then(|v| v.start.clone());
+        let start = |n: &str| {
+            iface
+                .variables
+                .iter()
+                .find(|v| v.name == n)
+                .and_then(|v| v.start.clone())
+        };
         assert_eq!(start("Ms").as_deref(), Some("800000.0"));
         assert_eq!(start("anhysteretic").as_deref(), Some("2"));
         assert_eq!(iface.guid, interface::expected_guid(&xml).expect("hash"));
@@ -122,9 +135,17 @@ mod tests {
     #[test]
     fn invalid_files_are_refused() {
         assert!(load("[]").is_err());
-        assert!(load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1}"#).unwrap_err().contains("\"c\" is missing"));
-        assert!(load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 1.5}"#).unwrap_err().contains("0 <= c < 1"));
-        assert!(load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 0, "kk": 2}"#).unwrap_err().contains("unknown key"));
+        assert!(load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1}"#)
+            .unwrap_err()
+            .contains("\"c\" is missing"));
+        assert!(load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 1.5}"#)
+            .unwrap_err()
+            .contains("0 <= c < 1"));
+        assert!(
+            load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 0, "kk": 2}"#)
+                .unwrap_err()
+                .contains("unknown key")
+        );
         assert!(load(r#"{"Ms": "1", "a": 1, "alpha": 0, "k": 1, "c": 0}"#).is_err());
     }
 }

@@ -114,7 +114,9 @@ impl Fmu {
     }
 
     pub fn new() -> Fmu {
-        Fmu::try_new(GUID, fmi2CoSimulation).0.expect("instantiates")
+        Fmu::try_new(GUID, fmi2CoSimulation)
+            .0
+            .expect("instantiates")
     }
 
     pub fn messages(&self) -> Vec<Message> {
@@ -178,7 +180,11 @@ impl Fmu {
         assert_eq!(self.setup(), fmi2OK);
         assert_eq!(self.enter(), fmi2OK);
         let s = self.exit();
-        assert!(s == fmi2OK || s == fmi2Warning, "exit: {}", self.last_error());
+        assert!(
+            s == fmi2OK || s == fmi2Warning,
+            "exit: {}",
+            self.last_error()
+        );
     }
 
     pub fn step(&self, t: f64, h: f64) -> fmi2Status {
@@ -187,13 +193,21 @@ impl Fmu {
 
     pub fn get_state(&self) -> fmi2FMUstate {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut s) }, fmi2OK, "{}", self.last_error());
+        assert_eq!(
+            unsafe { fmi2GetFMUstate(self.c, &mut s) },
+            fmi2OK,
+            "{}",
+            self.last_error()
+        );
         s
     }
 
     pub fn serialize(&self, state: fmi2FMUstate) -> Vec<u8> {
         let mut n = 0usize;
-        assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut n) }, fmi2OK);
+        assert_eq!(
+            unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut n) },
+            fmi2OK
+        );
         let mut buf = vec![0u8; n];
         assert_eq!(
             unsafe { fmi2SerializeFMUstate(self.c, state, buf.as_mut_ptr() as *mut fmi2Byte, n) },
@@ -205,7 +219,12 @@ impl Fmu {
     pub fn deserialize(&self, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
         let st = unsafe {
-            fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
+            fmi2DeSerializeFMUstate(
+                self.c,
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len(),
+                &mut s,
+            )
         };
         (st, s)
     }
