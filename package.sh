@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the release library and assembles target/fmu/JilesAtherton.fmu.
 #
-#   ./package.sh [PARAMS.json]
+#   ./package.sh [--params PARAMS.json] [--output FILE.fmu]
+#   ./package.sh [PARAMS.json]            (same as --params)
 #
 # PARAMS.json (optional) holds fitted parameters {"Ms":…, "a":…, "alpha":…,
 # "k":…, "c":…[, "anhysteretic": "Ising"|"Langevin"]}: they become the start
@@ -12,7 +13,19 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
-PARAMS="${1:-}"
+PARAMS=""
+OUTPUT=""
+while (($#)); do
+  case "$1" in
+    --params) PARAMS="${2:?--params needs a file}"; shift 2 ;;
+    --output) OUTPUT="${2:?--output needs a file}"; shift 2 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -*) echo "package.sh: unknown option $1" >&2; exit 2 ;;
+    *) PARAMS="$1"; shift ;;
+  esac
+done
+if [[ -n "$PARAMS" ]]; then PARAMS="$(cd "$OLDPWD" 2>/dev/null; realpath "$PARAMS")"; fi
+if [[ -n "$OUTPUT" ]]; then OUTPUT="$(cd "$OLDPWD" 2>/dev/null; realpath -m "$OUTPUT")"; fi
 OUT="$CARGO_TARGET_DIR/fmu"
 STAGE="$OUT/stage"
 mkdir -p "$STAGE"
@@ -33,4 +46,10 @@ fi
   --lib "$CARGO_TARGET_DIR/release/libjiles_atherton.so" \
   --template docs/index.html.in \
   --out "$OUT/JilesAtherton.fmu"
-echo "$OUT/JilesAtherton.fmu"
+if [[ -n "$OUTPUT" ]]; then
+  mkdir -p "$(dirname "$OUTPUT")"
+  cp "$OUT/JilesAtherton.fmu" "$OUTPUT"
+  echo "$OUTPUT"
+else
+  echo "$OUT/JilesAtherton.fmu"
+fi

@@ -77,7 +77,7 @@ mod tests {
         assert_eq!(start::C, PAPER.c);
         assert_eq!(start::V_MAX, DEFAULT_FIELD_LIMIT);
         assert_eq!(start::ANHYSTERETIC, items::ANHYSTERETIC_ISING);
-        assert!(!start::SERIES);
+        const { assert!(!start::SERIES) };
         assert_eq!(start::U_D, 0.0);
         assert_eq!(start::H, 0.0);
     }

@@ -397,11 +397,17 @@ impl Simulation {
         let saturated = eval.inverse.saturated;
         let pole = eval.inverse.pole || eval.forward.pole;
         let (u_d, v) = (self.inputs.u_d, eval.inverse.v);
+        // Evaluating the committed state at the same inputs moves nothing: the
+        // step's own evaluation is that result, so outputs read after the step
+        // need no second evaluation.
+        let mut settled = eval.clone();
+        settled.inverse.pole = false;
+        settled.forward.pole = false;
         if let Some(ops) = &mut self.committed {
             ops.inverse.commit(eval.inverse);
             ops.forward.commit(eval.forward);
         }
-        self.cache = None;
+        self.cache = Some(settled);
         if pole && !self.pole {
             log.event(&format!(
                 "t = {}: the susceptibility reached its pole; the pole rule keeps it finite",
