@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The project's test command: sets up the machine (scripts/setup.sh), then runs
+# every check. Exits non-zero when any of them fails.
+#
+#   1. formatting and lints (cargo fmt --check, cargo clippy -D warnings)
+#   2. the Rust test suites (cargo test): physics against independent
+#      references, the FMI layer through its C ABI, the fitter
+#   3. packaging (package.sh) and the C harness against the official FMI 2.0
+#      headers, under valgrind
+#   4. the Python suite (pytest) on the packaged FMU: fmpy validate, fmutool,
+#      results against the independent Python reference, importers
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "setup"
+scripts/setup.sh
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy"
+cargo clippy --all-targets -- -D warnings
+
+step "cargo test"
+cargo test
+
+step "package the FMU"
+./package.sh
+
+step "C harness under valgrind"
+tests/c/run.sh
+
+step "Python suite"
+.venv/bin/python -m pytest tests/python -q -p no:cacheprovider
