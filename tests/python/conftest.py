@@ -1,0 +1,310 @@
+"""Shared fixtures and helpers for the FMU tests.
+
+The FMU under test is taken from the environment variable JA_FMU, by default
+<repo>/target/fmu/JilesAtherton.fmu (written by ./package.sh). A missing FMU
+is a test failure, never a skip.
+
+Time semantics used throughout (MODEL.md, "Time semantics in the FMU"):
+with held inputs, the outputs after fmi2DoStep(t, h) are the operators
+evaluated at the inputs set at t (so the output row at t + h belongs to the
+input sample at t); with input derivatives d the outputs after the step are
+the operators at input(t) + d*h.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import reference as R
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+DEFAULT_FMU = REPO / "target" / "fmu" / "JilesAtherton.fmu"
+
+MS = R.PAPER["Ms"]
+#: acceptance band of every result comparison
+TOL = 1e-6 * MS
+
+#: value references, as in the model description (checked by the compliance tests)
+VR = dict(u_d=1, H=2, v=3, M=4, Ms=5, a=6, alpha=7, k=8, c=9, v_max=10, anhysteretic=11, series=12)
+REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max")
+CURVE_OF = {1: "ising", 2: "langevin"}
+
+STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+
+def fmu_file() -> Path:
+    return Path(os.environ.get("JA_FMU", str(DEFAULT_FMU)))
+
+
+@pytest.fixture(scope="session")
+def fmu_path() -> Path:
+    p = fmu_file()
+    if not p.is_file():
+        pytest.fail(
+            f"FMU not found: {p} (build it with ./package.sh, or point JA_FMU at an FMU)",
+            pytrace=False,
+        )
+    return p
+
+
+@pytest.fixture(scope="session")
+def model_description(fmu_path):
+    from fmpy import read_model_description
+
+    return read_model_description(str(fmu_path))
+
+
+@pytest.fixture(scope="session")
+def unzipdir(fmu_path):
+    from fmpy import extract
+
+    d = extract(str(fmu_path))
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture
+def workdir():
+    d = tempfile.mkdtemp(prefix="ja-test-")
+    yield Path(d)
+    shutil.rmtree(d, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------
+# log capture
+
+
+class Log:
+    """Collects the FMU's log messages (fmi2CallbackLogger)."""
+
+    def __init__(self):
+        self.messages = []  # (status, category, message)
+
+    def __call__(self, component, instance_name, status, category, message):
+        self.messages.append(
+            (int(status), (category or b"").decode("utf-8", "replace"), (message or b"").decode("utf-8", "replace"))
+        )
+
+    def complaints(self, min_status=1):
+        """Messages with status WARNING or worse."""
+        return [m for m in self.messages if m[0] >= min_status]
+
+    def format(self, msgs=None):
+        msgs = self.messages if msgs is None else msgs
+        return "\n".join(f"[{STATUS[s] if 0 <= s < len(STATUS) else s}] {c}: {m}" for s, c, m in msgs)
+
+    def assert_clean(self):
+        bad = self.complaints()
+        assert not bad, "the FMU logged warnings/errors:\n" + self.format(bad)
+
+
+# --------------------------------------------------------------------------
+# driving one FMU2Slave sample by sample
+
+
+class Slave:
+    """One co-simulation instance of the FMU, driven step by step.
+
+    `params` may hold Ms, a, alpha, k, c, v_max (Real), `anhysteretic`
+    (1 Ising, 2 Langevin) and `series` (bool); they are set before
+    initialization. Inputs u_d and H at the start time are set in
+    initialization mode.
+    """
+
+    def __init__(self, unzipdir, model_description, params=None, u_d=0.0, H=0.0, start_time=0.0,
+                 name="ja", debug_logging=False):
+        from fmpy.simulation import instantiate_fmu
+
+        self.log = Log()
+        self.md = model_description
+        self.fmu = instantiate_fmu(unzipdir, model_description, "CoSimulation",
+                                   debug_logging=debug_logging, logger=self.log)
+        self.t = float(start_time)
+        f = self.fmu
+        f.setupExperiment(startTime=self.t)
+        params = dict(params or {})
+        f.enterInitializationMode()
+        self.set_params(**params)
+        f.setReal([VR["u_d"], VR["H"]], [float(u_d), float(H)])
+        f.exitInitializationMode()
+        self.closed = False
+
+    # ---- values
+
+    def set_params(self, **params):
+        f = self.fmu
+        for name, value in params.items():
+            if name in REAL_PARAMS:
+                f.setReal([VR[name]], [float(value)])
+            elif name == "anhysteretic":
+                f.setInteger([VR[name]], [int(value)])
+            elif name == "series":
+                f.setBoolean([VR[name]], [bool(value)])
+            else:
+                raise KeyError(name)
+
+    def set(self, u_d=None, H=None):
+        if u_d is not None:
+            self.fmu.setReal([VR["u_d"]], [float(u_d)])
+        if H is not None:
+            self.fmu.setReal([VR["H"]], [float(H)])
+
+    def set_der(self, u_d=None, H=None):
+        vrs, ders = [], []
+        if u_d is not None:
+            vrs.append(VR["u_d"]); ders.append(float(u_d))
+        if H is not None:
+            vrs.append(VR["H"]); ders.append(float(H))
+        self.fmu.setRealInputDerivatives(vrs, [1] * len(vrs), ders)
+
+    def outputs(self):
+        """(v, M) now."""
+        v, M = self.fmu.getReal([VR["v"], VR["M"]])
+        return v, M
+
+    def get(self, name):
+        return self.fmu.getReal([VR[name]])[0]
+
+    def output_derivatives(self):
+        """(dv/dt, dM/dt) now."""
+        return tuple(self.fmu.getRealOutputDerivatives([VR["v"], VR["M"]], [1, 1]))
+
+    def step(self, h):
+        self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=float(h))
+        self.t += float(h)
+        return self.outputs()
+
+    def run(self, h, u_d=None, H=None, du_d=None, dH=None):
+        """For each sample n: set the inputs (and derivatives) at t_n, doStep(t_n, h),
+        read (v, M). Returns arrays v, M of the outputs after each step."""
+        n = len(u_d if u_d is not None else H)
+        v, M = np.empty(n), np.empty(n)
+        for i in range(n):
+            self.set(None if u_d is None else u_d[i], None if H is None else H[i])
+            if du_d is not None or dH is not None:
+                self.set_der(None if du_d is None else du_d[i], None if dH is None else dH[i])
+            v[i], M[i] = self.step(h)
+        return v, M
+
+    def close(self):
+        if not self.closed:
+            self.closed = True
+            self.fmu.terminate()
+            self.fmu.freeInstance()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+@pytest.fixture
+def slave(unzipdir, model_description):
+    """Factory: slave(params=..., u_d=..., H=...) -> Slave; all are closed at teardown."""
+    made = []
+
+    def make(**kw):
+        s = Slave(unzipdir, model_description, **kw)
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        s.close()
+
+
+# --------------------------------------------------------------------------
+# signals
+
+
+def legs(*points, n_per_unit=None, n=None):
+    """Piecewise linear field path through `points` (start excluded), each leg
+    sampled with n samples, or with ceil(|leg|*n_per_unit) samples."""
+    out = []
+    for a, b in zip(points[:-1], points[1:]):
+        k = n if n is not None else max(1, int(np.ceil(abs(b - a) * n_per_unit)))
+        out.append(np.linspace(a, b, k + 1)[1:])
+    return np.concatenate(out)
+
+
+def triangle(t, amplitude, freq=1.0):
+    """Triangle wave, 0 at t = 0, rising first, peaks +-amplitude."""
+    x = (np.asarray(t, dtype=float) * freq) % 1.0
+    return amplitude * np.where(x < 0.25, 4 * x, np.where(x < 0.75, 2 - 4 * x, 4 * x - 4))
+
+
+#: major loop 0 -> 3e5 -> -3e5 -> 3e5 (A/m), 5 kA/m per sample
+MAJOR = legs(0.0, 3e5, -3e5, 3e5, n_per_unit=1 / 5e3)
+#: nested minor loops inside a major branch
+MINOR = legs(0.0, 2.5e5, -1e5, 1.5e5, -5e4, 1e5, 0.0, 6e4, 2e4, 2.5e5, -2.5e5, n_per_unit=1 / 5e3)
+#: desired magnetization for the compensator, major and minor loops (A/m), below 0.8*Ms
+U_MAJOR = legs(0.0, 6e5, -6e5, 6e5, n_per_unit=1 / 1e4)
+U_MINOR = legs(0.0, 5e5, -2e5, 3e5, -1e5, 2e5, 0.0, 4e5, -5.5e5, n_per_unit=1 / 1e4)
+
+#: the importer test signal: 1 Hz triangle, 1 kHz communication steps, 1 s
+STEP = 1e-3
+T_END = 1.0
+N_STEPS = int(round(T_END / STEP))
+U_AMP = 6e5
+
+
+# --------------------------------------------------------------------------
+# reference results, cached for the session (the reference is slow)
+
+
+def _key(a):
+    return tuple(float(x) for x in np.asarray(a, dtype=float).ravel())
+
+
+@functools.lru_cache(maxsize=None)
+def _ref_forward(H, curve, params):
+    return R.forward(np.array(H), dict(params), curve)
+
+
+@functools.lru_cache(maxsize=None)
+def _ref_inverse(u, curve, params, v_max):
+    return R.inverse(np.array(u), dict(params), curve, v_max=v_max)
+
+
+def _pkey(params):
+    p = dict(R.PAPER)
+    p.update(params or {})
+    return tuple(sorted((k, float(v)) for k, v in p.items()))
+
+
+def ref_forward(H, curve="ising", params=None) -> np.ndarray:
+    """Reference M after each sample of H (virgin start)."""
+    return _ref_forward(_key(H), curve, _pkey(params)).copy()
+
+
+def ref_inverse(u, curve="ising", params=None, v_max=1e6):
+    """Reference (v, M) of the compensator after each sample of u (virgin start)."""
+    v, M = _ref_inverse(_key(u), curve, _pkey(params), float(v_max))
+    return v.copy(), M.copy()
+
+
+def max_err(a, b) -> float:
+    return float(np.max(np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))))
+
+
+def assert_close(actual, expected, what, tol=TOL):
+    actual = np.asarray(actual, dtype=float)
+    expected = np.asarray(expected, dtype=float)
+    assert actual.shape == expected.shape, f"{what}: shape {actual.shape} != {expected.shape}"
+    assert np.all(np.isfinite(actual)), f"{what}: non-finite values"
+    err = np.abs(actual - expected)
+    i = int(np.argmax(err))
+    assert err[i] <= tol, (
+        f"{what}: max error {err[i]:.3e} A/m > {tol:.3e} at sample {i} "
+        f"(got {actual.flat[i]!r}, expected {expected.flat[i]!r})"
+    )
+    return float(err[i])
