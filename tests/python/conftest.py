@@ -13,6 +13,7 @@ the operators at input(t) + d*h.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import shutil
@@ -197,7 +198,11 @@ class Slave:
     def close(self):
         if not self.closed:
             self.closed = True
-            self.fmu.terminate()
+            try:
+                self.fmu.terminate()
+            except Exception:
+                # an instance in the error state may only be freed
+                pass
             self.fmu.freeInstance()
 
     def __enter__(self):
@@ -220,6 +225,59 @@ def slave(unzipdir, model_description):
     yield make
     for s in made:
         s.close()
+
+
+# --------------------------------------------------------------------------
+# fmpy workaround
+
+
+@contextlib.contextmanager
+def fmpy_input_derivatives_fixed():
+    """fmpy 0.3.32 allocates the input-derivative buffer of simulate_fmu's
+    Input with a fixed length of 9 ((value_type * 9)() in Input.__init__), so
+    set_input_derivatives=True fails with "ValueError: Can only assign
+    sequence of same size" for any FMU whose number of continuous Real inputs
+    is not 9. This resizes the buffer to the number of inputs; fmpy's own
+    interpolation and its calls of fmi2SetRealInputDerivatives are unchanged."""
+    from fmpy import simulation as S
+
+    orig = S.Input.__init__
+
+    def init(self, *args, **kwargs):
+        orig(self, *args, **kwargs)
+        if getattr(self, "t", None) is not None:
+            self.continuous = [c._replace(derivatives=(c.derivatives._type_ * len(c.vrs))())
+                               for c in self.continuous]
+
+    S.Input.__init__ = init
+    try:
+        yield
+    finally:
+        S.Input.__init__ = orig
+
+
+# --------------------------------------------------------------------------
+# measured errors: tests call record_err(name, value); with JA_ERRORS=<file>
+# the values are written there as JSON at the end of the session
+
+
+_ERRORS: dict = {}
+
+
+@pytest.fixture
+def record_err(request):
+    def rec(name, value):
+        _ERRORS.setdefault(request.node.nodeid, {})[name] = float(value)
+
+    return rec
+
+
+def pytest_sessionfinish(session, exitstatus):
+    out = os.environ.get("JA_ERRORS")
+    if out and _ERRORS:
+        import json
+
+        Path(out).write_text(json.dumps(_ERRORS, indent=1, sort_keys=True))
 
 
 # --------------------------------------------------------------------------
