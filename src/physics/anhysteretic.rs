@@ -49,14 +49,29 @@ impl Curve {
     }
 }
 
+/// `(e, 1 - e)` with `e = exp(-2|z|)`, each to full relative precision, from
+/// one transcendental call: expm1 where `1 - e` would cancel (small |z|), exp
+/// where `e` itself is tiny (saturation).
+#[inline]
+fn decay(x: f64) -> (f64, f64) {
+    if x < 0.5 {
+        let t = (-2.0 * x).exp_m1();
+        (1.0 + t, -t)
+    } else {
+        let e = (-2.0 * x).exp();
+        (e, 1.0 - e)
+    }
+}
+
 #[inline]
 fn ising(z: f64) -> CurvePoint {
-    // sech^2 through cosh rather than 1 - tanh^2, which loses all relative
-    // precision in saturation; 1/cosh underflows to 0 cleanly for huge |z|.
-    let sech = 1.0 / z.cosh();
+    // tanh|z| = (1-e)/(1+e) and sech^2 z = 4e/(1+e)^2 with e = exp(-2|z|):
+    // both from one exponential; in saturation e underflows to 0 cleanly.
+    let (e, one_minus_e) = decay(z.abs());
+    let d = 1.0 + e;
     CurvePoint {
-        value: z.tanh(),
-        slope: sech * sech,
+        value: (one_minus_e / d).copysign(z),
+        slope: 4.0 * e / (d * d),
     }
 }
 
@@ -110,13 +125,14 @@ fn langevin_series(z: f64) -> CurvePoint {
 
 #[inline]
 fn langevin_closed(z: f64) -> CurvePoint {
-    // 1/tanh and 1/sinh instead of cosh/sinh: no overflow for any finite z
-    // (1/sinh(z) underflows to 0 where sinh overflows).
-    let inv_z = 1.0 / z;
-    let csch = 1.0 / z.sinh();
+    // coth|z| = (1+e)/(1-e) and csch^2 z = 4e/(1-e)^2 with e = exp(-2|z|);
+    // used for |z| >= 1, where 1-e >= 0.86: nothing cancels, nothing overflows.
+    let x = z.abs();
+    let (e, one_minus_e) = decay(x);
+    let inv_x = 1.0 / x;
     CurvePoint {
-        value: 1.0 / z.tanh() - inv_z,
-        slope: inv_z * inv_z - csch * csch,
+        value: ((1.0 + e) / one_minus_e - inv_x).copysign(z),
+        slope: inv_x * inv_x - 4.0 * e / (one_minus_e * one_minus_e),
     }
 }
 
@@ -173,6 +189,26 @@ mod tests {
         let asym = 2.0 / std::f64::consts::PI.powi(2 * n);
         let last = COTH_SERIES[SERIES_TERMS - 1].abs();
         assert!((last / asym - 1.0).abs() < 1e-6, "{last} vs {asym}");
+    }
+
+    #[test]
+    fn ising_matches_libm_tanh_and_cosh() {
+        for i in -400..=400 {
+            let z = i as f64 * 0.05 + 1e-3;
+            let p = ising(z);
+            let sech = 1.0 / z.cosh();
+            assert!(
+                (p.value - z.tanh()).abs() <= 4e-16 * z.tanh().abs(),
+                "z={z}"
+            );
+            assert!(
+                (p.slope - sech * sech).abs() <= 1e-14 * sech * sech,
+                "z={z}"
+            );
+        }
+        assert_eq!(ising(0.0).value, 0.0);
+        assert_eq!(ising(0.0).slope, 1.0);
+        assert_eq!(ising(-1e-300).value, -1e-300);
     }
 
     #[test]
