@@ -36,6 +36,7 @@ class FmuFile:
         self.md = read_model_description(path)
         self.dir = extract(path)
         self.vars = {v.name: v for v in self.md.modelVariables}
+        self.log: list[tuple[str, str, str, str]] = []  # (instance, status, category, message)
 
     def instance(self, name: str, step_size: float = 1e-3, **start) -> "FmuInstance":
         return FmuInstance(self, name, step_size, **start)
@@ -70,7 +71,9 @@ class FmuInstance:
             modelIdentifier=fmu.md.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        # logging off at instantiation, then on for the chosen categories only
+        # (not logCalls, which would report every fmi2 call)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
         self.slave.setDebugLogging(True, ["logStatusWarning", "logStatusError", "logEvents"])
         self.slave.setupExperiment(startTime=0.0)
         self.slave.enterInitializationMode()
@@ -133,7 +136,9 @@ class FmuInstance:
         self.t += self.h
 
     def free(self) -> None:
+        """Terminate and free; the instance's log is kept in FmuFile.log."""
         try:
             self.slave.terminate()
         finally:
             self.slave.freeInstance()
+            self.fmu.log += [(self.name, *entry) for entry in self.log]

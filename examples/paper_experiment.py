@@ -30,6 +30,7 @@ import csv
 import os
 import sys
 import time
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -190,11 +191,10 @@ def compensated(fmu: FmuFile, ud: np.ndarray, actuator_params: dict | None = Non
             H[i] = amplifier(v[i]) if amplifier else v[i]
             act.step(H=H[i], ramp=True)
             u[i] = act["M"]
-        warnings = comp.messages() + act.messages()
     finally:
         comp.free()
         act.free()
-    return dict(v=v, H=H, u=u, warnings=warnings)
+    return dict(v=v, H=H, u=u)
 
 
 def series_mode(fmu: FmuFile, ud: np.ndarray) -> np.ndarray:
@@ -392,8 +392,8 @@ def fig6_field_limits(fmu: FmuFile, out: str) -> list[Row]:
     t = time_axis(RUN_TIME)
     cases = [
         ("(i) full u_d: triangle", UD_AMPLITUDE, triangle(t, UD_AMPLITUDE)),
-        ("(ii) magnitude-limited u_d: triangle", SMALL_AMPLITUDE, triangle(t, SMALL_AMPLITUDE)),
-        ("(iii) magnitude- and rate-limited u_d: sine", SMALL_AMPLITUDE,
+        ("(ii) smaller u_d: triangle", SMALL_AMPLITUDE, triangle(t, SMALL_AMPLITUDE)),
+        ("(iii) smaller, smooth u_d: sine", SMALL_AMPLITUDE,
          SMALL_AMPLITUDE * np.sin(2 * np.pi * t / UD_PERIOD)),
     ]
     columns = {"t_s": t}
@@ -443,8 +443,8 @@ def fig6_field_limits(fmu: FmuFile, out: str) -> list[Row]:
         "Field limits (paper Fig. 6): amplifier between compensator and actuator with magnitude "
         f"limit ±{sci(AMP_LIMIT)} A/m (dotted) and slew-rate limit {sci(AMP_SLEW)} A/m/s\n"
         "1 Hz u_d; the field rate dv/dt = (du_d/dt)/F peaks at the turning points, where the "
-        "susceptibility F is small:\na smaller amplitude keeps v within the magnitude limit, "
-        "a smooth reversal (sine) also within the rate limit",
+        "susceptibility F is small:\na smaller amplitude keeps v within the magnitude limit; "
+        "a smooth reversal (du_d/dt → 0, sine) keeps it also within the rate limit",
         fontsize=11)
     fig.savefig(os.path.join(out, "fig6_field_limits.png"), dpi=150)
     plt.close(fig)
@@ -552,19 +552,21 @@ def fig7_linear_control(fmu: FmuFile, out: str, g: float) -> list[Row]:
         emax, erms = percent_errors(res[m][0], r, A)
         ax.plot(t, (res[m][0] - r) / A * 100, color=c, lw=1.3,
                 label=f"{m}: max {emax:.2g} %, RMS {erms:.2g} %")
-    ax.set_ylabel("y − r  [% of 6·10⁵ A/m]")
+    ax.set_ylabel(f"y − r  [% of {sci(A)} A/m]")
     ax.set_xlabel("time  [s]")
     ax.set_title("tracking error")
     ax.legend(loc="upper left", fontsize=9)
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.axvline(t_sine, color="0.5", lw=0.8, ls=":")
+    axes[0].text(t_sine - 0.03, -7.6, "← smoothed steps", ha="right", fontsize=9, color="0.35")
+    axes[0].text(t_sine + 0.03, -7.6, "1 Hz sine →", ha="left", fontsize=9, color="0.35")
     fig.suptitle(
         f"Linear control on top of the compensator: plant y' = (u − y)/τ, τ = {PLANT_TAU * 1e3:g} ms, "
         f"driven by the actuator output u; PI designed for the linear plant (Kp = {kp_of():.3g}, "
         f"Ki = {kp_of() / PLANT_TAU:.3g} 1/s,\nclosed-loop time constant {CLOSED_LOOP_TAU * 1e3:g} ms) "
-        f"with feedforward r + τ·dr/dt, output limit ±{CONTROL_LIMIT:.2g} A/m; "
-        f"reference: smoothed steps, then a 1 Hz sine of {A:.2g} A/m", fontsize=11)
+        f"with feedforward r + τ·dr/dt, output limit ±{sci(CONTROL_LIMIT)} A/m; "
+        f"reference: smoothed steps, then a 1 Hz sine of {sci(A)} A/m", fontsize=11)
     fig.savefig(os.path.join(out, "fig7_linear_control.png"), dpi=150)
     plt.close(fig)
 
@@ -622,6 +624,14 @@ def main(argv=None) -> int:
         rows += fig7_linear_control(fmu, args.out, g)
     finally:
         fmu.cleanup()
+    warnings = [x for x in fmu.log if x[1] != "OK"]
+    events = Counter(message.split(": ", 1)[-1] for _, _, category, message in fmu.log
+                     if category == "logEvents")
+    print(f"FMU log: {len(warnings)} warnings or errors")
+    for name, status, category, message in warnings[:5]:
+        print(f"  [{status}] {name} {category}: {message}")
+    for message, count in events.most_common():
+        print(f"  model event, {count} times: {message}")
     print("Major loop, paper parameters (fig4):")
     for line in loop_facts:
         print("  " + line)
