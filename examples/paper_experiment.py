@@ -311,7 +311,7 @@ def fig5_compensation(fmu: FmuFile, out: str) -> tuple[list[Row], float]:
     mis_p = compensated(fmu, ud, plus)
     mis_m = compensated(fmu, ud, minus)
     field_amplitude = float(np.max(np.abs(exact["v"])))
-    g, _, _ = fit_linear_gain(fmu, field_amplitude)
+    g, H_fit, u_fit = fit_linear_gain(fmu, field_amplitude)
     H_unc = ud / g
     u_unc = drive_actuator(fmu, H_unc, name="uncompensated")
 
@@ -321,7 +321,8 @@ def fig5_compensation(fmu: FmuFile, out: str) -> tuple[list[Row], float]:
         "u_exact_series_A_per_m": u_series,
         "v_mismatch_plus10_A_per_m": mis_p["v"], "u_mismatch_plus10_A_per_m": mis_p["u"],
         "v_mismatch_minus10_A_per_m": mis_m["v"], "u_mismatch_minus10_A_per_m": mis_m["u"],
-        "H_uncompensated_A_per_m": H_unc, "u_uncompensated_A_per_m": u_unc})
+        "H_uncompensated_A_per_m": H_unc, "u_uncompensated_A_per_m": u_unc,
+        "H_gain_fit_A_per_m": H_fit, "u_gain_fit_A_per_m": u_fit})
 
     cases = [
         ("(a) exact parameters", [("u, actuator = compensator", exact["u"], COLORS["exact"], "-")]),
@@ -482,8 +483,7 @@ def closed_loop(fmu: FmuFile, mode: str, t, r, dr, g: float, feedforward: bool =
     is u_d of the compensator, v drives the actuator), "bare" (field H = controller output / g).
     """
     tau = PLANT_TAU
-    kp = tau / CLOSED_LOOP_TAU  # PI zero cancels the plant pole: L(s) = 1/(tau_cl*s)
-    ki = kp / tau
+    kp, ki = pi_gains()
     a = np.exp(-STEP / tau)
     comp = fmu.instance("compensator", STEP) if mode == "compensated" else None
     act = fmu.instance("actuator", STEP) if mode != "linear" else None
@@ -519,6 +519,12 @@ def closed_loop(fmu: FmuFile, mode: str, t, r, dr, g: float, feedforward: bool =
     return y_out, u_out, c_out
 
 
+def pi_gains() -> tuple[float, float]:
+    """PI for the linear plant: its zero cancels the plant pole, so L(s) = 1/(tau_cl*s)."""
+    kp = PLANT_TAU / CLOSED_LOOP_TAU
+    return kp, kp / PLANT_TAU
+
+
 def fig7_linear_control(fmu: FmuFile, out: str, g: float) -> list[Row]:
     t_all, r_all, dr, t_sine = control_reference(4.1)
     res = {m: closed_loop(fmu, m, t_all, r_all, dr, g) for m in ("linear", "compensated", "bare")}
@@ -531,6 +537,8 @@ def fig7_linear_control(fmu: FmuFile, out: str, g: float) -> list[Row]:
         "y_linear_actuator_A_per_m": res["linear"][0],
         "y_compensated_A_per_m": res["compensated"][0], "u_compensated_A_per_m": res["compensated"][1],
         "y_bare_A_per_m": res["bare"][0], "u_bare_A_per_m": res["bare"][1],
+        "command_compensated_A_per_m": res["compensated"][2],
+        "field_bare_A_per_m": res["bare"][2] / g,
         "y_compensated_pi_only_A_per_m": fb_only["compensated"][0],
         "y_bare_pi_only_A_per_m": fb_only["bare"][0]})
 
@@ -563,8 +571,8 @@ def fig7_linear_control(fmu: FmuFile, out: str, g: float) -> list[Row]:
     axes[0].text(t_sine + 0.03, -7.6, "1 Hz sine →", ha="left", fontsize=9, color="0.35")
     fig.suptitle(
         f"Linear control on top of the compensator: plant y' = (u − y)/τ, τ = {PLANT_TAU * 1e3:g} ms, "
-        f"driven by the actuator output u; PI designed for the linear plant (Kp = {kp_of():.3g}, "
-        f"Ki = {kp_of() / PLANT_TAU:.3g} 1/s,\nclosed-loop time constant {CLOSED_LOOP_TAU * 1e3:g} ms) "
+        f"driven by the actuator output u; PI designed for the linear plant (Kp = {pi_gains()[0]:.3g}, "
+        f"Ki = {pi_gains()[1]:.3g} 1/s,\nclosed-loop time constant {CLOSED_LOOP_TAU * 1e3:g} ms) "
         f"with feedforward r + τ·dr/dt, output limit ±{sci(CONTROL_LIMIT)} A/m; "
         f"reference: smoothed steps, then a 1 Hz sine of {sci(A)} A/m", fontsize=11)
     fig.savefig(os.path.join(out, "fig7_linear_control.png"), dpi=150)
@@ -580,10 +588,6 @@ def fig7_linear_control(fmu: FmuFile, out: str, g: float) -> list[Row]:
         rows.append(Row("fig7", f"PI only, {m}", A, *percent_errors(fb_only[m][0], r, A),
                         "error dominated by the loop's lag"))
     return rows
-
-
-def kp_of() -> float:
-    return PLANT_TAU / CLOSED_LOOP_TAU
 
 
 # ----------------------------------------------------------------------------- summary
