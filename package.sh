@@ -41,10 +41,14 @@ else
   cargo build --release --lib -p jiles-atherton
 fi
 
+# The report figures made by scripts/main.sh, when the checkout has them.
+FIGURES=()
+[[ -d docs/figures ]] && FIGURES=(--figures docs/figures)
 "$PACKAGER" fmu \
   --xml "$STAGE/modelDescription.xml" \
   --lib "$CARGO_TARGET_DIR/release/libjiles_atherton.so" \
   --template docs/index.html.in \
+  ${FIGURES[@]+"${FIGURES[@]}"} \
   --out "$OUT/JilesAtherton.fmu"
 if [[ -n "$OUTPUT" ]]; then
   mkdir -p "$(dirname "$OUTPUT")"

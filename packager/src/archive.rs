@@ -4,7 +4,14 @@ use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 
-pub fn write(out: &Path, xml: &str, library: &[u8], html: &str) -> Result<(), String> {
+/// `figures` go to `documentation/figures/NAME`.
+pub fn write(
+    out: &Path,
+    xml: &str,
+    library: &[u8],
+    html: &str,
+    figures: &[(String, Vec<u8>)],
+) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", out.display());
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| err(&e))?;
@@ -17,6 +24,13 @@ pub fn write(out: &Path, xml: &str, library: &[u8], html: &str) -> Result<(), St
         ("binaries/linux64/JilesAtherton.so", library),
         ("documentation/index.html", html.as_bytes()),
     ];
+    let figures = figures
+        .iter()
+        .map(|(name, bytes)| (format!("documentation/figures/{name}"), bytes.as_slice()));
+    let entries = entries
+        .into_iter()
+        .map(|(name, bytes)| (name.to_string(), bytes))
+        .chain(figures);
     for (name, bytes) in entries {
         zip.start_file(name, opts).map_err(|e| err(&e))?;
         zip.write_all(bytes).map_err(|e| err(&e))?;

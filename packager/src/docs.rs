@@ -11,7 +11,8 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-pub fn render(xml: &str, template: &str) -> Result<String, String> {
+/// `figures`: file names under `documentation/figures/`, shown in order.
+pub fn render(xml: &str, template: &str, figures: &[&str]) -> Result<String, String> {
     let iface = interface::parse(xml)?;
     let doc = roxmltree::Document::parse(xml).map_err(|e| format!("model description: {e}"))?;
     let mut rows = String::new();
@@ -35,8 +36,16 @@ pub fn render(xml: &str, template: &str) -> Result<String, String> {
             escape(description)
         ));
     }
+    let figures: String = figures
+        .iter()
+        .map(|name| {
+            let name = escape(name);
+            format!("<figure><img src=\"figures/{name}\" alt=\"{name}\" style=\"max-width:100%\"></figure>\n")
+        })
+        .collect();
     let out = template
         .replace("{{VARIABLES}}", &rows)
+        .replace("{{FIGURES}}", &figures)
         .replace("{{GUID}}", &escape(&iface.guid))
         .replace("{{MODEL_IDENTIFIER}}", &escape(&iface.model_identifier));
     if out.contains("{{") {

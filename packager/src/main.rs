@@ -17,8 +17,8 @@ mod params;
 #[allow(dead_code)] // the build script uses the rest
 mod interface;
 
-use std::collections::HashMap;
-use std::path::PathBuf;
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const DEFAULT_XML: &str = concat!(
@@ -26,8 +26,48 @@ const DEFAULT_XML: &str = concat!(
     "/../modelDescription/modelDescription.xml"
 );
 
+#[derive(Parser)]
+#[command(about = "Builds the JilesAtherton FMU archive")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Writes the model description with the GUID that matches its content.
+    Xml {
+        /// Where to write it.
+        #[arg(long)]
+        out: PathBuf,
+        /// Fitted parameters (JSON: Ms, a, alpha, k, c[, anhysteretic]) that
+        /// become the start values.
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// The model description to start from.
+        #[arg(long, default_value = DEFAULT_XML)]
+        source: PathBuf,
+    },
+    /// Writes the FMU archive.
+    Fmu {
+        #[arg(long)]
+        xml: PathBuf,
+        /// The built cdylib.
+        #[arg(long)]
+        lib: PathBuf,
+        /// The documentation template.
+        #[arg(long)]
+        template: PathBuf,
+        /// A folder of PNG figures for documentation/figures/.
+        #[arg(long)]
+        figures: Option<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
 fn main() -> ExitCode {
-    match run(std::env::args().skip(1).collect()) {
+    match run(Cli::parse().command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("jiles-atherton-packager: {e}");
@@ -36,62 +76,63 @@ fn main() -> ExitCode {
     }
 }
 
-/// `--name value` pairs after the subcommand.
-fn options(args: &[String], known: &[&str]) -> Result<HashMap<String, String>, String> {
-    let mut map = HashMap::new();
-    let mut it = args.iter();
-    while let Some(flag) = it.next() {
-        let name = flag
-            .strip_prefix("--")
-            .filter(|n| known.contains(n))
-            .ok_or_else(|| format!("unknown option {flag} (known: --{})", known.join(", --")))?;
-        let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
-        map.insert(name.to_string(), value.clone());
-    }
-    Ok(map)
-}
-
-fn required(opts: &HashMap<String, String>, name: &str) -> Result<PathBuf, String> {
-    opts.get(name)
-        .map(PathBuf::from)
-        .ok_or_else(|| format!("--{name} is required"))
-}
-
-fn read(path: &PathBuf) -> Result<String, String> {
+fn read(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
-fn run(args: Vec<String>) -> Result<(), String> {
-    let (command, rest) = args
-        .split_first()
-        .ok_or("usage: jiles-atherton-packager xml|fmu [options]")?;
-    match command.as_str() {
-        "xml" => {
-            let opts = options(rest, &["out", "params", "source"])?;
-            let source = opts
-                .get("source")
-                .map(PathBuf::from)
-                .unwrap_or_else(|| DEFAULT_XML.into());
+fn read_bytes(path: &Path) -> Result<Vec<u8>, String> {
+    std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+/// The PNG files of a folder, sorted by name.
+fn figures(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
+    let mut out = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
+        let is_png = path.extension().is_some_and(|e| e == "png");
+        if let (true, Some(name)) = (is_png, path.file_name().and_then(|n| n.to_str())) {
+            out.push((name.to_string(), read_bytes(&path)?));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+fn run(command: Command) -> Result<(), String> {
+    match command {
+        Command::Xml {
+            out,
+            params,
+            source,
+        } => {
             let mut xml = read(&source)?;
-            if let Some(p) = opts.get("params") {
+            if let Some(p) = params {
                 let starts =
-                    params::load(&read(&PathBuf::from(p))?).map_err(|e| format!("{p}: {e}"))?;
+                    params::load(&read(&p)?).map_err(|e| format!("{}: {e}", p.display()))?;
                 xml = params::rewrite_starts(&xml, &starts)?;
             }
             let xml = params::with_matching_guid(&xml)?;
-            let out = required(&opts, "out")?;
             std::fs::write(&out, xml).map_err(|e| format!("cannot write {}: {e}", out.display()))
         }
-        "fmu" => {
-            let opts = options(rest, &["xml", "lib", "template", "out"])?;
-            let xml = read(&required(&opts, "xml")?)?;
-            let template = read(&required(&opts, "template")?)?;
-            let lib_path = required(&opts, "lib")?;
-            let lib = std::fs::read(&lib_path)
-                .map_err(|e| format!("cannot read {}: {e}", lib_path.display()))?;
-            let html = docs::render(&xml, &template)?;
-            archive::write(&required(&opts, "out")?, &xml, &lib, &html)
+        Command::Fmu {
+            xml,
+            lib,
+            template,
+            figures: figure_dir,
+            out,
+        } => {
+            let xml = read(&xml)?;
+            let template = read(&template)?;
+            let lib = read_bytes(&lib)?;
+            let figures = match figure_dir {
+                Some(dir) => figures(&dir)?,
+                None => Vec::new(),
+            };
+            let names: Vec<&str> = figures.iter().map(|(n, _)| n.as_str()).collect();
+            let html = docs::render(&xml, &template, &names)?;
+            archive::write(&out, &xml, &lib, &html, &figures)
         }
-        other => Err(format!("unknown command {other} (xml or fmu)")),
     }
 }
