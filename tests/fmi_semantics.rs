@@ -326,3 +326,152 @@ fn status_after_steps() {
     assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
     assert_eq!(fmu.step(t, H), fmi2Error);
 }
+
+fn set_derivatives(fmu: &Fmu, refs: &[u32], values: &[f64]) {
+    let orders = vec![1; refs.len()];
+    let s = unsafe {
+        fmi2SetRealInputDerivatives(
+            fmu.c,
+            refs.as_ptr(),
+            refs.len(),
+            orders.as_ptr(),
+            values.as_ptr(),
+        )
+    };
+    assert_eq!(s, fmi2OK, "{}", fmu.last_error());
+}
+
+fn output_derivatives(fmu: &Fmu) -> (f64, f64) {
+    let refs = [vr::V, vr::M];
+    let orders = [1, 1];
+    let mut out = [f64::NAN; 2];
+    let s = unsafe {
+        fmi2GetRealOutputDerivatives(fmu.c, refs.as_ptr(), 2, orders.as_ptr(), out.as_mut_ptr())
+    };
+    assert_eq!(s, fmi2OK, "{}", fmu.last_error());
+    (out[0], out[1])
+}
+
+fn paper_model() -> jiles_atherton::physics::Model {
+    use jiles_atherton::physics::{Curve, Model, PAPER};
+    Model::new(PAPER, Curve::Ising).unwrap()
+}
+
+#[test]
+fn output_derivative_follows_the_sign_of_the_input_derivative() {
+    use jiles_atherton::physics::{Direction, Forward, DEFAULT_TOLERANCE};
+    let fmu = Fmu::new();
+    fmu.initialize();
+    let mut t = 0.0;
+    fmu.set_real(&[vr::H], &[2.5e4]);
+    stepped(&fmu, &mut t);
+    let mut fwd = Forward::new(paper_model(), DEFAULT_TOLERANCE);
+    let m = fwd.step(2.5e4).unwrap();
+    for rate in [2e6, -2e6] {
+        set_derivatives(&fmu, &[vr::H], &[rate]);
+        let (_, dm) = output_derivatives(&fmu);
+        let dir = if rate > 0.0 {
+            Direction::Up
+        } else {
+            Direction::Down
+        };
+        let f = paper_model().susceptibility(2.5e4, m, dir).value;
+        assert!(
+            (dm - f * rate).abs() <= 1e-9 * (f * rate).abs(),
+            "{rate}: {dm} vs {}",
+            f * rate
+        );
+    }
+    // Going down right after rising: the reversible slope, far below the rising one.
+    let up = paper_model().susceptibility(2.5e4, m, Direction::Up).value;
+    let down = paper_model()
+        .susceptibility(2.5e4, m, Direction::Down)
+        .value;
+    assert!(down < 0.5 * up);
+}
+
+#[test]
+fn output_derivative_after_a_step_uses_that_steps_input_slope() {
+    let fmu = Fmu::new();
+    fmu.initialize();
+    set_derivatives(&fmu, &[vr::H], &[1e6]);
+    assert_eq!(fmu.step(0.0, H), fmi2OK);
+    let (_, after) = output_derivatives(&fmu);
+    assert!(
+        after > 0.0,
+        "the slope of the last step's line applies at its end"
+    );
+    // A derivative set now replaces it.
+    set_derivatives(&fmu, &[vr::H], &[0.0]);
+    assert_eq!(output_derivatives(&fmu).1, 0.0);
+}
+
+#[test]
+fn input_line_starts_at_the_input_set_at_t() {
+    use jiles_atherton::physics::{Forward, DEFAULT_TOLERANCE};
+    let fmu = Fmu::new();
+    fmu.initialize();
+    let mut t = 0.0;
+    fmu.set_real(&[vr::H], &[2e5]);
+    stepped(&fmu, &mut t);
+    // The master jumps the input to 1e5 at t and lets it rise at 1e7 A/m/s:
+    // the path is 2e5 -> 1e5 (down) -> 1.1e5 (up).
+    fmu.set_real(&[vr::H], &[1e5]);
+    set_derivatives(&fmu, &[vr::H], &[1e7]);
+    stepped(&fmu, &mut t);
+    let mut fwd = Forward::new(paper_model(), DEFAULT_TOLERANCE);
+    for h in [2e5, 1e5, 1.1e5] {
+        fwd.step(h).unwrap();
+    }
+    assert_eq!(fmu.real(vr::H), 1.1e5);
+    assert_eq!(fmu.real(vr::M).to_bits(), fwd.m().to_bits());
+}
+
+#[test]
+fn pole_is_not_reported_on_the_papers_loops() {
+    for curve in [1, 2] {
+        let fmu = Fmu::new();
+        assert_eq!(fmu.setup(), fmi2OK);
+        assert_eq!(fmu.enter(), fmi2OK);
+        assert_eq!(fmu.set_integer(vr::ANHYSTERETIC, curve), fmi2OK);
+        assert_eq!(fmu.exit(), fmi2OK);
+        let on = c"logEvents";
+        let cats = [on.as_ptr()];
+        assert_eq!(
+            unsafe { fmi2SetDebugLogging(fmu.c, 1, 1, cats.as_ptr()) },
+            fmi2OK
+        );
+        let mut t = 0.0;
+        for h in piecewise(&[0.0, 3e5, -3e5, 3e5, -3e5], 250) {
+            fmu.set_real(&[vr::H], &[h]);
+            stepped(&fmu, &mut t);
+        }
+        let poles: Vec<_> = fmu
+            .messages()
+            .into_iter()
+            .filter(|m| m.text.contains("pole"))
+            .collect();
+        assert!(poles.is_empty(), "curve {curve}: {poles:?}");
+    }
+}
+
+#[test]
+fn debug_logging_with_categories_logs_only_those() {
+    let fmu = Fmu::new();
+    let cats = [c"logEvents".as_ptr()];
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(fmu.c, 1, 0, std::ptr::null()) },
+        fmi2OK
+    );
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(fmu.c, 1, 1, cats.as_ptr()) },
+        fmi2OK
+    );
+    fmu.clear_log();
+    fmu.initialize();
+    assert!(
+        fmu.messages().iter().all(|m| m.category == "logEvents"),
+        "{:?}",
+        fmu.messages()
+    );
+}

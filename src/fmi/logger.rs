@@ -79,8 +79,11 @@ impl Logger {
         }
     }
 
-    /// `fmi2SetDebugLogging`: no categories switches the debug categories; named
-    /// categories switch exactly those. An unknown name changes nothing.
+    /// `fmi2SetDebugLogging`. No categories: switches the debug categories
+    /// (errors and warnings stay on). With categories and `on`: exactly those
+    /// are logged from now on ("only debug messages according to the categories
+    /// argument shall be output", FMI 2.0 section 2.1.5); with categories and
+    /// not `on`: those are switched off. An unknown name changes nothing.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
         if categories.is_empty() {
             self.set_debug(on);
@@ -97,6 +100,9 @@ impl Logger {
                     ))
                 }
             }
+        }
+        if on {
+            self.enabled = [false; 4];
         }
         for c in found {
             self.enabled[c as usize] = on;

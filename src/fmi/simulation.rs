@@ -11,8 +11,8 @@
 use super::logger::Logger;
 use super::model_description::{self as md, items, start, vr, BaseType, Causality, Variability};
 use crate::physics::{
-    clamp_tolerance, Curve, Forward, ForwardEval, Inverse, InverseEval, Model, ParamError,
-    ParamName, RawParams, DEFAULT_TOLERANCE,
+    clamp_tolerance, Curve, Direction, Forward, ForwardEval, Inverse, InverseEval, Model,
+    ParamError, ParamName, RawParams, DEFAULT_TOLERANCE,
 };
 use serde::{Deserialize, Serialize};
 
@@ -62,7 +62,13 @@ pub struct Simulation {
     series: bool,
     tolerance: f64,
     inputs: Inputs,
+    /// Input derivatives for the next step (0 unless set since the last one).
     derivatives: Inputs,
+    /// `derivatives` were set since the last step.
+    derivatives_pending: bool,
+    /// The input derivatives of the last step: the slopes of the inputs at its
+    /// end, for output derivatives read before new ones are set.
+    last_derivatives: Inputs,
     start_time: f64,
     /// End of the last step: where the next one must start.
     time: f64,
@@ -145,6 +151,8 @@ impl Simulation {
                 h: start::H,
             },
             derivatives: Inputs::default(),
+            derivatives_pending: false,
+            last_derivatives: Inputs::default(),
             start_time: 0.0,
             time: 0.0,
             committed: None,
@@ -222,8 +230,14 @@ impl Simulation {
     /// `(dv/du_d, dM/dH)` at the end of the current evaluation, in the
     /// direction of its move (of the last committed move if the input did not
     /// change).
-    fn slopes(&mut self) -> Result<(f64, f64), String> {
+    fn slopes(&mut self, d: Inputs) -> Result<(f64, f64), String> {
         let e = self.evaluation()?.clone();
+        // The direction of a further move is that of the input's slope; with
+        // no slope, that of the last move.
+        let toward = |rate: f64, last| Direction::between(0.0, rate).unwrap_or(last);
+        let dir_u = toward(d.u_d, e.inverse.dir);
+        // In series the actuator's field moves with u_d (dv/du_d >= 0).
+        let dir_h = toward(if self.series { d.u_d } else { d.h }, e.forward.dir);
         let fresh;
         let ops = match &self.committed {
             Some(ops) => ops,
@@ -233,8 +247,8 @@ impl Simulation {
             }
         };
         Ok((
-            ops.inverse.slope_at(&e.inverse),
-            ops.forward.slope_at(&e.forward),
+            ops.inverse.slope_at(&e.inverse, dir_u),
+            ops.forward.slope_at(&e.forward, dir_h),
         ))
     }
 
@@ -470,11 +484,37 @@ impl Simulation {
                 end.u_d, end.h
             )));
         }
-        let eval = self.evaluate_at(end).map_err(StepFailure::Failed)?;
+        let eval = if self.derivatives == Inputs::default() {
+            self.evaluate_at(end)
+        } else {
+            self.evaluate_along_line(end)
+        }
+        .map_err(StepFailure::Failed)?;
         self.inputs = end;
+        self.last_derivatives = self.derivatives;
         self.derivatives = Inputs::default();
+        self.derivatives_pending = false;
         self.time = t + h;
         Ok(self.commit(eval, log))
+    }
+
+    /// With input derivatives the path runs from the committed state to the
+    /// inputs set at t (a jump if they differ from the last step's end), then
+    /// along the line to `end`: two monotone moves, since hysteresis depends on
+    /// the path and not only on its end.
+    fn evaluate_along_line(&self, end: Inputs) -> Result<Evaluation, String> {
+        let at_t = self.evaluate_at(self.inputs)?;
+        let pole_at_t = (at_t.inverse.pole, at_t.forward.pole);
+        let mut moved = self.clone();
+        if let Some(ops) = &mut moved.committed {
+            ops.inverse.commit(at_t.inverse);
+            ops.forward.commit(at_t.forward);
+        }
+        let mut e = moved.evaluate_at(end)?;
+        // Report the pole rule for either leg.
+        e.inverse.pole |= pole_at_t.0;
+        e.forward.pole |= pole_at_t.1;
+        Ok(e)
     }
 
     /// `fmi2SetRealInputDerivatives`, order 1 only.
@@ -505,12 +545,14 @@ impl Simulation {
             }
         }
         self.derivatives = d;
+        self.derivatives_pending = true;
         Ok(())
     }
 
     /// `fmi2GetRealOutputDerivatives`, order 1: `dM/dt = F*dH/dt`,
     /// `dv/dt = du_d/dt / F` (in series `dM/dt = F * dv/dt`), from the slopes of
-    /// the current evaluation and the current input derivatives.
+    /// the current evaluation in the direction the inputs move, with the input
+    /// derivatives set since the last step, or else those of the last step.
     pub fn output_derivative(&mut self, r: u32, order: i32) -> Result<f64, String> {
         let var = md::lookup(r, BaseType::Real).ok_or_else(|| unknown(r, "Real"))?;
         if var.causality != Causality::Output {
@@ -522,9 +564,13 @@ impl Simulation {
                 var.name
             ));
         }
-        let d = self.derivatives;
+        let d = if self.derivatives_pending {
+            self.derivatives
+        } else {
+            self.last_derivatives
+        };
         let series = self.series;
-        let (dv_du, dm_dh) = self.slopes()?;
+        let (dv_du, dm_dh) = self.slopes(d)?;
         let dv = dv_du * d.u_d;
         Ok(match r {
             vr::V => dv,
@@ -534,7 +580,8 @@ impl Simulation {
     }
 
     /// `d unknown / d known` at the current evaluation. At a reversal the
-    /// slopes are those in the direction of the last committed move.
+    /// slopes are those in the direction of the pending input derivatives if
+    /// any, else of the last move.
     pub fn partial_derivative(&mut self, unknown_ref: u32, known_ref: u32) -> Result<f64, String> {
         let u =
             md::lookup(unknown_ref, BaseType::Real).ok_or_else(|| unknown(unknown_ref, "Real"))?;
@@ -546,7 +593,7 @@ impl Simulation {
             return Err(format!("known {} is not an input", k.name));
         }
         let series = self.series;
-        let (dv_du, dm_dh) = self.slopes()?;
+        let (dv_du, dm_dh) = self.slopes(self.derivatives)?;
         Ok(match (unknown_ref, known_ref) {
             (vr::V, vr::U_D) => dv_du,
             (vr::V, _) => 0.0,
@@ -572,6 +619,8 @@ impl Simulation {
             self.inputs.h,
             self.derivatives.u_d,
             self.derivatives.h,
+            self.last_derivatives.u_d,
+            self.last_derivatives.h,
             self.start_time,
             self.time,
         ];

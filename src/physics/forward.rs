@@ -1,38 +1,33 @@
 //! The actuator model N: applied field H -> magnetization M.
 
-use super::integrator::{self, Path, PathError, PathOde, Settings};
+use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
-use std::cell::Cell;
 
 /// `dM/dH = F(H, M; delta)` along a monotone field path, switching on
-/// `delta*(Man - M)`. Records whether the pole rule was used.
+/// `delta*(Man - M)`. Step ends where the pole rule acts are flagged.
 pub(crate) struct FieldOde<'a> {
     pub model: &'a Model,
     pub dir: Direction,
-    pub pole: Cell<bool>,
 }
 
 impl PathOde for FieldOde<'_> {
     #[inline]
     fn rhs(&self, h: f64, m: f64) -> f64 {
-        let f = self.model.susceptibility(h, m, self.dir);
-        if f.pole {
-            self.pole.set(true);
-        }
-        f.value
+        self.model.susceptibility(h, m, self.dir).value
     }
     #[inline]
     fn switch(&self, h: f64, m: f64) -> f64 {
         self.dir.sign() * self.model.offset(h, m)
     }
     #[inline]
-    fn rhs_and_switch(&self, h: f64, m: f64) -> (f64, f64) {
+    fn end_point(&self, h: f64, m: f64) -> EndPoint {
         let (f, offset) = self.model.susceptibility_and_offset(h, m, self.dir);
-        if f.pole {
-            self.pole.set(true);
+        EndPoint {
+            rhs: f.value,
+            switch: self.dir.sign() * offset,
+            flagged: f.pole,
         }
-        (f.value, self.dir.sign() * offset)
     }
 }
 
@@ -103,7 +98,6 @@ impl Forward {
         let ode = FieldOde {
             model: &self.model,
             dir,
-            pole: Cell::new(false),
         };
         let path = match self.path {
             Some(p) if p.dir == dir => p,
@@ -114,7 +108,7 @@ impl Forward {
             h,
             m: adv.y,
             dir,
-            pole: ode.pole.get(),
+            pole: adv.flagged,
             path: Some(adv.path),
         })
     }
@@ -150,9 +144,11 @@ impl Forward {
         self.model.susceptibility(self.h, self.m, self.dir).value
     }
 
-    /// dM/dH at the end of an evaluation, in its direction.
-    pub fn slope_at(&self, eval: &ForwardEval) -> f64 {
-        self.model.susceptibility(eval.h, eval.m, eval.dir).value
+    /// dM/dH at the end of an evaluation for a further move in `dir` (right
+    /// after a reversal this is the reversible slope, not the one of the branch
+    /// that led there).
+    pub fn slope_at(&self, eval: &ForwardEval, dir: Direction) -> f64 {
+        self.model.susceptibility(eval.h, eval.m, dir).value
     }
 
     pub fn model(&self) -> &Model {

@@ -25,11 +25,25 @@ pub trait PathOde {
     fn rhs(&self, x: f64, y: f64) -> f64;
     /// The switching function; the branch of `rhs` changes with its sign.
     fn switch(&self, x: f64, y: f64) -> f64;
-    /// `(rhs, switch)` together, for systems where they share work.
+    /// The last stage of a step, at its end point: `rhs`, `switch`, and whether
+    /// the point is flagged (reported to the caller when the step is accepted).
+    /// Together because they share work.
     #[inline]
-    fn rhs_and_switch(&self, x: f64, y: f64) -> (f64, f64) {
-        (self.rhs(x, y), self.switch(x, y))
+    fn end_point(&self, x: f64, y: f64) -> EndPoint {
+        EndPoint {
+            rhs: self.rhs(x, y),
+            switch: self.switch(x, y),
+            flagged: false,
+        }
     }
+}
+
+/// What [`PathOde::end_point`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndPoint {
+    pub rhs: f64,
+    pub switch: f64,
+    pub flagged: bool,
 }
 
 /// Why a path could not be integrated.
@@ -184,6 +198,8 @@ pub struct Advance {
     pub y: f64,
     /// `Some(x)` when `y` reached the limit at `x` before the target.
     pub limited_at: Option<f64>,
+    /// An accepted step ended at a point the system flagged.
+    pub flagged: bool,
 }
 
 /// Accuracy and shape of one integration.
@@ -202,6 +218,8 @@ struct Trial {
     err: f64,
     /// The switching function at the end of the step.
     g1: f64,
+    /// The end point was flagged by the system.
+    flagged: bool,
 }
 
 #[inline]
@@ -220,7 +238,8 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
     );
     let dy = h * (B1 * k1 + B3 * k3 + B4 * k4 + B5 * k5 + B6 * k6);
     let y1 = y + dy;
-    let (k7, g1) = ode.rhs_and_switch(x1, y1);
+    let end = ode.end_point(x1, y1);
+    let k7 = end.rhs;
     let err = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
     let r3 = h * k1 - dy;
     let r4 = dy - h * k7 - r3;
@@ -233,7 +252,8 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             f1: k7,
         },
         err: err.abs(),
-        g1,
+        g1: end.switch,
+        flagged: end.flagged,
     }
 }
 
@@ -289,12 +309,14 @@ pub fn advance<O: PathOde>(
     // Events found at the very start of a step flip the side without moving;
     // more than two in a row would be an oscillation of rounding, not a switch.
     let mut idle_flips = 0u32;
+    let mut flagged = false;
     loop {
         if s * (target - p.seg.x1) <= 0.0 {
             return Ok(Advance {
                 path: p,
                 y: p.seg.at(target),
                 limited_at: None,
+                flagged,
             });
         }
         steps += 1;
@@ -357,11 +379,13 @@ pub fn advance<O: PathOde>(
         let Some((theta, is_limit)) = event else {
             p.seg = seg;
             p.step = next_step;
+            flagged |= trial.flagged;
             idle_flips = 0;
             continue;
         };
         if idle_flips >= 2 && !is_limit {
             // Rounding dither around g = 0: take the step, trust its end sign.
+            flagged |= trial.flagged;
             p.seg = seg;
             p.step = next_step;
             p.above = g1 > 0.0;
@@ -371,7 +395,9 @@ pub fn advance<O: PathOde>(
         let h_event = theta * h;
         if h_event.abs() > min_step {
             // Step exactly to the event so its kink lies on a step boundary.
-            p.seg = dp_step(ode, x, y, f0, h_event).seg;
+            let to_event = dp_step(ode, x, y, f0, h_event);
+            flagged |= to_event.flagged;
+            p.seg = to_event.seg;
             idle_flips = 0;
         } else {
             idle_flips += 1;
@@ -383,6 +409,7 @@ pub fn advance<O: PathOde>(
                 path: p,
                 y: s * lim,
                 limited_at: Some(p.seg.x1),
+                flagged,
             });
         }
         p.above = !p.above;

@@ -4,11 +4,10 @@
 //! magnetization, delta = sign(dM) (F >= 0, so H and M move together).
 
 use super::forward::Forward;
-use super::integrator::{self, Path, PathError, PathOde, Settings};
+use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
 use super::params::{ParamError, ParamName};
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
-use std::cell::Cell;
 
 /// Where F vanishes (c = 0 on a reversible stretch, or deep saturation) the field
 /// must jump; the slope dH/dM is capped here so the jump is a steep, finite ramp
@@ -28,25 +27,25 @@ fn reciprocal_slope(f: f64) -> f64 {
 struct MagnetizationOde<'a> {
     model: &'a Model,
     dir: Direction,
-    pole: Cell<bool>,
 }
 
 impl PathOde for MagnetizationOde<'_> {
     #[inline]
     fn rhs(&self, m: f64, h: f64) -> f64 {
-        self.rhs_and_switch(m, h).0
+        reciprocal_slope(self.model.susceptibility(h, m, self.dir).value)
     }
     #[inline]
     fn switch(&self, m: f64, h: f64) -> f64 {
         self.dir.sign() * self.model.offset(h, m)
     }
     #[inline]
-    fn rhs_and_switch(&self, m: f64, h: f64) -> (f64, f64) {
+    fn end_point(&self, m: f64, h: f64) -> EndPoint {
         let (f, offset) = self.model.susceptibility_and_offset(h, m, self.dir);
-        if f.pole {
-            self.pole.set(true);
+        EndPoint {
+            rhs: reciprocal_slope(f.value),
+            switch: self.dir.sign() * offset,
+            flagged: f.pole,
         }
-        (reciprocal_slope(f.value), self.dir.sign() * offset)
     }
 }
 
@@ -141,7 +140,6 @@ impl Inverse {
         let ode = MagnetizationOde {
             model: &self.model,
             dir,
-            pole: Cell::new(false),
         };
         let path = match self.path {
             Some(p) if p.dir == dir => p,
@@ -166,7 +164,7 @@ impl Inverse {
             m,
             dir,
             saturated,
-            pole: ode.pole.get(),
+            pole: adv.flagged,
             path: Some(adv.path),
         })
     }
@@ -262,9 +260,10 @@ impl Inverse {
         self.slope_of(self.v, self.m, self.dir, self.saturated)
     }
 
-    /// dv/du_d at the end of an evaluation.
-    pub fn slope_at(&self, eval: &InverseEval) -> f64 {
-        self.slope_of(eval.v, eval.m, eval.dir, eval.saturated)
+    /// dv/du_d at the end of an evaluation for a further move in `dir`: 0 while
+    /// saturated and pushing further into the limit.
+    pub fn slope_at(&self, eval: &InverseEval, dir: Direction) -> f64 {
+        self.slope_of(eval.v, eval.m, dir, eval.saturated && dir == eval.dir)
     }
 
     pub fn model(&self) -> &Model {
