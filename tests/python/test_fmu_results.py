@@ -365,7 +365,11 @@ EPS_H = 1.0  # A/m, finite-difference step
 
 
 def _fd_forward(fm, delta):
-    return (fm.peek(fm.H + delta * EPS_H) - fm.M) / (delta * EPS_H)
+    """One-sided difference in the direction delta, Richardson-extrapolated
+    (error O(EPS_H^2)): hysteresis has no two-sided derivative at a reversal."""
+    d1 = (fm.peek(fm.H + delta * EPS_H) - fm.M) / (delta * EPS_H)
+    d2 = (fm.peek(fm.H + delta * EPS_H / 2) - fm.M) / (delta * EPS_H / 2)
+    return 2 * d2 - d1
 
 
 def _states(path):
@@ -392,6 +396,8 @@ def test_output_derivative_dM_dt(slave, delta, record_err):
         s.step(STEP)
         s.set_der(H=rate)
         _, dM = s.output_derivatives()
+        # Withdraw the slope again: it would otherwise move H over the next step.
+        s.set_der(H=0.0)
         F = _fd_forward(fm, delta)
         rel = abs(dM - F * rate) / abs(F * rate)
         worst = max(worst, rel)
@@ -414,6 +420,7 @@ def test_output_derivative_dv_dt(slave, delta, record_err):
         im.step(x)
         s.set_der(u_d=rate)
         dv, _ = s.output_derivatives()
+        s.set_der(u_d=0.0)
         F = _fd_forward(im.fm, delta)
         rel = abs(dv - rate / F) / abs(rate / F)
         worst = max(worst, rel)
