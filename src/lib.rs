@@ -5,3 +5,4 @@
 //! * [`fmi`] is the thin C ABI layer on top of it.
 
 pub mod physics;
+pub mod fit;

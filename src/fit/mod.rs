@@ -1,0 +1,18 @@
+//! Parameter identification from measured M-H loops (the `ja-fit` tool).
+//!
+//! * [`data`]: reading and validating measured loops.
+//! * [`estimate`]: initial estimates from loop features.
+//! * [`simulate`]: the loop simulation with the forward operator, the fit's
+//!   coordinates and residuals.
+//! * [`optimize`]: the driver (screening, restarts, Levenberg-Marquardt).
+//! * [`report`]: the JSON parameter file and the PNG plot.
+
+pub mod data;
+pub mod estimate;
+pub mod optimize;
+pub mod report;
+pub mod simulate;
+
+pub use data::{load_csv, load_reader, DataError, LoadOptions, Loop, LoopSplit, Response};
+pub use optimize::{evaluate, fit, FitError, FitOptions, FitResult, Progress};
+pub use simulate::{nrms, simulate_loop, Coordinates, FIT_TOLERANCE};

@@ -1,0 +1,226 @@
+//! Simulating a measured loop with the real forward operator, and the fit's
+//! coordinates.
+//!
+//! **Simulation protocol.** Each measured loop is a closed path that starts at
+//! its positive tip. The model starts demagnetized (H = 0, M = 0), follows the
+//! virgin curve to the first sample, runs the measured path once (the first
+//! pass, which leaves the virgin curve and settles on the loop), returns to the
+//! first sample, and runs the path a second time. Only the second pass is
+//! compared with the data: a measurement of a steady loop (as these are, taken
+//! after cycling) has no memory of a virgin curve, and in the JA model the first
+//! cycle after the virgin curve is visibly not closed while the second one is
+//! closed to a small fraction of the fit error.
+
+use crate::fit::data::Loop;
+use crate::physics::{Curve, Forward, Model, PathError, RawParams};
+
+/// Integrator tolerance used while searching (relative to Ms): looser than
+/// [`crate::physics::DEFAULT_TOLERANCE`] for speed; the reported errors are
+/// recomputed at the default.
+pub const FIT_TOLERANCE: f64 = 1e-6;
+
+/// The model's magnetization on the second pass of the loop's field path.
+pub fn simulate_loop(model: Model, tol: f64, h: &[f64]) -> Result<Vec<f64>, PathError> {
+    let mut out = Vec::with_capacity(h.len());
+    simulate_into(model, tol, h, &mut out)?;
+    Ok(out)
+}
+
+/// As [`simulate_loop`], appending to `out`.
+pub fn simulate_into(
+    model: Model,
+    tol: f64,
+    h: &[f64],
+    out: &mut Vec<f64>,
+) -> Result<(), PathError> {
+    let mut fwd = Forward::new(model, tol);
+    for &x in h {
+        fwd.step(x)?;
+    }
+    for &x in h {
+        out.push(fwd.step(x)?);
+    }
+    Ok(())
+}
+
+/// Normalized RMS error of a simulated loop: RMS of `M_fit - M_data` over max|M_data|.
+pub fn nrms(data: &Loop, fit: &[f64]) -> f64 {
+    let n = data.m.len().min(fit.len()).max(1) as f64;
+    let ss: f64 = data.m.iter().zip(fit).map(|(d, f)| (f - d) * (f - d)).sum();
+    (ss / n).sqrt() / data.m_scale()
+}
+
+/// The fit's unconstrained coordinates `x` and their map to the parameters:
+///
+/// * `Ms = exp(x)` (absent when Ms is fixed), `a = exp(x)`, `k = exp(x)`;
+/// * `alpha = f * a / (Ms * s)` with `f = logistic(x)` in (0, 1) the fraction of
+///   the single-valuedness bound (`s` = 1 Ising, 1/3 Langevin);
+/// * `c = logistic(x)` in (0, 1).
+///
+/// Every `x` maps to a valid parameter set, so the bounds hold without a
+/// constrained optimizer, and relative changes of the positive parameters are
+/// on one scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coordinates {
+    pub curve: Curve,
+    pub fixed_ms: Option<f64>,
+}
+
+/// Keeps logistic values off 0 and 1 so the parameters stay strictly valid.
+const EDGE: f64 = 1e-9;
+
+fn logistic(x: f64) -> f64 {
+    (1.0 / (1.0 + (-x).exp())).clamp(EDGE, 1.0 - EDGE)
+}
+
+fn logit(p: f64) -> f64 {
+    let p = p.clamp(EDGE, 1.0 - EDGE);
+    (p / (1.0 - p)).ln()
+}
+
+/// `exp` on a clamped argument: keeps parameters finite and positive.
+fn exp_clamped(x: f64) -> f64 {
+    x.clamp(-60.0, 60.0).exp()
+}
+
+impl Coordinates {
+    /// Number of fitted coordinates: 5, or 4 with Ms fixed.
+    pub fn dim(&self) -> usize {
+        if self.fixed_ms.is_some() {
+            4
+        } else {
+            5
+        }
+    }
+
+    /// Parameters of a coordinate vector of length [`Coordinates::dim`].
+    pub fn to_raw(&self, x: &[f64]) -> RawParams {
+        let (ms, rest) = match self.fixed_ms {
+            Some(ms) => (ms, x),
+            None => (exp_clamped(x[0]), &x[1..]),
+        };
+        let a = exp_clamped(rest[0]);
+        let frac = logistic(rest[1]);
+        let k = exp_clamped(rest[2]);
+        let c = logistic(rest[3]);
+        RawParams {
+            ms,
+            a,
+            alpha: frac * a / (ms * self.curve.max_slope()),
+            k,
+            c,
+        }
+    }
+
+    /// Coordinates of a parameter set (alpha <= 0 and c = 0 map near the edge).
+    pub fn from_raw(&self, p: &RawParams) -> Vec<f64> {
+        let ms = self.fixed_ms.unwrap_or(p.ms);
+        let frac = p.alpha * ms * self.curve.max_slope() / p.a;
+        let mut x = Vec::with_capacity(5);
+        if self.fixed_ms.is_none() {
+            x.push(ms.ln());
+        }
+        x.extend([p.a.ln(), logit(frac), p.k.ln(), logit(p.c)]);
+        x
+    }
+
+    /// The model of a coordinate vector; `None` if it is not valid (cannot
+    /// happen for finite coordinates, but rounding is not trusted).
+    pub fn model(&self, x: &[f64]) -> Option<Model> {
+        Model::new(self.to_raw(x), self.curve).ok()
+    }
+}
+
+/// The fit target: loops with their weights, and the residual function.
+///
+/// Residual `i` of loop `l` is `(M_fit - M_data) / (max|M_data,l| * sqrt(n_l))`,
+/// so the cost (sum of squares) is the sum over loops of their squared
+/// normalized RMS errors: every loop counts the same whatever its amplitude
+/// and number of samples.
+#[derive(Debug, Clone)]
+pub struct Target<'a> {
+    pub loops: &'a [Loop],
+    pub coords: Coordinates,
+    pub tol: f64,
+    weights: Vec<f64>,
+    len: usize,
+}
+
+impl<'a> Target<'a> {
+    pub fn new(loops: &'a [Loop], coords: Coordinates, tol: f64) -> Target<'a> {
+        let weights = loops
+            .iter()
+            .map(|l| 1.0 / (l.m_scale() * (l.m.len() as f64).sqrt()))
+            .collect();
+        Target {
+            loops,
+            coords,
+            tol,
+            weights,
+            len: loops.iter().map(|l| l.m.len()).sum(),
+        }
+    }
+
+    /// Number of residuals.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Residuals at `x`; `None` when the model cannot be simulated there.
+    pub fn residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
+        let model = self.coords.model(x)?;
+        let mut out = Vec::with_capacity(self.len);
+        for (l, w) in self.loops.iter().zip(&self.weights) {
+            let start = out.len();
+            simulate_into(model, self.tol, &l.h, &mut out).ok()?;
+            for (r, d) in out[start..].iter_mut().zip(&l.m) {
+                *r = (*r - d) * w;
+            }
+        }
+        if out.iter().all(|r| r.is_finite()) {
+            Some(out)
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coordinates_round_trip() {
+        for curve in [Curve::Ising, Curve::Langevin] {
+            for fixed_ms in [None, Some(3e5)] {
+                let coords = Coordinates { curve, fixed_ms };
+                let p = RawParams {
+                    ms: 3e5,
+                    a: 25.0,
+                    alpha: 0.5 * 25.0 / (3e5 * curve.max_slope()),
+                    k: 12.0,
+                    c: 0.3,
+                };
+                let q = coords.to_raw(&coords.from_raw(&p));
+                for (u, v) in [(p.ms, q.ms), (p.a, q.a), (p.alpha, q.alpha), (p.k, q.k), (p.c, q.c)] {
+                    assert!((u - v).abs() <= 1e-12 * u.abs(), "{u} {v}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn extreme_coordinates_stay_valid() {
+        let coords = Coordinates {
+            curve: Curve::Ising,
+            fixed_ms: None,
+        };
+        for x in [[1e3; 5], [-1e3; 5], [0.0, 1e3, -1e3, 1e3, 1e3]] {
+            assert!(coords.model(&x).is_some(), "{x:?}");
+        }
+    }
+}
