@@ -4,5 +4,5 @@
 //! * [`physics`] is the model: pure, safe Rust that knows nothing of FMI.
 //! * [`fmi`] is the thin C ABI layer on top of it.
 
-pub mod physics;
 pub mod fit;
+pub mod physics;

@@ -166,7 +166,12 @@ fn run(cli: Cli) -> Result<(), String> {
     let result = result.map_err(|e| e.to_string())?;
 
     for (l, e) in loops.iter().zip(&result.nrms) {
-        eprintln!("loop {}: {} points, NRMS {:.3}%", l.id, l.m.len(), 100.0 * e);
+        eprintln!(
+            "loop {}: {} points, NRMS {:.3}%",
+            l.id,
+            l.m.len(),
+            100.0 * e
+        );
     }
     eprintln!(
         "overall NRMS {:.3}% ({} simulations, {:.2} s)",

@@ -89,18 +89,50 @@ impl Default for LoadOptions {
 pub enum DataError {
     Io(String),
     Csv(String),
-    MissingColumn { name: String, available: Vec<String> },
-    NotANumber { line: u64, column: String, text: String },
-    NonFinite { line: u64, column: String },
+    MissingColumn {
+        name: String,
+        available: Vec<String>,
+    },
+    NotANumber {
+        line: u64,
+        column: String,
+        text: String,
+    },
+    NonFinite {
+        line: u64,
+        column: String,
+    },
     Empty,
-    NotMonotone { column: String, loop_id: String, line: u64 },
-    TooFewPoints { loop_id: String, points: usize },
-    NoReversal { loop_id: String },
-    HAllZero { column: String },
-    MAllZero { column: String },
-    BTooLarge { column: String, max: f64 },
-    MTooLarge { column: String, max: f64 },
-    MLooksLikeTesla { column: String, max: f64 },
+    NotMonotone {
+        column: String,
+        loop_id: String,
+        line: u64,
+    },
+    TooFewPoints {
+        loop_id: String,
+        points: usize,
+    },
+    NoReversal {
+        loop_id: String,
+    },
+    HAllZero {
+        column: String,
+    },
+    MAllZero {
+        column: String,
+    },
+    BTooLarge {
+        column: String,
+        max: f64,
+    },
+    MTooLarge {
+        column: String,
+        max: f64,
+    },
+    MLooksLikeTesla {
+        column: String,
+        max: f64,
+    },
     NoLoopInOrder,
 }
 
@@ -169,13 +201,19 @@ impl std::error::Error for DataError {}
 
 /// Reads and validates the loops of a CSV file.
 pub fn load_csv(path: &Path, opts: &LoadOptions) -> Result<Vec<Loop>, DataError> {
-    let file = std::fs::File::open(path).map_err(|e| DataError::Io(format!("{}: {e}", path.display())))?;
+    let file =
+        std::fs::File::open(path).map_err(|e| DataError::Io(format!("{}: {e}", path.display())))?;
     load_reader(file, opts)
 }
 
 /// Reads and validates the loops of CSV text from any reader.
-pub fn load_reader<R: std::io::Read>(reader: R, opts: &LoadOptions) -> Result<Vec<Loop>, DataError> {
-    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(reader);
+pub fn load_reader<R: std::io::Read>(
+    reader: R,
+    opts: &LoadOptions,
+) -> Result<Vec<Loop>, DataError> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(reader);
     let headers: Vec<String> = rdr
         .headers()
         .map_err(|e| DataError::Csv(e.to_string()))?
@@ -345,7 +383,9 @@ pub fn check_loop(lp: &Loop) -> Result<(), DataError> {
 pub fn reversals(h: &[f64]) -> usize {
     let (lo, hi) = h
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, u), &v| (l.min(v), u.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, u), &v| {
+            (l.min(v), u.max(v))
+        });
     let eps = 0.01 * (hi - lo);
     if !(eps > 0.0) {
         return 0;

@@ -176,13 +176,7 @@ pub fn starting_points(loops: &[Loop], coords: &Coordinates) -> Vec<RawParams> {
             let alpha = frac * a / (ms * s);
             for c in [c0, 0.1, 0.4, 0.8] {
                 let k = k_from_coercivity(&f, ms, a, alpha, c, coords.curve);
-                out.push(RawParams {
-                    ms,
-                    a,
-                    alpha,
-                    k,
-                    c,
-                });
+                out.push(RawParams { ms, a, alpha, k, c });
             }
         }
     }

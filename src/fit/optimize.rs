@@ -291,7 +291,11 @@ pub fn evaluate(loops: &[Loop], params: RawParams, curve: Curve) -> Result<FitRe
     for l in loops {
         let m = simulate_loop(model, DEFAULT_TOLERANCE, &l.h).map_err(|e| e.to_string())?;
         errs.push(nrms(l, &m));
-        ss += l.m.iter().zip(&m).map(|(d, f)| (f - d) * (f - d)).sum::<f64>();
+        ss +=
+            l.m.iter()
+                .zip(&m)
+                .map(|(d, f)| (f - d) * (f - d))
+                .sum::<f64>();
         n += l.m.len();
         scale = scale.max(l.m_scale());
         fitted.push(m);

@@ -54,18 +54,20 @@ fn register_font() -> Result<(), String> {
 }
 
 /// Draws data (points) against fit (lines) for every loop, to a PNG file.
-pub fn plot_png(path: &Path, loops: &[Loop], result: &FitResult, title: &str) -> Result<(), String> {
+pub fn plot_png(
+    path: &Path,
+    loops: &[Loop],
+    result: &FitResult,
+    title: &str,
+) -> Result<(), String> {
     use plotters::prelude::*;
     register_font()?;
     let err = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
     let hmax = loops.iter().fold(0.0f64, |s, l| s.max(l.h_scale())) * 1.05;
-    let mmax = loops
-        .iter()
-        .zip(&result.fitted)
-        .fold(0.0f64, |s, (l, f)| {
-            s.max(l.m_scale()).max(f.iter().fold(0.0f64, |t, v| t.max(v.abs())))
-        })
-        * 1.05;
+    let mmax = loops.iter().zip(&result.fitted).fold(0.0f64, |s, (l, f)| {
+        s.max(l.m_scale())
+            .max(f.iter().fold(0.0f64, |t, v| t.max(v.abs())))
+    }) * 1.05;
     let root = BitMapBackend::new(path, (1000, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut chart = ChartBuilder::on(&root)
@@ -97,7 +99,9 @@ pub fn plot_png(path: &Path, loops: &[Loop], result: &FitResult, title: &str) ->
                 l.id,
                 100.0 * result.nrms.get(i).copied().unwrap_or(f64::NAN)
             ))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
         let mut pts: Vec<(f64, f64)> = l.h.iter().copied().zip(f.iter().copied()).collect();
         if let Some(&first) = pts.first() {
             pts.push(first);

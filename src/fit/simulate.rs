@@ -206,7 +206,13 @@ mod tests {
                     c: 0.3,
                 };
                 let q = coords.to_raw(&coords.from_raw(&p));
-                for (u, v) in [(p.ms, q.ms), (p.a, q.a), (p.alpha, q.alpha), (p.k, q.k), (p.c, q.c)] {
+                for (u, v) in [
+                    (p.ms, q.ms),
+                    (p.a, q.a),
+                    (p.alpha, q.alpha),
+                    (p.k, q.k),
+                    (p.c, q.c),
+                ] {
                     assert!((u - v).abs() <= 1e-12 * u.abs(), "{u} {v}");
                 }
             }

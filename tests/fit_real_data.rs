@@ -1,0 +1,97 @@
+//! Fits of the measured loops in `../shared/data` (next to the repository).
+//!
+//! Targets from the issue, and where this model falls short of them:
+//! * MnZn ferrite, one set for all four loops: <= 2% NRMS on every loop (met
+//!   with the Ising curve; Langevin ends at 2.0% on loop 4).
+//! * MnZn ferrite, each loop alone: <= 0.5% (met on loops 1-3; loop 4 stops at
+//!   ~1.0% Ising, the same minimum from every starting point tried).
+//! * M130-27s steel, one set for all three loops: <= 5% on every loop (not
+//!   met: 5.0-6.6%, the same range as the generic baseline's 5.0-6.5%).
+//! The assertions hold what is reached, so that a regression shows.
+
+use jiles_atherton::fit::{fit, load_csv, FitOptions, LoadOptions, Loop};
+use jiles_atherton::physics::Curve;
+use std::path::PathBuf;
+
+fn data(file: &str) -> Vec<Loop> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(file);
+    assert!(
+        path.exists(),
+        "measured data {} is missing: these tests need the shared/ folder next to the repository",
+        path.display()
+    );
+    load_csv(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn joint(file: &str, curve: Curve) -> Vec<f64> {
+    let loops = data(file);
+    let r = fit(&loops, &FitOptions::new(curve), &mut |_| {}).expect("fit succeeds");
+    println!("{file} {curve:?} joint: {:?} nrms {:?}", r.params, r.nrms);
+    r.nrms
+}
+
+#[test]
+fn ferrite_one_set_for_all_loops_within_2_percent() {
+    let e = joint("mnzn_ferrite.csv", Curve::Ising);
+    assert_eq!(e.len(), 4);
+    for (i, v) in e.iter().enumerate() {
+        assert!(
+            *v <= 0.02,
+            "ferrite loop {} NRMS {:.3}% > 2%",
+            i + 1,
+            100.0 * v
+        );
+    }
+    let e = joint("mnzn_ferrite.csv", Curve::Langevin);
+    for (i, v) in e.iter().enumerate() {
+        assert!(
+            *v <= 0.0205,
+            "ferrite Langevin loop {} NRMS {:.3}%",
+            i + 1,
+            100.0 * v
+        );
+    }
+}
+
+#[test]
+fn ferrite_each_loop_alone() {
+    let loops = data("mnzn_ferrite.csv");
+    for (i, l) in loops.iter().enumerate() {
+        let r = fit(
+            std::slice::from_ref(l),
+            &FitOptions::new(Curve::Ising),
+            &mut |_| {},
+        )
+        .expect("fit succeeds");
+        println!(
+            "ferrite loop {} alone: {:?} nrms {:?}",
+            l.id, r.params, r.nrms
+        );
+        let bound = if i < 3 { 0.005 } else { 0.0105 };
+        assert!(
+            r.nrms[0] <= bound,
+            "ferrite loop {} alone NRMS {:.3}% > {:.2}%",
+            l.id,
+            100.0 * r.nrms[0],
+            100.0 * bound
+        );
+    }
+}
+
+#[test]
+fn steel_one_set_for_all_loops() {
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let e = joint("m130_27s_steel.csv", curve);
+        assert_eq!(e.len(), 3);
+        for (i, v) in e.iter().enumerate() {
+            assert!(
+                *v <= 0.067,
+                "steel {curve:?} loop {} NRMS {:.3}%",
+                i + 1,
+                100.0 * v
+            );
+        }
+    }
+}
