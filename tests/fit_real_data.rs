@@ -7,6 +7,7 @@
 //!   ~1.0% Ising, the same minimum from every starting point tried).
 //! * M130-27s steel, one set for all three loops: <= 5% on every loop (not
 //!   met: 5.0-6.6%, the same range as the generic baseline's 5.0-6.5%).
+//!
 //! The assertions hold what is reached, so that a regression shows.
 
 use jiles_atherton::fit::{fit, load_csv, FitOptions, LoadOptions, Loop};

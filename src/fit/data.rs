@@ -387,7 +387,7 @@ pub fn reversals(h: &[f64]) -> usize {
             (l.min(v), u.max(v))
         });
     let eps = 0.01 * (hi - lo);
-    if !(eps > 0.0) {
+    if eps.is_nan() || eps <= 0.0 {
         return 0;
     }
     let mut count = 0;
