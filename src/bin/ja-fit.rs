@@ -191,7 +191,16 @@ fn run(cli: Cli) -> Result<(), String> {
     match &params_file {
         Some(p) => std::fs::write(p, text + "\n")
             .map_err(|e| format!("cannot write {}: {e}", p.display()))?,
-        None => println!("{text}"),
+        None => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            match writeln!(out, "{text}").and_then(|()| out.flush()) {
+                Ok(()) => {}
+                // A closed pipe (`ja-fit ... | head`) is not an error of the fit.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                Err(e) => return Err(format!("cannot write to standard output: {e}")),
+            }
+        }
     }
     if let Some(png) = &cli.plot {
         let title = format!(
