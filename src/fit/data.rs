@@ -463,7 +463,13 @@ fn order_split(h: &[f64]) -> Vec<(usize, usize)> {
         if !neg_after[n] {
             continue;
         }
-        let end = pos_tips.get(n + 1).copied().unwrap_or(h.len());
+        // The last loop runs to the end of the data when nothing but its
+        // closing rise follows.
+        let end = match pos_tips.get(n + 1) {
+            Some(_) if n + 2 == pos_tips.len() && !neg_after[n + 1] => h.len(),
+            Some(&next) => next,
+            None => h.len(),
+        };
         out.push((tip, end));
     }
     out
@@ -477,7 +483,8 @@ mod tests {
     fn reversal_count() {
         assert_eq!(reversals(&[0.0, 1.0, 2.0, 3.0]), 0);
         assert_eq!(reversals(&[0.0, 1.0, 2.0, 1.0, 0.0]), 1);
-        assert_eq!(reversals(&[2.0, 0.0, -2.0, 0.0, 2.0]), 2);
+        assert_eq!(reversals(&[2.0, 0.0, -2.0, 0.0, 2.0]), 1);
+        assert_eq!(reversals(&[2.0, -2.0, 2.0, -2.0]), 2);
     }
 
     #[test]
