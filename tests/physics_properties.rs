@@ -114,7 +114,7 @@ proptest! {
             for i in 1..=per_leg {
                 let h = prev_h + (tip - prev_h) * i as f64 / per_leg as f64;
                 let m = fwd.step(h).unwrap();
-                prop_assert!(m.is_finite() && m.abs() <= raw.ms, "m = {m}");
+                prop_assert!(m.is_finite() && m.abs() <= raw.ms * (1.0 + 1e-6), "m = {m}");
                 // M moves with H (F >= 0).
                 prop_assert!((m - prev_m) * (h - prev_h) >= -slack * slack.max(1.0),
                     "h {prev_h}->{h}, m {prev_m}->{m}");
@@ -146,6 +146,23 @@ proptest! {
             prop_assert!((v - prev_v) * (u - prev_u) >= -1e-9 * v_max * raw.ms, "u {prev_u}->{u} v {prev_v}->{v}");
             prev_u = u;
             prev_v = v;
+        }
+    }
+}
+
+#[test]
+fn very_large_fields_are_reached_in_few_steps() {
+    // Deep saturation: the path to 1e15 A/m must neither fail nor take long.
+    // Steps there are huge, so M ends within a few 1e-6 of Ms (each switch of
+    // the pinning term near M = Man can leave a local error behind).
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let mut fwd = Forward::new(Model::new(PAPER, curve).unwrap(), DEFAULT_TOLERANCE);
+        for h in [1e15, -1e15, 3e11, f64::MAX / 4.0] {
+            let m = fwd.step(h).unwrap();
+            assert!(
+                m.is_finite() && (m.abs() - PAPER.ms).abs() < 1e-5 * PAPER.ms,
+                "{curve:?} {h}: {m}"
+            );
         }
     }
 }

@@ -1,8 +1,11 @@
 //! Parameter files of a fitted actuator, and the start values they rewrite.
 //!
 //! A parameter file is a JSON object with the numbers `Ms`, `a`, `alpha`, `k`,
-//! `c` and optionally `anhysteretic` ("Ising" or "Langevin"); nothing else.
-//! The values are checked by the model's own validation.
+//! `c` and optionally `anhysteretic` ("Ising" or "Langevin"); besides those,
+//! only the `errors` and `fit` records that `ja-fit` writes next to them (not
+//! read here). Any other key is refused, so that a misspelt parameter is not
+//! silently left at its default. The values are checked by the model's own
+//! validation.
 
 use crate::interface;
 use jiles_atherton::physics::{Curve, Model, RawParams};
@@ -15,9 +18,20 @@ pub fn load(json: &str) -> Result<Starts, String> {
     let value: Value = serde_json::from_str(json).map_err(|e| format!("not valid JSON: {e}"))?;
     let obj = value.as_object().ok_or("must be a JSON object")?;
     for key in obj.keys() {
-        if !["Ms", "a", "alpha", "k", "c", "anhysteretic"].contains(&key.as_str()) {
+        let known = [
+            "Ms",
+            "a",
+            "alpha",
+            "k",
+            "c",
+            "anhysteretic",
+            "errors",
+            "fit",
+        ];
+        if !known.contains(&key.as_str()) {
             return Err(format!(
-                "unknown key \"{key}\" (allowed: Ms, a, alpha, k, c, anhysteretic)"
+                "unknown key \"{key}\" (allowed: Ms, a, alpha, k, c, anhysteretic, and \
+                 ja-fit's errors and fit)"
             ));
         }
     }

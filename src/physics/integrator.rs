@@ -207,7 +207,8 @@ pub struct Advance {
 pub struct Settings {
     /// Absolute tolerance on the local error of `y` per step.
     pub atol: f64,
-    /// Largest step, a scale of the problem.
+    /// Largest step near the origin, a scale of the problem; further out steps
+    /// may be as long as a quarter of the distance from the origin.
     pub max_step: f64,
     /// `|y|` may not exceed this in the direction of motion.
     pub limit: Option<f64>,
@@ -326,7 +327,12 @@ pub fn advance<O: PathOde>(
         let x = p.seg.x1;
         let y = p.seg.y1();
         let f0 = p.seg.f1;
-        let mut h = s * p.step.min(set.max_step);
+        // Far out (deep saturation) steps may grow with the distance from the
+        // origin, so that any finite target is reached in O(log) steps. A
+        // quarter of it: longer steps there cross the pinning switch too often
+        // and leave M measurably above Ms.
+        let max_step = set.max_step.max(0.25 * x.abs());
+        let mut h = s * p.step.min(max_step);
         let min_step = 1e-13 * x.abs().max(set.max_step * 1e-3);
         let (trial, grow) = loop {
             if h.abs() < min_step {
@@ -349,7 +355,7 @@ pub fn advance<O: PathOde>(
             };
             h *= shrink;
         };
-        let next_step = (h.abs() * grow).min(set.max_step);
+        let next_step = (h.abs() * grow).min(max_step);
         let seg = trial.seg;
 
         // Earliest event inside the step, as a fraction of it.
