@@ -73,7 +73,10 @@ pub struct Simulation {
     /// The pole rule was in use at the last commit (one event per excursion).
     pole: bool,
     #[serde(skip)]
-    cache: Option<Evaluation>,
+    /// The evaluation at the current inputs, or why it failed: a failure is
+    /// not retried until the inputs or the state change (a failing evaluation
+    /// can cost up to the integrator's step limit).
+    cache: Option<Result<Evaluation, String>>,
 }
 
 /// The limit of the compensator. Checked here too because before
@@ -209,13 +212,20 @@ impl Simulation {
         let inverse = ops
             .inverse
             .evaluate(inputs.u_d)
-            .map_err(|e| format!("compensator at u_d = {}: {e}", inputs.u_d))?;
+            .map_err(|e| format!("compensator at u_d = {:?}: {e}", inputs.u_d))?;
         // In series the actuator is driven by the command of the same step.
         let field = if self.series { inverse.v } else { inputs.h };
         let forward = ops
             .forward
             .evaluate(field)
-            .map_err(|e| format!("actuator at H = {field}: {e}"))?;
+            .map_err(|e| format!("actuator at H = {field:?}: {e}"))?;
+        // Never hand a non-finite output to the host, whatever the state.
+        if !(inverse.v.is_finite() && inverse.m.is_finite() && forward.m.is_finite()) {
+            return Err(format!(
+                "the model gave a non-finite result (v = {}, M = {}) at u_d = {}, H = {field}",
+                inverse.v, forward.m, inputs.u_d
+            ));
+        }
         Ok(Evaluation { inverse, forward })
     }
 
@@ -241,11 +251,13 @@ impl Simulation {
     /// The evaluation at the current inputs, computed once per change.
     pub fn evaluation(&mut self) -> Result<&Evaluation, String> {
         if self.cache.is_none() {
-            self.cache = Some(self.evaluate_at(self.inputs)?);
+            self.cache = Some(self.evaluate_at(self.inputs));
         }
-        self.cache
-            .as_ref()
-            .ok_or_else(|| "no evaluation".to_string())
+        match &self.cache {
+            Some(Ok(e)) => Ok(e),
+            Some(Err(e)) => Err(e.clone()),
+            None => Err("no evaluation".to_string()),
+        }
     }
 
     pub fn get_real(&mut self, r: u32) -> Result<f64, String> {
@@ -407,7 +419,7 @@ impl Simulation {
             ops.inverse.commit(eval.inverse);
             ops.forward.commit(eval.forward);
         }
-        self.cache = Some(settled);
+        self.cache = Some(Ok(settled));
         if pole && !self.pole {
             log.event(&format!(
                 "t = {}: the susceptibility reached its pole; the pole rule keeps it finite",
@@ -455,6 +467,11 @@ impl Simulation {
                  (difference {:e})",
                 self.time,
                 t - self.time
+            )));
+        }
+        if !(t + h).is_finite() {
+            return Err(Refused(format!(
+                "the end of the step, {t:?} + {h:?}, is not finite"
             )));
         }
         if self.committed.is_none() {
@@ -575,9 +592,12 @@ impl Simulation {
             self.start_time,
             self.time,
         ];
-        if finite.iter().any(|x| !x.is_finite()) || self.tolerance <= 0.0 {
+        if finite.iter().any(|x| !x.is_finite()) {
             return Err("a time, input or tolerance is not finite".into());
         }
+        // Every tolerance the constructors and fmi2SetupExperiment store is
+        // clamped into the integrator's range.
+        let in_range = |tol: f64| clamp_tolerance(tol) == tol;
         if let Some(ops) = &self.committed {
             check_model(ops.inverse.model(), "compensator parameters")?;
             check_model(ops.forward.model(), "actuator parameters")?;
@@ -593,6 +613,12 @@ impl Simulation {
             if state.iter().any(|x| !x.is_finite()) {
                 return Err("the hysteresis state is not finite".into());
             }
+            if !(in_range(ops.inverse.tolerance()) && in_range(ops.forward.tolerance())) {
+                return Err("a tolerance is out of range".into());
+            }
+        }
+        if !in_range(self.tolerance) {
+            return Err("a tolerance is out of range".into());
         }
         Ok(())
     }

@@ -20,6 +20,18 @@ pub enum State {
 }
 
 impl State {
+    /// Every state, in the order of the standard's table.
+    pub const ALL: [State; 8] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::StepFailed,
+        State::StepCanceled,
+        State::Terminated,
+        State::Error,
+        State::Fatal,
+    ];
+
     const fn bit(self) -> u16 {
         1 << self as u16
     }
@@ -81,6 +93,41 @@ pub enum Call {
 }
 
 impl Call {
+    /// Every function that acts on an instance.
+    pub const ALL: [Call; 31] = [
+        Call::SetDebugLogging,
+        Call::FreeInstance,
+        Call::SetupExperiment,
+        Call::EnterInitializationMode,
+        Call::ExitInitializationMode,
+        Call::Terminate,
+        Call::Reset,
+        Call::GetReal,
+        Call::GetInteger,
+        Call::GetBoolean,
+        Call::GetString,
+        Call::SetReal,
+        Call::SetInteger,
+        Call::SetBoolean,
+        Call::SetString,
+        Call::GetFMUstate,
+        Call::SetFMUstate,
+        Call::FreeFMUstate,
+        Call::SerializedFMUstateSize,
+        Call::SerializeFMUstate,
+        Call::DeSerializeFMUstate,
+        Call::GetDirectionalDerivative,
+        Call::SetRealInputDerivatives,
+        Call::GetRealOutputDerivatives,
+        Call::DoStep,
+        Call::CancelStep,
+        Call::GetStatus,
+        Call::GetRealStatus,
+        Call::GetIntegerStatus,
+        Call::GetBooleanStatus,
+        Call::GetStringStatus,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             Call::SetDebugLogging => "fmi2SetDebugLogging",
