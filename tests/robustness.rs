@@ -202,5 +202,8 @@ fn endurance_of_a_cycling_input() {
     assert!(max_m <= MS, "|M| reached {max_m}");
     assert!(drift_m <= 1e-7 * MS, "M drifted by {drift_m}");
     assert!(drift_v <= 1e-7 * MS, "v drifted by {drift_v}");
-    assert!(rss_end <= rss_10 + 256 * 1024, "RSS grew {rss_10} -> {rss_end}");
+    assert!(
+        rss_end <= rss_10 + 256 * 1024,
+        "RSS grew {rss_10} -> {rss_end}"
+    );
 }
