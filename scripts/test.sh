@@ -5,9 +5,11 @@
 #   1. formatting and lints (cargo fmt --check, cargo clippy -D warnings)
 #   2. the Rust test suites (cargo test): physics against independent
 #      references, the FMI layer through its C ABI, the fitter
-#   3. packaging (package.sh) and the C harness against the official FMI 2.0
+#   3. the abuse checks (tests/abuse/run.sh): bad-input matrix, memory,
+#      concurrency, 10^7-step endurance in release
+#   4. packaging (package.sh) and the C harness against the official FMI 2.0
 #      headers, under valgrind
-#   4. the Python suite (pytest) on the packaged FMU: fmpy validate, fmutool,
+#   5. the Python suite (pytest) on the packaged FMU: fmpy validate, fmutool,
 #      results against the independent Python reference, importers
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -26,6 +28,9 @@ cargo clippy --all-targets -- -D warnings
 
 step "cargo test"
 cargo test
+
+step "abuse: bad-input matrix, memory, concurrency, 10^7-step endurance"
+tests/abuse/run.sh
 
 step "package the FMU"
 ./package.sh

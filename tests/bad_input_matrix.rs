@@ -241,7 +241,7 @@ fn cases() -> Vec<Case> {
         case!("fmi2GetReal", "v", "u_d beyond saturation, before a step: v_max", StepComplete, fmi2OK, "", |f| { set1(f, vr::U_D, 1e9); let (s, v) = f.get_real(vr::V); if v == 1e6 { s } else { fmi2Fatal } }),
         case!("fmi2DoStep", "u_d", "1e300 (far beyond saturation)", StepComplete, fmi2Warning, "v saturates at 1000000", |f| { set1(f, vr::U_D, 1e300); f.step(0.0, 1e-3) }),
         case!("fmi2DoStep", "H", "1e10 (deep in saturation): M finite, within Ms to 1e-6", StepComplete, fmi2OK, "", |f| { set1(f, vr::H, 1e10); let s = f.step(0.0, 1e-3); let (g, m) = f.get_real(vr::M); if g == fmi2OK && m.abs() <= 7.65e5 * (1.0 + 1e-6) { s } else { fmi2Fatal } }),
-        case!("fmi2DoStep", "H", "1e300: beyond the integrator's reach, step discarded", StepComplete, fmi2Discard, "fmi2DoStep: step from t = 0 not taken, nothing committed: actuator at H = 1e300: more than 1000000 integration steps in one move", |f| { set1(f, vr::H, 1e300); f.step(0.0, 1e-3) }),
+        case!("fmi2DoStep", "H", "1e300 (far beyond saturation): reached in O(log) steps, M within Ms to 1e-5", StepComplete, fmi2OK, "", |f| { set1(f, vr::H, 1e300); let s = f.step(0.0, 1e-3); let (g, m) = f.get_real(vr::M); if g == fmi2OK && (m.abs() - 7.65e5).abs() <= 7.65e5 * 1e-5 { s } else { fmi2Fatal } }),
         case!("fmi2DoStep", "input derivative", "u_d + du_d/dt*h overflows", StepComplete, fmi2Error, "fmi2DoStep: the inputs at the end of the step are not finite", |f| { let (r, o, d) = (vr::U_D, 1, f64::MAX); unsafe { fmi2SetRealInputDerivatives(f.c, &r, 1, &o, &d) }; f.step(0.0, 10.0) }),
 
         // --- unknown value references ---
