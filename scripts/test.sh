@@ -7,8 +7,9 @@
 #      references, the FMI layer through its C ABI, the fitter
 #   3. the abuse checks (tests/abuse/run.sh): bad-input matrix, memory,
 #      concurrency, 10^7-step endurance in release
-#   4. packaging (package.sh) and the C harness against the official FMI 2.0
-#      headers, under valgrind
+#   4. packaging (package.sh), the C harness against the official FMI 2.0
+#      headers under valgrind, and FMPy instantiate/step/free cycles under
+#      valgrind
 #   5. the Python suite (pytest) on the packaged FMU: fmpy validate, fmutool,
 #      results against the independent Python reference, importers
 set -euo pipefail
@@ -24,10 +25,10 @@ step "cargo fmt --check"
 cargo fmt --all -- --check
 
 step "cargo clippy"
-cargo clippy --all-targets -- -D warnings
+cargo clippy --workspace --all-targets -- -D warnings
 
 step "cargo test"
-cargo test
+cargo test --workspace
 
 step "abuse: bad-input matrix, memory, concurrency, 10^7-step endurance"
 tests/abuse/run.sh
@@ -37,6 +38,9 @@ step "package the FMU"
 
 step "C harness under valgrind"
 tests/c/run.sh
+
+step "the FMU in FMPy under valgrind"
+tests/abuse/valgrind_fmpy.sh target/fmu/JilesAtherton.fmu 50
 
 step "Python suite"
 .venv/bin/python -m pytest tests/python -q -p no:cacheprovider
