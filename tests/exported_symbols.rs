@@ -42,14 +42,16 @@ const REQUIRED: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
-/// The cdylib cargo built next to this test's deps directory.
+/// The cdylib cargo built with this test: in the deps directory beside the
+/// test executable (`cargo test`), or uplifted next to it (`cargo build`).
 fn library() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe
-        .parent()
-        .and_then(|deps| deps.parent())
-        .expect("target/<profile>/deps/<test>");
-    profile_dir.join("libjiles_atherton.so")
+    let deps = exe.parent().expect("target/<profile>/deps/<test>");
+    let in_deps = deps.join("libjiles_atherton.so");
+    match deps.parent() {
+        Some(profile_dir) if !in_deps.exists() => profile_dir.join("libjiles_atherton.so"),
+        _ => in_deps,
+    }
 }
 
 #[test]
