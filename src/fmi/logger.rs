@@ -110,6 +110,7 @@ impl Logger {
         Ok(())
     }
 
+    #[inline]
     pub fn enabled(&self, category: Category) -> bool {
         self.callback.is_some() && self.enabled[category as usize]
     }
@@ -150,8 +151,13 @@ impl Logger {
         self.log(fmi2OK, Category::Events, text);
     }
 
+    /// Every call goes through here: the check is inlined so that a disabled
+    /// category costs a load and a branch.
+    #[inline]
     pub fn call(&self, text: &str) {
-        self.log(fmi2OK, Category::Calls, text);
+        if self.enabled(Category::Calls) {
+            self.log(fmi2OK, Category::Calls, text);
+        }
     }
 }
 

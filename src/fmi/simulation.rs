@@ -83,6 +83,11 @@ pub struct Simulation {
     /// not retried until the inputs or the state change (a failing evaluation
     /// can cost up to the integrator's step limit).
     cache: Option<Result<Evaluation, String>>,
+    /// The inputs are those of the last commit and nothing changed since: the
+    /// evaluation would move nothing, so outputs and slopes are read from the
+    /// committed state without building one.
+    #[serde(skip)]
+    settled: bool,
 }
 
 /// The limit of the compensator. Checked here too because before
@@ -162,6 +167,7 @@ impl Simulation {
             saturated: false,
             pole: false,
             cache: None,
+            settled: false,
         })
     }
 
@@ -241,10 +247,19 @@ impl Simulation {
     /// direction of its move (of the last committed move if the input did not
     /// change).
     fn slopes(&mut self, d: Inputs) -> Result<(f64, f64), String> {
-        let e = self.evaluation()?.clone();
         // The direction of a further move is that of the input's slope; with
         // no slope, that of the last move.
         let toward = |rate: f64, last| Direction::between(0.0, rate).unwrap_or(last);
+        let series = self.series;
+        if let Some(ops) = self.settled_operators() {
+            let dir_u = toward(d.u_d, ops.inverse.direction());
+            let dir_h = toward(if series { d.u_d } else { d.h }, ops.forward.direction());
+            return Ok((
+                ops.inverse.slope_toward(dir_u),
+                ops.forward.slope_toward(dir_h),
+            ));
+        }
+        let e = self.evaluation()?.clone();
         let dir_u = toward(d.u_d, e.inverse.dir);
         // In series the actuator's field moves with u_d (dv/du_d >= 0).
         let dir_h = toward(if self.series { d.u_d } else { d.h }, e.forward.dir);
@@ -260,6 +275,16 @@ impl Simulation {
             ops.inverse.slope_at(&e.inverse, dir_u),
             ops.forward.slope_at(&e.forward, dir_h),
         ))
+    }
+
+    fn invalidate(&mut self) {
+        self.cache = None;
+        self.settled = false;
+    }
+
+    /// The committed operators when the outputs can be read from them.
+    fn settled_operators(&self) -> Option<&Operators> {
+        self.committed.as_ref().filter(|_| self.settled)
     }
 
     /// The evaluation at the current inputs, computed once per change.
@@ -279,8 +304,14 @@ impl Simulation {
         Ok(match r {
             vr::U_D => self.inputs.u_d,
             vr::H => self.inputs.h,
-            vr::V => self.evaluation()?.inverse.v,
-            vr::M => self.evaluation()?.forward.m,
+            vr::V => match self.settled_operators() {
+                Some(ops) => ops.inverse.v(),
+                None => self.evaluation()?.inverse.v,
+            },
+            vr::M => match self.settled_operators() {
+                Some(ops) => ops.forward.m(),
+                None => self.evaluation()?.forward.m,
+            },
             vr::MS => p.ms(),
             vr::A => p.a(),
             vr::ALPHA => p.alpha(),
@@ -339,7 +370,7 @@ impl Simulation {
             self.v_max = v_max;
         }
         self.inputs = inputs;
-        self.cache = None;
+        self.invalidate();
         Ok(())
     }
 
@@ -379,7 +410,7 @@ impl Simulation {
         let model = Model::new(self.model.params.raw(), curve)
             .map_err(|e| format!("anhysteretic = {curve:?}: {e}"))?;
         self.model = model;
-        self.cache = None;
+        self.invalidate();
         Ok(())
     }
 
@@ -398,7 +429,7 @@ impl Simulation {
             series = x;
         }
         self.series = series;
-        self.cache = None;
+        self.invalidate();
         Ok(())
     }
 
@@ -423,17 +454,12 @@ impl Simulation {
         let saturated = eval.inverse.saturated;
         let pole = eval.inverse.pole || eval.forward.pole;
         let (u_d, v) = (self.inputs.u_d, eval.inverse.v);
-        // Evaluating the committed state at the same inputs moves nothing: the
-        // step's own evaluation is that result, so outputs read after the step
-        // need no second evaluation.
-        let mut settled = eval.clone();
-        settled.inverse.pole = false;
-        settled.forward.pole = false;
         if let Some(ops) = &mut self.committed {
             ops.inverse.commit(eval.inverse);
             ops.forward.commit(eval.forward);
         }
-        self.cache = Some(Ok(settled));
+        self.cache = None;
+        self.settled = true;
         if pole && !self.pole {
             log.event(&format!(
                 "t = {}: the susceptibility reached its pole; the pole rule keeps it finite",

@@ -144,6 +144,11 @@ impl Forward {
         self.model.susceptibility(self.h, self.m, self.dir).value
     }
 
+    /// dM/dH at the committed state for a further move in `dir`.
+    pub fn slope_toward(&self, dir: Direction) -> f64 {
+        self.model.susceptibility(self.h, self.m, dir).value
+    }
+
     /// dM/dH at the end of an evaluation for a further move in `dir` (right
     /// after a reversal this is the reversible slope, not the one of the branch
     /// that led there).

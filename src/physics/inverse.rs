@@ -260,6 +260,16 @@ impl Inverse {
         self.slope_of(self.v, self.m, self.dir, self.saturated)
     }
 
+    /// dv/du_d at the committed state for a further move in `dir`.
+    pub fn slope_toward(&self, dir: Direction) -> f64 {
+        self.slope_of(self.v, self.m, dir, self.saturated && dir == self.dir)
+    }
+
+    /// The direction of the last move.
+    pub fn direction(&self) -> Direction {
+        self.dir
+    }
+
     /// dv/du_d at the end of an evaluation for a further move in `dir`: 0 while
     /// saturated and pushing further into the limit.
     pub fn slope_at(&self, eval: &InverseEval, dir: Direction) -> f64 {
