@@ -4,9 +4,14 @@
 //! * MnZn ferrite, one set for all four loops: <= 2% NRMS on every loop (met
 //!   with the Ising curve; Langevin ends at 2.0% on loop 4).
 //! * MnZn ferrite, each loop alone: <= 0.5% (met on loops 1-3; loop 4 stops at
-//!   ~1.0% Ising, the same minimum from every starting point tried).
+//!   0.985% Ising). Not a search failure: a generic scipy least-squares fit of
+//!   the independent reference model (tests/python/reference.py) ends at the
+//!   same 0.985% from every start, also with negative alpha allowed, without
+//!   the pole rule, or starting at the tip with the measured M; see
+//!   docs/ja-fit.md, "Independent check of the minima".
 //! * M130-27s steel, one set for all three loops: <= 5% on every loop (not
-//!   met: 5.0-6.6%, the same range as the generic baseline's 5.0-6.5%).
+//!   met: 5.0-6.6%; the generic fit ends in the same minima, 5.10/6.62/5.52%
+//!   Ising and 5.01/6.51/5.52% Langevin).
 //!
 //! The assertions hold what is reached, so that a regression shows.
 

@@ -131,6 +131,14 @@ impl Coordinates {
     }
 }
 
+/// Smallest pinning `k` the search evaluates, as a fraction of the largest
+/// max|H| of the loops. Below it the loop width (about 2k) is far under any
+/// measurable coercivity, while the pinning term D/k makes the equation so
+/// stiff that one simulation costs hundreds of times more: a Levenberg-Marquardt
+/// trial step that lands there (seen: k = 2e-8 A/m on an 80 A/m loop) is
+/// rejected like a point that cannot be simulated.
+pub const K_MIN_FRACTION: f64 = 1e-4;
+
 /// The fit target: loops with their weights, and the residual function.
 ///
 /// Residual `i` of loop `l` is `(M_fit - M_data) / (max|M_data,l| * sqrt(n_l))`,
@@ -142,6 +150,8 @@ pub struct Target<'a> {
     pub loops: &'a [Loop],
     pub coords: Coordinates,
     pub tol: f64,
+    /// Trial points with `k` below this (A/m) are rejected; see [`K_MIN_FRACTION`].
+    pub k_min: f64,
     weights: Vec<f64>,
     len: usize,
 }
@@ -152,10 +162,12 @@ impl<'a> Target<'a> {
             .iter()
             .map(|l| 1.0 / (l.m_scale() * (l.m.len() as f64).sqrt()))
             .collect();
+        let h_max = loops.iter().fold(0.0f64, |s, l| s.max(l.h_scale()));
         Target {
             loops,
             coords,
             tol,
+            k_min: K_MIN_FRACTION * h_max,
             weights,
             len: loops.iter().map(|l| l.m.len()).sum(),
         }
@@ -170,9 +182,13 @@ impl<'a> Target<'a> {
         self.len == 0
     }
 
-    /// Residuals at `x`; `None` when the model cannot be simulated there.
+    /// Residuals at `x`; `None` when the model cannot be simulated there or
+    /// `k` is below [`Target::k_min`].
     pub fn residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
         let model = self.coords.model(x)?;
+        if model.params.k() < self.k_min {
+            return None;
+        }
         let mut out = Vec::with_capacity(self.len);
         for (l, w) in self.loops.iter().zip(&self.weights) {
             let start = out.len();
@@ -217,6 +233,34 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn pinning_below_the_floor_is_rejected() {
+        let h: Vec<f64> = (0..40)
+            .map(|j| 80.0 * (std::f64::consts::TAU * j as f64 / 40.0).cos())
+            .collect();
+        let loops = [Loop {
+            id: "1".into(),
+            m: h.iter().map(|v| 3e3 * v).collect(),
+            h,
+        }];
+        let coords = Coordinates {
+            curve: Curve::Ising,
+            fixed_ms: None,
+        };
+        let target = Target::new(&loops, coords, FIT_TOLERANCE);
+        assert_eq!(target.k_min, K_MIN_FRACTION * 80.0);
+        let mut p = RawParams {
+            ms: 3e5,
+            a: 30.0,
+            alpha: 0.5 * 30.0 / 3e5,
+            k: 12.0,
+            c: 0.3,
+        };
+        assert!(target.residuals(&coords.from_raw(&p)).is_some());
+        p.k = 0.5 * target.k_min;
+        assert!(target.residuals(&coords.from_raw(&p)).is_none());
     }
 
     #[test]
