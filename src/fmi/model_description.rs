@@ -45,14 +45,21 @@ include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
 
 /// The variable with value reference `vr` reached through the functions of
 /// `base_type` (Enumeration variables are Integer for this purpose).
+#[inline]
 pub fn lookup(vr: u32, base_type: BaseType) -> Option<&'static Variable> {
     let family = |t: BaseType| match t {
         BaseType::Enumeration => BaseType::Integer,
         t => t,
     };
-    VARIABLES
-        .iter()
-        .find(|v| v.value_reference == vr && family(v.base_type) == family(base_type))
+    let matches =
+        |v: &&Variable| v.value_reference == vr && family(v.base_type) == family(base_type);
+    // Value references 1..n in document order are the common layout: try the
+    // direct index first (every call of fmi2SetReal/GetReal comes through here),
+    // then search, so any numbering still works.
+    let direct = (vr as usize).checked_sub(1).and_then(|i| VARIABLES.get(i));
+    direct
+        .filter(matches)
+        .or_else(|| VARIABLES.iter().find(matches))
 }
 
 /// The variable's name for messages, whatever its type.
