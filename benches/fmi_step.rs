@@ -86,11 +86,16 @@ fn fmi_ns_per_step() -> f64 {
 }
 
 fn main() {
-    // Warm up both paths once, then measure in one run.
+    // Warm up both paths once, then the best of several alternating runs of
+    // each, so that a busy machine disturbs both alike.
     core_ns_per_sample();
     fmi_ns_per_step();
-    let core = core_ns_per_sample();
-    let fmi = fmi_ns_per_step();
+    let (mut core, mut fmi) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..9 {
+        core = core.min(core_ns_per_sample());
+        fmi = fmi.min(fmi_ns_per_step());
+    }
+    println!("best of 9 runs of {STEPS} steps each");
     println!("core (evaluate + commit, both operators): {core:10.1} ns/sample");
     println!("FMI  (SetReal + DoStep + GetReal):        {fmi:10.1} ns/step");
     println!(
