@@ -15,8 +15,10 @@
 //! * optionally, `y` reaching a limit in the direction of motion (the
 //!   compensator's field limit).
 
+use super::roots;
 use super::susceptibility::Direction;
 use serde::{Deserialize, Serialize};
+use std::convert::Infallible;
 use std::fmt;
 
 /// The system being integrated.
@@ -259,38 +261,19 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
 }
 
 /// The root in `(0, 1]` of `g(theta)` with `g(0)` and `g(1)` of opposite signs
-/// (or `g(0) == 0`), by the Illinois variant of regula falsi.
-fn root_in_unit(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64) -> f64 {
+/// (or `g(0) == 0`).
+fn root_in_unit(g: impl Fn(f64) -> f64, g0: f64, g1: f64) -> f64 {
     if g0 == 0.0 {
         return 0.0;
     }
-    let (mut a, mut fa, mut b, mut fb) = (0.0, g0, 1.0, g1);
-    let mut side = 0;
-    for _ in 0..100 {
-        let t = (a * fb - b * fa) / (fb - fa);
-        let t = if t > a && t < b { t } else { 0.5 * (a + b) };
-        let ft = g(t);
-        if ft == 0.0 || (b - a) <= 1e-14 {
-            return t;
-        }
-        if (ft > 0.0) == (fb > 0.0) {
-            b = t;
-            fb = ft;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        } else {
-            a = t;
-            fa = ft;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    // The sign change lies in [a, b]; b is on the far side.
-    b
+    let found: Result<f64, Infallible> = roots::illinois(
+        |t| Ok(g(t)),
+        (0.0, g0),
+        (1.0, g1),
+        |_, _, a, b| (b - a).abs() <= 1e-14,
+        100,
+    );
+    found.unwrap_or_else(|never| match never {})
 }
 
 /// Integrates from the end of `path.seg` until `target` is covered, returning

@@ -6,6 +6,7 @@
 use super::forward::Forward;
 use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
 use super::params::{ParamError, ParamName};
+use super::roots;
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
 
@@ -177,8 +178,7 @@ impl Inverse {
         fwd.set_state(self.v, self.m);
         let s = dir.sign();
         let miss = |v: f64| fwd.evaluate(v).map(|e| s * (e.m - u_d));
-        let (mut a, mut fa) = (self.v, s * (self.m - u_d));
-        let (mut b, mut fb) = (s * self.v_max, miss(s * self.v_max)?);
+        let fb = miss(s * self.v_max)?;
         let done = |v: f64, m: f64, saturated| InverseEval {
             v,
             m,
@@ -191,35 +191,14 @@ impl Inverse {
             return Ok(done(s * self.v_max, u_d + s * fb, true));
         }
         let tol = 0.1 * self.tol * self.model.params.ms();
-        let mut side = 0;
-        for _ in 0..200 {
-            let v = (a * fb - b * fa) / (fb - fa);
-            let v = if (v - a) * (v - b) < 0.0 {
-                v
-            } else {
-                0.5 * (a + b)
-            };
-            let fv = miss(v)?;
-            if fv.abs() <= tol || a == b {
-                return Ok(done(v, u_d, false));
-            }
-            if fv > 0.0 {
-                b = v;
-                fb = fv;
-                if side == -1 {
-                    fa *= 0.5;
-                }
-                side = -1;
-            } else {
-                a = v;
-                fa = fv;
-                if side == 1 {
-                    fb *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        Ok(done(0.5 * (a + b), u_d, false))
+        let v = roots::illinois(
+            miss,
+            (self.v, s * (self.m - u_d)),
+            (s * self.v_max, fb),
+            |_, miss_at, a, b| miss_at.abs() <= tol || a == b,
+            200,
+        )?;
+        Ok(done(v, u_d, false))
     }
 
     pub fn commit(&mut self, eval: InverseEval) {

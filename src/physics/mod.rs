@@ -5,12 +5,14 @@
 //! * [`susceptibility`]: `F(H, M; delta)` of MODEL.md, with the pole rule.
 //! * [`integrator`]: the adaptive Dormand-Prince path integrator with switch location.
 //! * [`forward`] / [`inverse`]: the actuator `N` and the compensator `N^-1`.
+//! * [`roots`]: the bracketed root finder both of them use.
 
 pub mod anhysteretic;
 pub mod forward;
 pub mod integrator;
 pub mod inverse;
 pub mod params;
+pub mod roots;
 pub mod susceptibility;
 
 pub use anhysteretic::Curve;
