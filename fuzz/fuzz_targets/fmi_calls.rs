@@ -25,6 +25,24 @@ const CATEGORIES: [&std::ffi::CStr; 5] = [
     c"noSuchCategory",
 ];
 
+/// The argument pointer for `v`: NULL when asked to (or for an empty `v`).
+fn or_null<T>(v: &[T], make_null: bool) -> *const T {
+    if make_null || v.is_empty() {
+        null()
+    } else {
+        v.as_ptr()
+    }
+}
+
+/// As [`or_null`], for output arrays.
+fn or_null_mut<T>(v: &mut [T], make_null: bool) -> *mut T {
+    if make_null || v.is_empty() {
+        null_mut()
+    } else {
+        v.as_mut_ptr()
+    }
+}
+
 struct Fuzz<'a> {
     b: Bytes<'a>,
     c: fmi2Component,
@@ -93,11 +111,7 @@ impl Fuzz<'_> {
                             i => CATEGORIES[i as usize % 5].as_ptr(),
                         })
                         .collect();
-                    let p = if null_a || ptrs.is_empty() {
-                        null()
-                    } else {
-                        ptrs.as_ptr()
-                    };
+                    let p = or_null(&ptrs, null_a);
                     let n = if n > 8 { n } else { ptrs.len() };
                     fmi2SetDebugLogging(c, self.b.u8() as i32 % 3, n, p)
                 }
@@ -131,17 +145,9 @@ impl Fuzz<'_> {
                     let mut v = vec![0.0; vr.len()];
                     let s = fmi2GetReal(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null_mut()
-                        } else {
-                            v.as_mut_ptr()
-                        },
+                        or_null_mut(&mut v, nb),
                     );
                     if s <= fmi2Warning && !na && !nb {
                         for x in &v {
@@ -156,17 +162,9 @@ impl Fuzz<'_> {
                     let mut v = vec![0i32; vr.len()];
                     fmi2GetInteger(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null_mut()
-                        } else {
-                            v.as_mut_ptr()
-                        },
+                        or_null_mut(&mut v, nb),
                     )
                 }
                 9 => {
@@ -175,17 +173,9 @@ impl Fuzz<'_> {
                     let mut v = vec![0i32; vr.len()];
                     fmi2GetBoolean(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null_mut()
-                        } else {
-                            v.as_mut_ptr()
-                        },
+                        or_null_mut(&mut v, nb),
                     )
                 }
                 10 => {
@@ -194,17 +184,9 @@ impl Fuzz<'_> {
                     let mut v: Vec<fmi2String> = vec![null(); vr.len()];
                     fmi2GetString(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null_mut()
-                        } else {
-                            v.as_mut_ptr()
-                        },
+                        or_null_mut(&mut v, nb),
                     )
                 }
                 11..=13 => {
@@ -213,17 +195,9 @@ impl Fuzz<'_> {
                     let v = self.real_arrays(vr.len());
                     fmi2SetReal(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null()
-                        } else {
-                            v.as_ptr()
-                        },
+                        or_null(&v, nb),
                     )
                 }
                 14 => {
@@ -232,17 +206,9 @@ impl Fuzz<'_> {
                     let v: Vec<i32> = (0..vr.len()).map(|_| self.b.u32() as i32 % 4).collect();
                     fmi2SetInteger(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null()
-                        } else {
-                            v.as_ptr()
-                        },
+                        or_null(&v, nb),
                     )
                 }
                 15 => {
@@ -251,17 +217,9 @@ impl Fuzz<'_> {
                     let v: Vec<i32> = (0..vr.len()).map(|_| self.b.u8() as i32 - 1).collect();
                     fmi2SetBoolean(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null()
-                        } else {
-                            v.as_ptr()
-                        },
+                        or_null(&v, nb),
                     )
                 }
                 16 => {
@@ -272,17 +230,9 @@ impl Fuzz<'_> {
                         .collect();
                     fmi2SetString(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
-                        if nb || v.is_empty() {
-                            null()
-                        } else {
-                            v.as_ptr()
-                        },
+                        or_null(&v, nb),
                     )
                 }
                 17 => {
@@ -380,28 +330,12 @@ impl Fuzz<'_> {
                     let mut du = vec![0.0; u.len()];
                     fmi2GetDirectionalDerivative(
                         c,
-                        if nau || u.is_empty() {
-                            null()
-                        } else {
-                            u.as_ptr()
-                        },
+                        or_null(&u, nau),
                         if nu > 8 { nu } else { u.len() },
-                        if nak || k.is_empty() {
-                            null()
-                        } else {
-                            k.as_ptr()
-                        },
+                        or_null(&k, nak),
                         if nk > 8 { nk } else { k.len() },
-                        if nbk || dk.is_empty() {
-                            null()
-                        } else {
-                            dk.as_ptr()
-                        },
-                        if nbu || du.is_empty() {
-                            null_mut()
-                        } else {
-                            du.as_mut_ptr()
-                        },
+                        or_null(&dk, nbk),
+                        or_null_mut(&mut du, nbu),
                     )
                 }
                 24 => {
@@ -411,22 +345,14 @@ impl Fuzz<'_> {
                     let v = self.real_arrays(vr.len());
                     fmi2SetRealInputDerivatives(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
                         if self.b.u8() % 16 == 0 || order.is_empty() {
                             null()
                         } else {
                             order.as_ptr()
                         },
-                        if nb || v.is_empty() {
-                            null()
-                        } else {
-                            v.as_ptr()
-                        },
+                        or_null(&v, nb),
                     )
                 }
                 25 => {
@@ -436,22 +362,14 @@ impl Fuzz<'_> {
                     let mut v = vec![0.0; vr.len()];
                     let s = fmi2GetRealOutputDerivatives(
                         c,
-                        if na || vr.is_empty() {
-                            null()
-                        } else {
-                            vr.as_ptr()
-                        },
+                        or_null(&vr, na),
                         if n > 8 { n } else { vr.len() },
                         if self.b.u8() % 16 == 0 || order.is_empty() {
                             null()
                         } else {
                             order.as_ptr()
                         },
-                        if nb || v.is_empty() {
-                            null_mut()
-                        } else {
-                            v.as_mut_ptr()
-                        },
+                        or_null_mut(&mut v, nb),
                     );
                     if s <= fmi2Warning && !nb {
                         for x in &v {
