@@ -14,8 +14,21 @@ use std::path::PathBuf;
 /// a model description with fitted start values).
 const XML_ENV: &str = "JA_MODEL_DESCRIPTION";
 
+/// The version script that leaves the FMI functions as the only exports of the
+/// ELF library (see the script for why rustc's own list is not enough).
+const ELF_EXPORTS: &str = "build_support/link/elf-exports.map";
+
 fn main() {
     println!("cargo:rerun-if-env-changed={XML_ENV}");
+    println!("cargo:rerun-if-changed={ELF_EXPORTS}");
+    let target_os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
+    let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets it"));
+    if target_os == "linux" {
+        println!(
+            "cargo:rustc-cdylib-link-arg=-Wl,--version-script={}",
+            manifest.join(ELF_EXPORTS).display()
+        );
+    }
     println!("cargo:rerun-if-changed=build_support/interface.rs");
     let path = std::env::var_os(XML_ENV)
         .map(PathBuf::from)

@@ -1,13 +1,26 @@
 #!/usr/bin/env bash
-# Builds the release library and assembles target/fmu/JilesAtherton.fmu.
+# Builds the FMU's libraries and assembles target/fmu/JilesAtherton.fmu.
 #
-#   ./package.sh [--params PARAMS.json] [--output FILE.fmu]
+#   ./package.sh [--params PARAMS.json] [--output FILE.fmu] [--host-only]
 #   ./package.sh [PARAMS.json]            (same as --params)
 #
-# PARAMS.json (optional) holds fitted parameters {"Ms":…, "a":…, "alpha":…,
-# "k":…, "c":…[, "anhysteretic": "Ising"|"Langevin"]}: they become the start
-# values of the packaged model description, and the library is built from that
-# model description so its defaults and GUID agree with it.
+# Platforms (binaries/<folder>/ of the FMU), each a cdylib built alone so that
+# the release profile's LTO applies:
+#   linux64        x86_64 Linux against glibc 2.17 (cargo-zigbuild)
+#   win64          x86_64 Windows 10 or later (x86_64-pc-windows-gnu, mingw-w64)
+#   aarch64-linux  64-bit ARM Linux against glibc 2.17 (cargo-zigbuild)
+# The cross builds rebuild Rust's std for their target with Debian's Rust and
+# its sources (rustc-web, rust-web-src): the first build of each takes minutes.
+# scripts/setup.sh installs what they need.
+#
+# --host-only   builds linux64 alone with the normal toolchain, for a quick
+#               local loop; that library needs this machine's glibc (not 2.17)
+#               and the FMU is not for shipping.
+# PARAMS.json   fitted parameters {"Ms":…, "a":…, "alpha":…, "k":…, "c":…[,
+#               "anhysteretic": "Ising"|"Langevin"]} (ja-fit writes them): they
+#               become the start values of the packaged model description,
+#               and the libraries are built from that model description so
+#               that their defaults and GUID agree with it.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -15,11 +28,13 @@ cd "$ROOT"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
 PARAMS=""
 OUTPUT=""
+HOST_ONLY=0
 while (($#)); do
   case "$1" in
     --params) PARAMS="${2:?--params needs a file}"; shift 2 ;;
     --output) OUTPUT="${2:?--output needs a file}"; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --host-only) HOST_ONLY=1; shift ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     -*) echo "package.sh: unknown option $1" >&2; exit 2 ;;
     *) PARAMS="$1"; shift ;;
   esac
@@ -32,13 +47,25 @@ mkdir -p "$STAGE"
 
 cargo build --release -p jiles-atherton-packager
 PACKAGER="$CARGO_TARGET_DIR/release/jiles-atherton-packager"
-
 if [[ -n "$PARAMS" ]]; then
   "$PACKAGER" xml --params "$PARAMS" --out "$STAGE/modelDescription.xml"
-  JA_MODEL_DESCRIPTION="$STAGE/modelDescription.xml" cargo build --release --lib -p jiles-atherton
 else
   "$PACKAGER" xml --out "$STAGE/modelDescription.xml"
-  cargo build --release --lib -p jiles-atherton
+fi
+# Every library is built from the staged model description.
+export JA_MODEL_DESCRIPTION="$STAGE/modelDescription.xml"
+
+source build_support/platforms.sh
+
+BINARIES=()
+if ((HOST_ONLY)); then
+  build_host
+  BINARIES+=(--binary "linux64=$(library_of host)")
+else
+  for platform in linux64 win64 aarch64-linux; do
+    "build_$(tr -- - _ <<<"$platform")"
+    BINARIES+=(--binary "$platform=$(library_of "$platform")")
+  done
 fi
 
 # The report figures made by scripts/main.sh, when the checkout has them.
@@ -46,10 +73,11 @@ FIGURES=()
 [[ -d docs/figures ]] && FIGURES=(--figures docs/figures)
 "$PACKAGER" fmu \
   --xml "$STAGE/modelDescription.xml" \
-  --lib "$CARGO_TARGET_DIR/release/libjiles_atherton.so" \
+  "${BINARIES[@]}" \
   --template docs/index.html.in \
   ${FIGURES[@]+"${FIGURES[@]}"} \
   --out "$OUT/JilesAtherton.fmu"
+echo "package.sh: platforms: $(printf '%s ' "${BINARIES[@]}" | sed 's/--binary //g; s/=[^ ]*//g')" >&2
 if [[ -n "$OUTPUT" ]]; then
   mkdir -p "$(dirname "$OUTPUT")"
   cp "$OUT/JilesAtherton.fmu" "$OUTPUT"

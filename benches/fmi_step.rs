@@ -3,12 +3,10 @@
 //! operators directly), on the same compensated triangle. Prints numbers;
 //! asserts nothing about time.
 
+use ja_physics::{Curve, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER};
 use jiles_atherton::fmi::exports::*;
 use jiles_atherton::fmi::model_description::{vr, GUID};
 use jiles_atherton::fmi::types::*;
-use jiles_atherton::physics::{
-    Curve, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER,
-};
 use std::ffi::CString;
 use std::hint::black_box;
 use std::time::Instant;

@@ -4,8 +4,9 @@
 #  1. As root: install the Debian packages the project needs (apt-get),
 #     running `apt-get update` only when something is missing.
 #  2. Create the Python virtual environment .venv in the repository root
-#     (if missing) and install tests/python/requirements.txt into it,
-#     skipped when the same requirements were already installed.
+#     (if missing) and install tests/python/requirements.txt and
+#     build_support/requirements.txt into it, skipped when the same
+#     requirements were already installed.
 #
 # Idempotent, and fast when everything is already in place. Works from any
 # working directory. Environment:
@@ -20,14 +21,23 @@ cd "$ROOT"
 
 PYTHON="${PYTHON:-python3}"
 VENV="$ROOT/.venv"
-REQ="$ROOT/tests/python/requirements.txt"
+REQS=("$ROOT/tests/python/requirements.txt" "$ROOT/build_support/requirements.txt")
 STAMP="$VENV/.requirements.sha256"
 
 # ---------------------------------------------------------------- Debian
 # libtbb12: runtime of ecospy's native library
 # valgrind: memory checks of the FMU shared library
 # gcc:      C compiler (linker for Rust, C test harnesses)
-DEB_PACKAGES=(libtbb12 valgrind gcc)
+# unzip:    the C harness takes the library out of the packaged FMU
+# libclang-dev: bindgen, which generates the FMI types from the standard's
+#           headers (fmi-sys) for every target
+# rustc-web, cargo-web, rust-web-src: Rust 1.96 with the sources of its std,
+#           rebuilt for the cross targets (package.sh, -Zbuild-std)
+# mingw-w64: the win64 linker and C runtime; wine64 runs the win64 tests
+# gcc-aarch64-linux-gnu, libc6-dev-arm64-cross: the aarch64 C harness and
+#           headers; qemu-user-static runs it
+DEB_PACKAGES=(libtbb12 valgrind gcc unzip libclang-dev rustc-web cargo-web rust-web-src
+              mingw-w64 wine64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user-static)
 
 deb_installed() {
     dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"
@@ -63,12 +73,12 @@ if ! "$VENV/bin/python" -c '' >/dev/null 2>&1; then
 fi
 
 # The stamp records what was installed: the requirements and the interpreter.
-want="$( (cat "$REQ"; "$VENV/bin/python" -VV) | sha256sum | cut -d' ' -f1)"
+want="$( (cat "${REQS[@]}"; "$VENV/bin/python" -VV) | sha256sum | cut -d' ' -f1)"
 have="$(cat "$STAMP" 2>/dev/null || true)"
 if [[ "$want" != "$have" ]]; then
-    echo "setup: installing Python packages from tests/python/requirements.txt"
+    echo "setup: installing Python packages from ${REQS[*]#"$ROOT/"}"
     "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
-        --no-input -r "$REQ"
+        --no-input "${REQS[@]/#/-r}"
     echo "$want" > "$STAMP"
     echo "setup: Python packages installed"
 else

@@ -356,7 +356,7 @@ fn cases() -> Vec<Case> {
         case!("fmi2GetStatus", "s", "fmi2PendingStatus (not available)", StepComplete, fmi2Discard, "fmi2GetStatus: status kind 1 is not available", |f| { let mut v = 0; unsafe { fmi2GetStatus(f.c, fmi2PendingStatus, &mut v) } }),
         case!("fmi2GetRealStatus", "s", "99 (no such kind)", StepComplete, fmi2Discard, "fmi2GetRealStatus: status kind 99 is not available", |f| { let mut v = 0.0; unsafe { fmi2GetRealStatus(f.c, 99, &mut v) } }),
         case!("fmi2GetIntegerStatus", "s", "any kind (none available)", StepComplete, fmi2Discard, "fmi2GetIntegerStatus: status kind 0 is not available", |f| { let mut v = 0; unsafe { fmi2GetIntegerStatus(f.c, fmi2DoStepStatus, &mut v) } }),
-        case!("fmi2GetBooleanStatus", "s", "-1 (no such kind)", StepComplete, fmi2Discard, "fmi2GetBooleanStatus: status kind -1 is not available", |f| { let mut v = 0; unsafe { fmi2GetBooleanStatus(f.c, -1, &mut v) } }),
+        case!("fmi2GetBooleanStatus", "s", "-1 (no such kind)", StepComplete, fmi2Discard, "fmi2GetBooleanStatus: status kind -1 is not available", |f| { let mut v = 0; unsafe { fmi2GetBooleanStatus(f.c, -1i32 as fmi2StatusKind, &mut v) } }),
         case!("fmi2GetStringStatus", "s", "fmi2DoStepStatus (not available)", StepComplete, fmi2Discard, "fmi2GetStringStatus: status kind 0 is not available", |f| { let mut v: fmi2String = null(); unsafe { fmi2GetStringStatus(f.c, fmi2DoStepStatus, &mut v) } }),
 
         // --- fmi2SetupExperiment ---
@@ -483,6 +483,7 @@ fn call_with_null_component(call: Call) -> Option<fmi2Status> {
     let n = N;
     let mut x = 0.0;
     let mut i = 0;
+    let mut st: fmi2Status = fmi2OK;
     let mut p: fmi2FMUstate = null_mut();
     let mut s: fmi2String = null();
     let mut z = 0usize;
@@ -521,7 +522,7 @@ fn call_with_null_component(call: Call) -> Option<fmi2Status> {
             Call::GetRealOutputDerivatives => fmi2GetRealOutputDerivatives(n, &r, 1, &o, &mut x),
             Call::DoStep => fmi2DoStep(n, 0.0, 1e-3, 0),
             Call::CancelStep => fmi2CancelStep(n),
-            Call::GetStatus => fmi2GetStatus(n, 0, &mut i),
+            Call::GetStatus => fmi2GetStatus(n, 0, &mut st),
             Call::GetRealStatus => fmi2GetRealStatus(n, 2, &mut x),
             Call::GetIntegerStatus => fmi2GetIntegerStatus(n, 0, &mut i),
             Call::GetBooleanStatus => fmi2GetBooleanStatus(n, 3, &mut i),
@@ -644,6 +645,7 @@ fn call_with_valid_arguments(fmu: &Fmu, call: Call) -> fmi2Status {
     let c = fmu.c;
     let mut x = 0.0;
     let mut i = 0;
+    let mut st: fmi2Status = fmi2OK;
     let mut s: fmi2String = null();
     let rm = vr::M;
     let rh = vr::H;
@@ -699,7 +701,7 @@ fn call_with_valid_arguments(fmu: &Fmu, call: Call) -> fmi2Status {
             Call::GetRealOutputDerivatives => fmi2GetRealOutputDerivatives(c, &rm, 1, &o, &mut x),
             Call::DoStep => fmi2DoStep(c, 0.0, 1e-3, 0),
             Call::CancelStep => fmi2CancelStep(c),
-            Call::GetStatus => fmi2GetStatus(c, fmi2DoStepStatus, &mut i),
+            Call::GetStatus => fmi2GetStatus(c, fmi2DoStepStatus, &mut st),
             Call::GetRealStatus => fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &mut x),
             Call::GetIntegerStatus => fmi2GetIntegerStatus(c, fmi2DoStepStatus, &mut i),
             Call::GetBooleanStatus => fmi2GetBooleanStatus(c, fmi2Terminated, &mut i),

@@ -352,14 +352,14 @@ fn output_derivatives(fmu: &Fmu) -> (f64, f64) {
     (out[0], out[1])
 }
 
-fn paper_model() -> jiles_atherton::physics::Model {
-    use jiles_atherton::physics::{Curve, Model, PAPER};
+fn paper_model() -> ja_physics::Model {
+    use ja_physics::{Curve, Model, PAPER};
     Model::new(PAPER, Curve::Ising).unwrap()
 }
 
 #[test]
 fn output_derivative_follows_the_sign_of_the_input_derivative() {
-    use jiles_atherton::physics::{Direction, Forward, DEFAULT_TOLERANCE};
+    use ja_physics::{Direction, Forward, DEFAULT_TOLERANCE};
     let fmu = Fmu::new();
     fmu.initialize();
     let mut t = 0.0;
@@ -408,7 +408,7 @@ fn output_derivative_after_a_step_uses_that_steps_input_slope() {
 
 #[test]
 fn input_line_starts_at_the_input_set_at_t() {
-    use jiles_atherton::physics::{Forward, DEFAULT_TOLERANCE};
+    use ja_physics::{Forward, DEFAULT_TOLERANCE};
     let fmu = Fmu::new();
     fmu.initialize();
     let mut t = 0.0;
@@ -442,7 +442,7 @@ fn pole_is_not_reported_on_the_papers_loops() {
             fmi2OK
         );
         let mut t = 0.0;
-        for h in piecewise(&[0.0, 3e5, -3e5, 3e5, -3e5], 250) {
+        for h in ja_physics::sampling::piecewise(&[0.0, 3e5, -3e5, 3e5, -3e5], 250) {
             fmu.set_real(&[vr::H], &[h]);
             stepped(&fmu, &mut t);
         }

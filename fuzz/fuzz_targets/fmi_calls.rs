@@ -396,7 +396,7 @@ impl Fuzz<'_> {
                 30 => fmi2CancelStep(c),
                 31 => {
                     let mut v = 0;
-                    let kind = self.b.u8() as i32 % 5;
+                    let kind = self.b.u8() as fmi2StatusKind % 5;
                     if self.b.u8() % 16 == 0 {
                         fmi2GetStatus(c, kind, null_mut())
                     } else {
@@ -405,7 +405,7 @@ impl Fuzz<'_> {
                 }
                 32 => {
                     let mut v = 0.0;
-                    let kind = self.b.u8() as i32 % 5;
+                    let kind = self.b.u8() as fmi2StatusKind % 5;
                     let s = fmi2GetRealStatus(c, kind, &mut v);
                     let mut i = 0;
                     let s2 = fmi2GetIntegerStatus(c, kind, &mut i);
@@ -415,7 +415,7 @@ impl Fuzz<'_> {
                 _ => {
                     let mut b = 0;
                     let mut p: fmi2String = null();
-                    let kind = self.b.u8() as i32 % 5;
+                    let kind = self.b.u8() as fmi2StatusKind % 5;
                     let s = fmi2GetBooleanStatus(c, kind, &mut b);
                     self.check_status(s);
                     let s = fmi2GetStringStatus(c, kind, &mut p);

@@ -47,7 +47,7 @@ pub fn callbacks(with_logger: bool) -> fmi2CallbackFunctions {
         >(logger)
     };
     fmi2CallbackFunctions {
-        logger: with_logger.then_some(logger),
+        logger: if with_logger { logger } else { None },
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,

@@ -4,14 +4,64 @@ use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 
-/// `figures` go to `documentation/figures/NAME`.
+/// The platform folders this FMU ships, with the file name extension of their
+/// shared libraries: the standard's own names, and FMPy's `aarch64-linux` for
+/// 64-bit ARM Linux, which FMI 2.0 leaves to the tools.
+const PLATFORMS: [(&str, &str); 3] = [("linux64", "so"), ("win64", "dll"), ("aarch64-linux", "so")];
+
+/// `PLATFORM=PATH` of the command line, with PLATFORM one of [`PLATFORMS`].
+pub fn parse_binary(spec: &str) -> Result<(&'static str, &str), String> {
+    let known = || {
+        PLATFORMS
+            .iter()
+            .map(|(p, _)| *p)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let (platform, path) = spec.split_once('=').ok_or_else(|| {
+        format!(
+            "--binary {spec}: expected PLATFORM=PATH (platforms: {})",
+            known()
+        )
+    })?;
+    let platform = PLATFORMS
+        .iter()
+        .map(|(p, _)| *p)
+        .find(|p| *p == platform)
+        .ok_or_else(|| {
+            format!(
+                "--binary {spec}: unknown platform {platform} (known: {})",
+                known()
+            )
+        })?;
+    if path.is_empty() {
+        return Err(format!("--binary {spec}: the path is empty"));
+    }
+    Ok((platform, path))
+}
+
+fn library_entry(platform: &str) -> String {
+    let ext = PLATFORMS
+        .iter()
+        .find(|(p, _)| *p == platform)
+        .map_or("so", |(_, e)| *e);
+    format!("binaries/{platform}/JilesAtherton.{ext}")
+}
+
+/// One library per platform (each platform once); `figures` go to
+/// `documentation/figures/NAME`.
 pub fn write(
     out: &Path,
     xml: &str,
-    library: &[u8],
+    libraries: &[(&str, Vec<u8>)],
     html: &str,
     figures: &[(String, Vec<u8>)],
 ) -> Result<(), String> {
+    for (i, (p, _)) in libraries.iter().enumerate() {
+        if libraries[..i].iter().any(|(q, _)| q == p) {
+            return Err(format!("platform {p} is given twice"));
+        }
+    }
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", out.display());
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| err(&e))?;
@@ -19,17 +69,20 @@ pub fn write(
     let file = std::fs::File::create(out).map_err(|e| err(&e))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(&str, &[u8]); 3] = [
+    let entries: [(&str, &[u8]); 2] = [
         ("modelDescription.xml", xml.as_bytes()),
-        ("binaries/linux64/JilesAtherton.so", library),
         ("documentation/index.html", html.as_bytes()),
     ];
+    let binaries = libraries
+        .iter()
+        .map(|(p, bytes)| (library_entry(p), bytes.as_slice()));
     let figures = figures
         .iter()
         .map(|(name, bytes)| (format!("documentation/figures/{name}"), bytes.as_slice()));
     let entries = entries
         .into_iter()
         .map(|(name, bytes)| (name.to_string(), bytes))
+        .chain(binaries)
         .chain(figures);
     for (name, bytes) in entries {
         zip.start_file(name, opts).map_err(|e| err(&e))?;

@@ -4,9 +4,10 @@
 //! jiles-atherton-packager xml --out PATH [--params FILE.json]
 //!     writes the model description, with the start values of FILE.json (if
 //!     given) and the GUID that matches its content
-//! jiles-atherton-packager fmu --xml PATH --lib PATH --template PATH --out FILE.fmu
-//!     writes the archive: modelDescription.xml, binaries/linux64/JilesAtherton.so
-//!     and documentation/index.html generated from the XML and the template
+//! jiles-atherton-packager fmu --xml PATH --binary PLATFORM=PATH... --template PATH --out FILE.fmu
+//!     writes the archive: modelDescription.xml, binaries/PLATFORM/JilesAtherton.so
+//!     (.dll for win64) for each binary, and documentation/index.html generated
+//!     from the XML and the template
 //! ```
 
 mod archive;
@@ -52,9 +53,10 @@ enum Command {
     Fmu {
         #[arg(long)]
         xml: PathBuf,
-        /// The built cdylib.
-        #[arg(long)]
-        lib: PathBuf,
+        /// A built library and its platform folder, e.g. `linux64=target/...so`;
+        /// once per platform.
+        #[arg(long = "binary", value_name = "PLATFORM=PATH", required = true)]
+        binaries: Vec<String>,
         /// The documentation template.
         #[arg(long)]
         template: PathBuf,
@@ -118,21 +120,25 @@ fn run(command: Command) -> Result<(), String> {
         }
         Command::Fmu {
             xml,
-            lib,
+            binaries,
             template,
             figures: figure_dir,
             out,
         } => {
             let xml = read(&xml)?;
             let template = read(&template)?;
-            let lib = read_bytes(&lib)?;
+            let mut libraries = Vec::with_capacity(binaries.len());
+            for spec in &binaries {
+                let (platform, path) = archive::parse_binary(spec)?;
+                libraries.push((platform, read_bytes(Path::new(path))?));
+            }
             let figures = match figure_dir {
                 Some(dir) => figures(&dir)?,
                 None => Vec::new(),
             };
             let names: Vec<&str> = figures.iter().map(|(n, _)| n.as_str()).collect();
             let html = docs::render(&xml, &template, &names)?;
-            archive::write(&out, &xml, &lib, &html, &figures)
+            archive::write(&out, &xml, &libraries, &html, &figures)
         }
     }
 }

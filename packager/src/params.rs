@@ -8,7 +8,7 @@
 //! validation.
 
 use crate::interface;
-use jiles_atherton::physics::{Curve, Model, RawParams};
+use ja_physics::{Curve, Model, RawParams};
 use serde_json::Value;
 
 /// Start values to write, as (variable name, attribute text).

@@ -323,8 +323,10 @@ impl Instance {
     }
 
     fn unavailable(&self, function: &str, kind: fmi2StatusKind) -> Outcome {
-        self.logger
-            .warning(&format!("{function}: status kind {kind} is not available"));
+        self.logger.warning(&format!(
+            "{function}: status kind {} is not available",
+            kind as i32
+        ));
         Ok(Status::Discard)
     }
 

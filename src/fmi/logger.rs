@@ -48,7 +48,7 @@ impl Category {
 /// Where messages go. Without a host logger (NULL in the callbacks) the instance
 /// works and logs nothing.
 pub struct Logger {
-    callback: Option<fmi2CallbackLogger>,
+    callback: fmi2CallbackLogger,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     enabled: [bool; 4],
@@ -56,7 +56,7 @@ pub struct Logger {
 
 impl Logger {
     pub fn new(
-        callback: Option<fmi2CallbackLogger>,
+        callback: fmi2CallbackLogger,
         environment: fmi2ComponentEnvironment,
         instance_name: CString,
         logging_on: bool,

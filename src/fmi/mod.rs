@@ -1,4 +1,4 @@
-//! The FMI 2.0 co-simulation layer: a thin C ABI over [`crate::physics`].
+//! The FMI 2.0 co-simulation layer: a thin C ABI over [`ja_physics`].
 //!
 //! * [`types`]: the C types of the standard.
 //! * [`model_description`]: value references and start values generated from

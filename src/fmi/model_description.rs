@@ -73,7 +73,7 @@ pub fn name_of(vr: u32) -> Option<&'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::{DEFAULT_FIELD_LIMIT, PAPER};
+    use ja_physics::{DEFAULT_FIELD_LIMIT, PAPER};
 
     #[test]
     fn start_values_are_the_code_defaults() {

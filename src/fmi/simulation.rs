@@ -10,7 +10,7 @@
 
 use super::logger::Logger;
 use super::model_description::{self as md, items, start, vr, BaseType, Causality, Variability};
-use crate::physics::{
+use ja_physics::{
     clamp_tolerance, Curve, Direction, Forward, ForwardEval, Inverse, InverseEval, Model,
     ParamError, ParamName, RawParams, DEFAULT_TOLERANCE,
 };

@@ -1,66 +1,39 @@
-//! The FMI 2.0 C types (fmi2TypesPlatform.h, fmi2FunctionTypes.h), declared in
-//! Rust in the style of the fmi-rs bindings.
+//! The FMI 2.0 C types, from the bindings that `fmi-sys` generates from the
+//! standard's headers (fmi2TypesPlatform.h, fmi2FunctionTypes.h) for the
+//! target being built.
 //!
-//! The C enumerations are integer aliases with constants rather than Rust
-//! enums: a host may pass any integer, and an out-of-range value in a Rust
-//! enum would be undefined behaviour.
+//! What the bindings cannot express is added here: the enumerators under their
+//! names in the standard (bindgen prefixes them with the enum's name) and the
+//! `fmi2True`/`fmi2False` macros with the type `fmi2Boolean` they stand for.
+//! The enumerations stay integer aliases, as bindgen gives them: a host may
+//! pass any integer, and an out-of-range value in a Rust enum would be
+//! undefined behaviour. Their width and signedness follow the target's C ABI
+//! (unsigned on Linux, signed on Windows), so code compares and converts them
+//! only through these names.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
-use std::os::raw::{c_char, c_int, c_uint, c_void};
+use fmi_sys::fmi2 as c;
+pub use fmi_sys::fmi2::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackAllocateMemory, fmi2CallbackFreeMemory,
+    fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Char, fmi2Component, fmi2ComponentEnvironment,
+    fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2StepFinished, fmi2String,
+    fmi2Type, fmi2ValueReference,
+};
 
-pub type fmi2Component = *mut c_void;
-pub type fmi2ComponentEnvironment = *mut c_void;
-pub type fmi2FMUstate = *mut c_void;
-pub type fmi2ValueReference = c_uint;
-pub type fmi2Real = f64;
-pub type fmi2Integer = c_int;
-pub type fmi2Boolean = c_int;
-pub type fmi2Char = c_char;
-pub type fmi2String = *const fmi2Char;
-pub type fmi2Byte = c_char;
+pub const fmi2True: fmi2Boolean = c::fmi2True as fmi2Boolean;
+pub const fmi2False: fmi2Boolean = c::fmi2False as fmi2Boolean;
 
-pub const fmi2True: fmi2Boolean = 1;
-pub const fmi2False: fmi2Boolean = 0;
+pub const fmi2OK: fmi2Status = c::fmi2Status_fmi2OK;
+pub const fmi2Warning: fmi2Status = c::fmi2Status_fmi2Warning;
+pub const fmi2Discard: fmi2Status = c::fmi2Status_fmi2Discard;
+pub const fmi2Error: fmi2Status = c::fmi2Status_fmi2Error;
+pub const fmi2Fatal: fmi2Status = c::fmi2Status_fmi2Fatal;
+pub const fmi2Pending: fmi2Status = c::fmi2Status_fmi2Pending;
 
-pub type fmi2Status = c_int;
-pub const fmi2OK: fmi2Status = 0;
-pub const fmi2Warning: fmi2Status = 1;
-pub const fmi2Discard: fmi2Status = 2;
-pub const fmi2Error: fmi2Status = 3;
-pub const fmi2Fatal: fmi2Status = 4;
-pub const fmi2Pending: fmi2Status = 5;
+pub const fmi2ModelExchange: fmi2Type = c::fmi2Type_fmi2ModelExchange;
+pub const fmi2CoSimulation: fmi2Type = c::fmi2Type_fmi2CoSimulation;
 
-pub type fmi2Type = c_int;
-pub const fmi2ModelExchange: fmi2Type = 0;
-pub const fmi2CoSimulation: fmi2Type = 1;
-
-pub type fmi2StatusKind = c_int;
-pub const fmi2DoStepStatus: fmi2StatusKind = 0;
-pub const fmi2PendingStatus: fmi2StatusKind = 1;
-pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
-pub const fmi2Terminated: fmi2StatusKind = 3;
-
-/// The host's logger. Variadic: `message` is a printf format.
-pub type fmi2CallbackLogger = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
-pub type fmi2CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
-pub type fmi2CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
-pub type fmi2StepFinished = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status);
-
-/// `fmi2CallbackFunctions`. The function pointers are `Option`s because a host
-/// may pass NULL for any of them (the null-pointer optimisation keeps the C layout).
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct fmi2CallbackFunctions {
-    pub logger: Option<fmi2CallbackLogger>,
-    pub allocateMemory: Option<fmi2CallbackAllocateMemory>,
-    pub freeMemory: Option<fmi2CallbackFreeMemory>,
-    pub stepFinished: Option<fmi2StepFinished>,
-    pub componentEnvironment: fmi2ComponentEnvironment,
-}
+pub const fmi2DoStepStatus: fmi2StatusKind = c::fmi2StatusKind_fmi2DoStepStatus;
+pub const fmi2PendingStatus: fmi2StatusKind = c::fmi2StatusKind_fmi2PendingStatus;
+pub const fmi2LastSuccessfulTime: fmi2StatusKind = c::fmi2StatusKind_fmi2LastSuccessfulTime;
+pub const fmi2Terminated: fmi2StatusKind = c::fmi2StatusKind_fmi2Terminated;

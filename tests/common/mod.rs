@@ -1,24 +1,7 @@
-//! Test support: an independent reference model, field paths, and an FMU
+//! Test support: an FMU
 //! instance driven through the exported C functions with a logger that
 //! records every message.
 #![allow(dead_code)]
-
-pub mod uncondensed;
-
-/// Samples a piecewise-linear path through `tips` with `per_leg` samples per
-/// leg (the tips themselves included), starting after `tips[0]`.
-pub fn piecewise(tips: &[f64], per_leg: usize) -> Vec<f64> {
-    let mut out = Vec::new();
-    for w in tips.windows(2) {
-        for i in 1..=per_leg {
-            out.push(w[0] + (w[1] - w[0]) * i as f64 / per_leg as f64);
-        }
-    }
-    out
-}
-
-/// Major loop from the demagnetized state with nested minor loops (A/m).
-pub const MAJOR_AND_MINOR: [f64; 11] = [0.0, 3e5, -3e5, 3e5, 5e4, 1.5e5, -1e5, 2e5, 1e5, -2e5, 3e5];
 
 use jiles_atherton::fmi::exports::*;
 use jiles_atherton::fmi::model_description::{vr, GUID};
@@ -91,7 +74,7 @@ pub struct Fmu {
 
 pub fn callbacks(log: &Log) -> Box<fmi2CallbackFunctions> {
     Box::new(fmi2CallbackFunctions {
-        logger: Some(recording_logger()),
+        logger: recording_logger(),
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,

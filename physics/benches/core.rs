@@ -2,9 +2,9 @@
 //! input (a 1 Hz triangle sampled at 1 kHz, paper parameters), against the
 //! floor: one evaluation of F per sample on the same path.
 //!
-//! Run: `cargo bench --bench core`. Prints numbers; asserts nothing.
+//! Run: `cargo bench -p ja-physics --bench core`. Prints numbers; asserts nothing.
 
-use jiles_atherton::physics::{
+use ja_physics::{
     Curve, Direction, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER,
 };
 use std::hint::black_box;

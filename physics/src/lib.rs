@@ -13,6 +13,7 @@ pub mod integrator;
 pub mod inverse;
 pub mod params;
 pub mod roots;
+pub mod sampling;
 pub mod susceptibility;
 
 pub use anhysteretic::Curve;

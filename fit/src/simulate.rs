@@ -11,11 +11,11 @@
 //! cycle after the virgin curve is visibly not closed while the second one is
 //! closed to a small fraction of the fit error.
 
-use crate::fit::data::Loop;
-use crate::physics::{Curve, Forward, Model, PathError, RawParams};
+use crate::data::Loop;
+use ja_physics::{Curve, Forward, Model, PathError, RawParams};
 
 /// Integrator tolerance used while searching (relative to Ms): looser than
-/// [`crate::physics::DEFAULT_TOLERANCE`] for speed; the reported errors are
+/// [`ja_physics::DEFAULT_TOLERANCE`] for speed; the reported errors are
 /// recomputed at the default.
 pub const FIT_TOLERANCE: f64 = 1e-6;
 

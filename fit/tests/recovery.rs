@@ -1,8 +1,8 @@
 //! Recovery: loops simulated from known parameters, with 1% noise, are fitted
 //! back to within 2% per parameter (several sets, both curves).
 
-use jiles_atherton::fit::{fit, simulate_loop, FitOptions, Loop};
-use jiles_atherton::physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE, PAPER};
+use ja_fit::{fit, simulate_loop, FitOptions, Loop};
+use ja_physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE, PAPER};
 
 /// Deterministic standard normal samples (xorshift + Box-Muller).
 struct Noise(u64);

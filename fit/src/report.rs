@@ -1,8 +1,8 @@
 //! Output of a fit: the JSON parameter file and the PNG plot of data against fit.
 
-use crate::fit::data::Loop;
-use crate::fit::optimize::FitResult;
-use crate::physics::Curve;
+use crate::data::Loop;
+use crate::optimize::FitResult;
+use ja_physics::Curve;
 use serde_json::{json, Value};
 use std::path::Path;
 

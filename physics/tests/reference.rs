@@ -5,7 +5,7 @@ mod common;
 
 use common::uncondensed::{RefCurve, RefParams, Reference};
 use common::{piecewise, MAJOR_AND_MINOR};
-use jiles_atherton::physics::{
+use ja_physics::{
     Curve, Forward, Inverse, Model, RawParams, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER,
 };
 

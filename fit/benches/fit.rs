@@ -2,11 +2,11 @@
 //! then the measured loops of `../shared/data`: the largest loop of each file
 //! alone, and all loops of each file jointly, for both curves.
 //!
-//! Run: `cargo bench --bench fit`. Prints seconds and the NRMS reached.
+//! Run: `cargo bench -p ja-fit --bench fit`. Prints seconds and the NRMS reached.
 //! Goals: one loop < 2 s, all loops of a file jointly < 10 s.
 
-use jiles_atherton::fit::{fit, load_csv, simulate_loop, FitOptions, LoadOptions, Loop};
-use jiles_atherton::physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE};
+use ja_fit::{fit, load_csv, simulate_loop, FitOptions, LoadOptions, Loop};
+use ja_physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -72,7 +72,7 @@ fn main() {
             &FitOptions::new(curve),
         );
     }
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
     for file in ["mnzn_ferrite.csv", "m130_27s_steel.csv"] {
         let path = dir.join(file);
         let loops = match load_csv(&path, &LoadOptions::default()) {

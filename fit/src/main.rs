@@ -3,8 +3,8 @@
 
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use jiles_atherton::fit::{self, report, FitOptions, LoadOptions, LoopSplit, Progress, Response};
-use jiles_atherton::physics::Curve;
+use ja_fit::{report, FitOptions, LoadOptions, LoopSplit, Progress, Response};
+use ja_physics::Curve;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -141,7 +141,7 @@ fn run(cli: Cli) -> Result<(), String> {
         split,
         order_column: cli.order_column.clone(),
     };
-    let mut loops = fit::load_csv(&cli.input, &opts).map_err(|e| e.to_string())?;
+    let mut loops = ja_fit::load_csv(&cli.input, &opts).map_err(|e| e.to_string())?;
     if let Some(sel) = &cli.select {
         let known: Vec<String> = loops.iter().map(|l| l.id.clone()).collect();
         if let Some(bad) = sel.iter().find(|s| !known.contains(s)) {
@@ -161,7 +161,7 @@ fn run(cli: Cli) -> Result<(), String> {
     fo.restarts = cli.restarts.max(1);
 
     let mut bar = LazyBar { bar: None };
-    let result = fit::fit(&loops, &fo, &mut |p| bar.update(p));
+    let result = ja_fit::fit(&loops, &fo, &mut |p| bar.update(p));
     bar.finish();
     let result = result.map_err(|e| e.to_string())?;
 

@@ -1,6 +1,6 @@
 //! Each refusal of bad input, with its message.
 
-use jiles_atherton::fit::{load_reader, LoadOptions, LoopSplit, Response};
+use ja_fit::{load_reader, LoadOptions, LoopSplit, Response};
 
 fn opts() -> LoadOptions {
     LoadOptions::default()

@@ -15,13 +15,13 @@
 //!
 //! The assertions hold what is reached, so that a regression shows.
 
-use jiles_atherton::fit::{fit, load_csv, FitOptions, LoadOptions, Loop};
-use jiles_atherton::physics::Curve;
+use ja_fit::{fit, load_csv, FitOptions, LoadOptions, Loop};
+use ja_physics::Curve;
 use std::path::PathBuf;
 
 fn data(file: &str) -> Vec<Loop> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
+        .join("../../shared/data")
         .join(file);
     assert!(
         path.exists(),

@@ -2,10 +2,10 @@
 //! (the `levenberg-marquardt` crate on nalgebra) from the best few, in the
 //! transformed coordinates of [`Coordinates`].
 
-use crate::fit::data::Loop;
-use crate::fit::estimate::starting_points;
-use crate::fit::simulate::{nrms, simulate_loop, Coordinates, Target, FIT_TOLERANCE};
-use crate::physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE};
+use crate::data::Loop;
+use crate::estimate::starting_points;
+use crate::simulate::{nrms, simulate_loop, Coordinates, Target, FIT_TOLERANCE};
+use ja_physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use std::fmt;

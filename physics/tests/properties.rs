@@ -1,6 +1,6 @@
 //! The pole rule and property tests over random parameters and paths.
 
-use jiles_atherton::physics::{
+use ja_physics::{
     Curve, Direction, Forward, Inverse, Model, RawParams, DEFAULT_TOLERANCE, PAPER, POLE_FLOOR,
 };
 use proptest::prelude::*;

@@ -7,9 +7,9 @@
 //! bound, and Ms beyond the largest measured M); the driver screens a grid of
 //! those and starts the least-squares fit from the best few.
 
-use crate::fit::data::Loop;
-use crate::fit::simulate::Coordinates;
-use crate::physics::{Curve, RawParams};
+use crate::data::Loop;
+use crate::simulate::Coordinates;
+use ja_physics::{Curve, RawParams};
 
 /// Features of one loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,7 +56,7 @@ fn crossing(x: &[f64], y: &[f64], idx: &[usize], level: f64) -> Option<(f64, f64
     None
 }
 
-/// Extracts the features of one loop (which must pass [`crate::fit::data::check_loop`]).
+/// Extracts the features of one loop (which must pass [`crate::data::check_loop`]).
 pub fn features(lp: &Loop) -> Features {
     let (h, m) = (&lp.h, &lp.m);
     let n = h.len();
