@@ -4,17 +4,42 @@ use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 
-/// The platform folders this FMU ships, with the file name extension of their
-/// shared libraries: the standard's own names, and FMPy's `aarch64-linux` for
-/// 64-bit ARM Linux, which FMI 2.0 leaves to the tools.
-const PLATFORMS: [(&str, &str); 3] = [("linux64", "so"), ("win64", "dll"), ("aarch64-linux", "so")];
+/// A platform folder of `binaries/` that this FMU can ship.
+pub struct Platform {
+    pub folder: &'static str,
+    /// File name extension of its shared libraries.
+    pub extension: &'static str,
+    /// What it runs on, for the documentation.
+    pub requires: &'static str,
+}
+
+/// The standard's names, and FMPy's `aarch64-linux` for 64-bit ARM Linux,
+/// which FMI 2.0 leaves to the tools. The requirements are those of the
+/// builds in build_support/platforms.sh.
+pub const PLATFORMS: [Platform; 3] = [
+    Platform {
+        folder: "linux64",
+        extension: "so",
+        requires: "x86_64 Linux with glibc 2.17 or later (RHEL/CentOS 7, Ubuntu 14.04, Debian 8 and later)",
+    },
+    Platform {
+        folder: "win64",
+        extension: "dll",
+        requires: "x86_64 Windows 10 or later; needs only system DLLs",
+    },
+    Platform {
+        folder: "aarch64-linux",
+        extension: "so",
+        requires: "64-bit ARM Linux with glibc 2.17 or later",
+    },
+];
 
 /// `PLATFORM=PATH` of the command line, with PLATFORM one of [`PLATFORMS`].
 pub fn parse_binary(spec: &str) -> Result<(&'static str, &str), String> {
     let known = || {
         PLATFORMS
             .iter()
-            .map(|(p, _)| *p)
+            .map(|p| p.folder)
             .collect::<Vec<_>>()
             .join(", ")
     };
@@ -26,7 +51,7 @@ pub fn parse_binary(spec: &str) -> Result<(&'static str, &str), String> {
     })?;
     let platform = PLATFORMS
         .iter()
-        .map(|(p, _)| *p)
+        .map(|p| p.folder)
         .find(|p| *p == platform)
         .ok_or_else(|| {
             format!(
@@ -43,8 +68,8 @@ pub fn parse_binary(spec: &str) -> Result<(&'static str, &str), String> {
 fn library_entry(platform: &str) -> String {
     let ext = PLATFORMS
         .iter()
-        .find(|(p, _)| *p == platform)
-        .map_or("so", |(_, e)| *e);
+        .find(|p| p.folder == platform)
+        .map_or("so", |p| p.extension);
     format!("binaries/{platform}/JilesAtherton.{ext}")
 }
 

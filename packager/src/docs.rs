@@ -2,6 +2,7 @@
 //! and the GUID filled in from the model description, so the documentation
 //! lists exactly the packaged interface and start values.
 
+use crate::archive::PLATFORMS;
 use crate::interface;
 
 fn escape(s: &str) -> String {
@@ -11,8 +12,14 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// `figures`: file names under `documentation/figures/`, shown in order.
-pub fn render(xml: &str, template: &str, figures: &[&str]) -> Result<String, String> {
+/// `figures`: file names under `documentation/figures/`, shown in order;
+/// `platforms`: the folders of `binaries/` in the archive.
+pub fn render(
+    xml: &str,
+    template: &str,
+    figures: &[&str],
+    platforms: &[&str],
+) -> Result<String, String> {
     let iface = interface::parse(xml)?;
     let doc = roxmltree::Document::parse(xml).map_err(|e| format!("model description: {e}"))?;
     let mut rows = String::new();
@@ -43,9 +50,21 @@ pub fn render(xml: &str, template: &str, figures: &[&str]) -> Result<String, Str
             format!("<figure><img src=\"figures/{name}\" alt=\"{name}\" style=\"max-width:100%\"></figure>\n")
         })
         .collect();
+    let platforms: String = PLATFORMS
+        .iter()
+        .filter(|p| platforms.contains(&p.folder))
+        .map(|p| {
+            format!(
+                "<tr><td><code>binaries/{}</code></td><td>{}</td></tr>\n",
+                p.folder,
+                escape(p.requires)
+            )
+        })
+        .collect();
     let out = template
         .replace("{{VARIABLES}}", &rows)
         .replace("{{FIGURES}}", &figures)
+        .replace("{{PLATFORMS}}", &platforms)
         .replace("{{GUID}}", &escape(&iface.guid))
         .replace("{{MODEL_IDENTIFIER}}", &escape(&iface.model_identifier));
     if out.contains("{{") {

@@ -137,7 +137,8 @@ fn run(command: Command) -> Result<(), String> {
                 None => Vec::new(),
             };
             let names: Vec<&str> = figures.iter().map(|(n, _)| n.as_str()).collect();
-            let html = docs::render(&xml, &template, &names)?;
+            let folders: Vec<&str> = libraries.iter().map(|(p, _)| *p).collect();
+            let html = docs::render(&xml, &template, &names, &folders)?;
             archive::write(&out, &xml, &libraries, &html, &figures)
         }
     }
