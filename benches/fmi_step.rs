@@ -4,9 +4,9 @@
 //! asserts nothing about time.
 
 use ja_physics::{Curve, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER};
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::{vr, GUID};
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::{vr, GUID};
 use std::ffi::CString;
 use std::hint::black_box;
 use std::time::Instant;

@@ -36,6 +36,8 @@ pub struct Interface {
     pub variables: Vec<Variable>,
     pub enum_items: Vec<EnumItem>,
     pub log_categories: Vec<String>,
+    /// The attributes of `CoSimulation` (capability flags), as written.
+    pub capabilities: Vec<(String, String)>,
 }
 
 const BASE_TYPES: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enumeration"];
@@ -59,6 +61,11 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
         .attribute("modelIdentifier")
         .ok_or("CoSimulation has no modelIdentifier")?
         .to_string();
+    let capabilities = cs
+        .attributes()
+        .filter(|a| a.name() != "modelIdentifier")
+        .map(|a| (a.name().to_string(), a.value().to_string()))
+        .collect();
 
     let mut variables = Vec::new();
     let vars = child(root, "ModelVariables").ok_or("no ModelVariables element")?;
@@ -124,6 +131,7 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
         variables,
         enum_items,
         log_categories,
+        capabilities,
     })
 }
 

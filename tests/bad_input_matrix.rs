@@ -11,10 +11,12 @@
 mod common;
 
 use common::*;
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::{items, vr, GUID};
-use jiles_atherton::fmi::state_machine::{allowed, Call, State};
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::calls::{allowed, state_name, Call};
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::{items, vr, GUID};
+use jiles_atherton::fmu::State;
+use jiles_atherton::guard::Call as _;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
@@ -223,7 +225,7 @@ fn cases() -> Vec<Case> {
         case!("fmi2SetInteger", "anhysteretic", "0 (no item)", Instantiated, fmi2Error, "fmi2SetInteger: anhysteretic = 0: must be 1 (Ising) or 2 (Langevin)", |f| f.set_integer(vr::ANHYSTERETIC, 0)),
         case!("fmi2SetInteger", "anhysteretic", "3 (no item)", Instantiated, fmi2Error, "fmi2SetInteger: anhysteretic = 3: must be 1 (Ising) or 2 (Langevin)", |f| f.set_integer(vr::ANHYSTERETIC, 3)),
         case!("fmi2SetInteger", "anhysteretic", "-2147483648", Instantiated, fmi2Error, "fmi2SetInteger: anhysteretic = -2147483648: must be", |f| f.set_integer(vr::ANHYSTERETIC, i32::MIN)),
-        case!("fmi2SetInteger", "anhysteretic", "set after initialization (fixed)", StepComplete, fmi2Error, "fmi2SetInteger: anhysteretic is a fixed parameter: it can only be set before fmi2ExitInitializationMode", |f| f.set_integer(vr::ANHYSTERETIC, items::ANHYSTERETIC_LANGEVIN)),
+        case!("fmi2SetInteger", "anhysteretic", "set after initialization (fixed)", StepComplete, fmi2Error, "fmi2SetInteger: anhysteretic is a fixed parameter: it can only be set before the end of initialization", |f| f.set_integer(vr::ANHYSTERETIC, items::ANHYSTERETIC_LANGEVIN)),
         case!("fmi2SetBoolean", "series", "set after initialization (fixed)", StepComplete, fmi2Error, "fmi2SetBoolean: series is a fixed parameter", |f| f.set_boolean(vr::SERIES, true)),
         case!("fmi2SetBoolean", "series", "value 7 (not 0/1): taken as true", Instantiated, fmi2OK, "", |f| { let (r, x) = (vr::SERIES, 7); unsafe { fmi2SetBoolean(f.c, &r, 1, &x) } }),
 
@@ -405,7 +407,7 @@ fn cases() -> Vec<Case> {
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, garbage payload", StepComplete, fmi2Error, "serialized state does not decode", |f| { let b = forged(f, |p| { p.clear(); p.extend([0xff; 16]); }); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, payload truncated", StepComplete, fmi2Error, "serialized state does not decode", |f| { let b = forged(f, |p| { p.truncate(p.len() / 2); }); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, bytes after the payload", StepComplete, fmi2Error, "serialized state has 1 bytes after its payload", |f| { let b = forged(f, |p| p.push(0)); deser(f, &b) }),
-        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, state fatal", StepComplete, fmi2Error, "serialized state is in state fatal", |f| { let b = forged(f, |p| p[0] = 7); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, state fatal", StepComplete, fmi2Error, "serialized state is in state fatal", |f| { let b = forged(f, |p| p[0] = 6); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, state 8 (none)", StepComplete, fmi2Error, "serialized state does not decode", |f| { let b = forged(f, |p| p[0] = 8); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, Ms = -1", StepComplete, fmi2Error, "serialized state is invalid: parameters: invalid parameter Ms = -1", |f| { let b = forged(f, |p| replace_f64(p, 7.65e5, -1.0)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, c = NaN", StepComplete, fmi2Error, "serialized state is invalid: parameters: invalid parameter c = NaN", |f| { let b = forged(f, |p| replace_f64(p, 0.18, f64::NAN)); deser(f, &b) }),
@@ -544,7 +546,7 @@ fn a_null_component_is_an_error_for_every_function() {
 // Wrong-state calls.
 
 /// The standard's table (FMI 2.0.4, section 4.2.4, co-simulation), written
-/// down independently of `src/fmi/state_machine.rs`: for each function the
+/// down independently of `src/fmi2/calls.rs`: for each function the
 /// states in which it may be called, out of
 /// I = instantiated, N = initializationMode, C = stepComplete, F = stepFailed,
 /// X = stepCanceled, T = terminated, E = error, Z = fatal. stepInProgress is
@@ -583,9 +585,8 @@ fn letter(s: State) -> char {
     match s {
         State::Instantiated => 'I',
         State::InitializationMode => 'N',
-        State::StepComplete => 'C',
+        State::StepMode => 'C',
         State::StepFailed => 'F',
-        State::StepCanceled => 'X',
         State::Terminated => 'T',
         State::Error => 'E',
         State::Fatal => 'Z',
@@ -599,8 +600,9 @@ fn the_state_table_is_the_standards() {
             assert_eq!(
                 allowed(call, state),
                 standard(call).contains(letter(state)),
-                "{} in {state}",
-                call.name()
+                "{} in {}",
+                call.name(),
+                state_name(state)
             );
         }
     }
@@ -618,7 +620,7 @@ fn in_state(state: State) -> Option<Fmu> {
             fmu.setup();
             fmu.enter();
         }
-        State::StepComplete => fmu.initialize(),
+        State::StepMode => fmu.initialize(),
         State::Terminated => {
             fmu.initialize();
             assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
@@ -626,7 +628,7 @@ fn in_state(state: State) -> Option<Fmu> {
         State::Error => {
             assert_eq!(fmu.step(0.0, 1e-3), fmi2Error);
         }
-        State::StepFailed | State::StepCanceled => {
+        State::StepFailed => {
             fmu.initialize();
             let index = State::ALL.iter().position(|&s| s == state)? as u8;
             let b = forged(&fmu, |p| p[0] = index);
@@ -711,7 +713,11 @@ fn call_with_valid_arguments(fmu: &Fmu, call: Call) -> fmi2Status {
 }
 
 fn illegal_message(call: Call, state: State) -> String {
-    format!("{}: illegal call in state {state}", call.name())
+    format!(
+        "{}: illegal call in state {}",
+        call.name(),
+        state_name(state)
+    )
 }
 
 #[test]
@@ -729,8 +735,9 @@ fn every_function_in_every_state() {
                 }
             } else if status != fmi2Error || !refused {
                 failures.push(format!(
-                    "{} in {state}: status {} and messages {:?}",
+                    "{} in {}: status {} and messages {:?}",
                     call.name(),
+                    state_name(state),
                     status_name(status),
                     fmu.messages().iter().map(|m| &m.text).collect::<Vec<_>>()
                 ));
@@ -809,11 +816,12 @@ fn document() -> String {
     out.push_str(&format!(
         "\n## Wrong-state calls ({} cases)\n\n\
          Every function in every state where the standard's table (section 4.2.4) does not\n\
-         allow it, called with otherwise valid arguments. The state table of\n\
-         `src/fmi/state_machine.rs` is checked against an independent transcription of the\n\
+         allow it, called with otherwise valid arguments. The call table of\n\
+         `src/fmi2/calls.rs` is checked against an independent transcription of the\n\
          standard's. State `fatal` is never entered (no call returns `fmi2Fatal`), so its\n\
-         rows are checked against the table only; stepFailed and stepCanceled are reached\n\
-         by restoring an FMU state recorded in them.\n\n",
+         rows are checked against the table only; stepFailed is reached by restoring an\n\
+         FMU state recorded in it. There is no stepCanceled or stepInProgress: fmi2DoStep\n\
+         completes before it returns.\n\n",
         rows.len()
     ));
     out.push_str("| # | function | state | status | message |\n|---|---|---|---|---|\n");
@@ -822,7 +830,7 @@ fn document() -> String {
             "| {} | `{}` | {} | fmi2Error | `{}` |\n",
             i + 1,
             call.name(),
-            state,
+            state_name(*state),
             illegal_message(*call, *state)
         ));
     }

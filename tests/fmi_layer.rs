@@ -5,9 +5,9 @@
 mod common;
 
 use common::*;
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::{items, vr, GUID};
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::{items, vr, GUID};
 use std::ffi::{CStr, CString};
 
 #[test]

@@ -4,9 +4,9 @@
 mod common;
 
 use common::*;
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::vr;
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::vr;
 
 const H: f64 = 1e-3;
 

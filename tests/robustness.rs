@@ -6,9 +6,9 @@
 mod common;
 
 use common::*;
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::{vr, GUID};
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::{vr, GUID};
 use std::ffi::CString;
 
 /// Resident set size in bytes, from /proc/self/statm.

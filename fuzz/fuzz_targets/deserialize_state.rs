@@ -8,9 +8,9 @@
 #[path = "support.rs"]
 mod support;
 
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::vr;
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmu::interface::vr;
+use jiles_atherton::fmi2::types::*;
 use libfuzzer_sys::fuzz_target;
 use std::ptr::null_mut;
 

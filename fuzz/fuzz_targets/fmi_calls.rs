@@ -9,8 +9,8 @@
 #[path = "support.rs"]
 mod support;
 
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
 use libfuzzer_sys::fuzz_target;
 use std::os::raw::c_void;
 use std::ptr::{null, null_mut};

@@ -2,9 +2,9 @@
 //! a reader of fuzz bytes, and instantiation.
 #![allow(dead_code)]
 
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::GUID;
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmu::interface::GUID;
+use jiles_atherton::fmi2::types::*;
 use std::ffi::{CStr, CString};
 use std::os::raw::c_char;
 

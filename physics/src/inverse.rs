@@ -81,7 +81,8 @@ pub struct InverseEval {
     path: Option<Path>,
 }
 
-fn check_field_limit(v_max: f64) -> Result<f64, ParamError> {
+/// `v_max` as the compensator accepts it: finite and > 0.
+pub fn check_field_limit(v_max: f64) -> Result<f64, ParamError> {
     if v_max.is_finite() && v_max > 0.0 {
         Ok(v_max)
     } else {

@@ -19,7 +19,7 @@ pub mod susceptibility;
 pub use anhysteretic::Curve;
 pub use forward::{Forward, ForwardEval};
 pub use integrator::PathError;
-pub use inverse::{Inverse, InverseEval};
+pub use inverse::{check_field_limit, Inverse, InverseEval};
 pub use params::{ParamError, ParamName, Params, RawParams, PAPER};
 pub use susceptibility::{Direction, Model, Susceptibility, POLE_FLOOR};
 

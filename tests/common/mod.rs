@@ -3,9 +3,9 @@
 //! records every message.
 #![allow(dead_code)]
 
-use jiles_atherton::fmi::exports::*;
-use jiles_atherton::fmi::model_description::{vr, GUID};
-use jiles_atherton::fmi::types::*;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::{vr, GUID};
 use std::cell::RefCell;
 use std::ffi::{CStr, CString};
 use std::os::raw::c_char;

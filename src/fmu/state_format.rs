@@ -1,4 +1,4 @@
-//! FMU states (`fmi2GetFMUstate`) and their serialized form.
+//! FMU states and their serialized form.
 //!
 //! Format, all integers little-endian:
 //!
@@ -15,9 +15,9 @@
 //! another model interface is refused with a message; postcard stores f64 as
 //! their 8 bytes, so a restored state continues bit-identically.
 
-use super::model_description::GUID;
+use super::interface::GUID;
+use super::lifecycle::State;
 use super::simulation::Simulation;
-use super::state_machine::State;
 use serde::{Deserialize, Serialize};
 
 /// Everything an instance needs to continue from a point.

@@ -1,28 +1,30 @@
 //! The exported FMI 2.0 functions. Each one only converts its C arguments and
-//! calls one method of [`Instance`] through [`run`], which catches panics and
-//! checks the pointer and the call state.
+//! calls one method of the core's [`Instance`] through [`run`], which catches
+//! panics and checks the pointer and the call state.
 #![allow(non_snake_case)]
 
-use super::boundary::{out, panic_text, run, slice, slice_mut};
-use super::instance::Instance;
+use super::calls::{allowed, Call};
 use super::logger::Logger;
-use super::model_description::GUID;
-use super::state_machine::{allowed, Call};
+use super::status;
 use super::types::*;
-use std::ffi::{CStr, CString};
+use crate::fmu::log::Log;
+use crate::fmu::Instance;
+use crate::guard::{out, panic_text, run, slice, slice_mut, text, texts};
+use std::ffi::CString;
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// # Safety
-/// `p` is NULL or a NUL-terminated string.
-unsafe fn text<'a>(p: *const c_char, what: &str) -> Result<&'a str, String> {
-    if p.is_null() {
-        return Err(format!("{what} is NULL"));
+/// FMI 2.0's Boolean as the core's.
+fn boolean(b: fmi2Boolean) -> bool {
+    b != fmi2False
+}
+
+fn fmi2_boolean(b: bool) -> fmi2Boolean {
+    if b {
+        fmi2True
+    } else {
+        fmi2False
     }
-    // SAFETY: non-NULL and NUL-terminated by the caller's promise.
-    unsafe { CStr::from_ptr(p) }
-        .to_str()
-        .map_err(|_| format!("{what} is not UTF-8"))
 }
 
 #[no_mangle]
@@ -53,6 +55,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
+    const FUNCTION: &str = "fmi2Instantiate";
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: NULL or a valid struct, by the caller's promise.
         let Some(functions) = (unsafe { functions.as_ref() }) else {
@@ -65,47 +68,26 @@ pub unsafe extern "C" fn fmi2Instantiate(
             .ok()
             .and_then(|n| CString::new(*n).ok())
             .unwrap_or_default();
-        let logger = Logger::new(
-            functions.logger,
-            functions.componentEnvironment,
-            name_c,
-            loggingOn != fmi2False,
-        );
-        let refuse = |msg: &str| {
-            logger.error(&format!("fmi2Instantiate: {msg}"));
-            std::ptr::null_mut()
-        };
-        match name {
-            Err(e) => return refuse(&e),
-            Ok("") => return refuse("instanceName is empty"),
-            Ok(_) => {}
-        }
+        let sink = Logger::new(functions.logger, functions.componentEnvironment, name_c);
+        let log = Log::new(Box::new(sink), boolean(loggingOn));
         if fmuType != fmi2CoSimulation {
-            return refuse(&format!(
-                "fmuType {fmuType} is not supported: this FMU is co-simulation only (fmi2CoSimulation = {fmi2CoSimulation})"
+            log.error(&format!(
+                "{FUNCTION}: fmuType {} is not supported: this FMU is co-simulation only \
+                 (fmi2CoSimulation = {fmi2CoSimulation})",
+                fmuType as i32
             ));
+            return std::ptr::null_mut();
         }
         // SAFETY: as for every string argument.
-        match unsafe { text(fmuGUID, "fmuGUID") } {
-            Err(e) => return refuse(&e),
-            Ok(g) if g != GUID => {
-                return refuse(&format!(
-                    "fmuGUID {g} does not match this binary's GUID {GUID}: the model description and the binary are from different builds"
-                ))
-            }
-            Ok(_) => {}
-        }
-        match Instance::new(logger) {
-            Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
-            Err(e) => {
-                eprintln!("fmi2Instantiate: {e}");
-                std::ptr::null_mut()
-            }
+        let guid = unsafe { text(fmuGUID, "fmuGUID") };
+        match Instance::create(FUNCTION, name, guid, "fmuGUID", log) {
+            Some(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
+            None => std::ptr::null_mut(),
         }
     }));
     result.unwrap_or_else(|p| {
         eprintln!(
-            "fmi2Instantiate: internal error (panic): {}",
+            "{FUNCTION}: internal error (panic): {}",
             panic_text(p.as_ref())
         );
         std::ptr::null_mut()
@@ -123,7 +105,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
         // SAFETY: c came from Box::into_raw in fmi2Instantiate.
         let inst = unsafe { Box::from_raw(c as *mut Instance) };
         debug_assert!(allowed(Call::FreeInstance, inst.state));
-        inst.logger.call(Call::FreeInstance.name());
+        inst.log.call("fmi2FreeInstance");
         drop(inst);
     }));
     if let Err(p) = result {
@@ -144,12 +126,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     run(c, Call::SetDebugLogging, |i| {
-        let ptrs = slice(categories, nCategories, "categories")?;
-        let mut names = Vec::with_capacity(ptrs.len());
-        for (n, &p) in ptrs.iter().enumerate() {
-            names.push(text(p, &format!("categories[{n}]"))?);
-        }
-        i.set_debug_logging(loggingOn != fmi2False, &names)
+        let names = texts(categories, nCategories, "categories")?;
+        i.set_debug_logging(boolean(loggingOn), &names)
     })
 }
 
@@ -165,10 +143,10 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTime: fmi2Real,
 ) -> fmi2Status {
     run(c, Call::SetupExperiment, |i| {
-        i.setup_experiment(
-            (toleranceDefined != fmi2False).then_some(tolerance),
+        i.setup(
+            boolean(toleranceDefined).then_some(tolerance),
             startTime,
-            (stopTimeDefined != fmi2False).then_some(stopTime),
+            boolean(stopTimeDefined).then_some(stopTime),
         )
     })
 }
@@ -178,7 +156,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     run(c, Call::EnterInitializationMode, |i| {
-        i.enter_initialization_mode()
+        i.enter_initialization()
     })
 }
 
@@ -186,9 +164,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 /// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    run(c, Call::ExitInitializationMode, |i| {
-        i.exit_initialization_mode()
-    })
+    run(c, Call::ExitInitializationMode, |i| i.exit_initialization())
 }
 
 /// # Safety
@@ -215,7 +191,11 @@ pub unsafe extern "C" fn fmi2GetReal(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     run(c, Call::GetReal, |i| {
-        i.get_real(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
+        i.get_reals(
+            slice(vr, nvr, "vr")?,
+            slice_mut(value, nvr, "value")?,
+            "Real",
+        )
     })
 }
 
@@ -229,7 +209,9 @@ pub unsafe extern "C" fn fmi2GetInteger(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     run(c, Call::GetInteger, |i| {
-        i.get_integer(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
+        // Enumerations are reached through the Integer functions.
+        let (vr, value) = (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?);
+        i.get_enumerations(vr, value, "Integer or Enumeration")
     })
 }
 
@@ -243,7 +225,11 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     run(c, Call::GetBoolean, |i| {
-        i.get_boolean(slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?)
+        i.get_booleans(
+            slice(vr, nvr, "vr")?,
+            slice_mut(value, nvr, "value")?,
+            fmi2_boolean,
+        )
     })
 }
 
@@ -258,7 +244,7 @@ pub unsafe extern "C" fn fmi2GetString(
 ) -> fmi2Status {
     run(c, Call::GetString, |i| {
         slice_mut(value, nvr, "value")?;
-        i.get_string(slice(vr, nvr, "vr")?)
+        i.strings(slice(vr, nvr, "vr")?)
     })
 }
 
@@ -272,7 +258,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     value: *const fmi2Real,
 ) -> fmi2Status {
     run(c, Call::SetReal, |i| {
-        i.set_real(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
+        i.set_reals(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?, "Real")
     })
 }
 
@@ -286,7 +272,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     run(c, Call::SetInteger, |i| {
-        i.set_integer(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
+        let (vr, value) = (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?);
+        i.set_enumerations(vr, value, "Integer or Enumeration")
     })
 }
 
@@ -300,7 +287,12 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     value: *const fmi2Boolean,
 ) -> fmi2Status {
     run(c, Call::SetBoolean, |i| {
-        i.set_boolean(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?)
+        let vr = slice(vr, nvr, "vr")?;
+        let value: Vec<bool> = slice(value, nvr, "value")?
+            .iter()
+            .map(|&b| boolean(b))
+            .collect();
+        i.set_booleans(vr, &value)
     })
 }
 
@@ -315,7 +307,7 @@ pub unsafe extern "C" fn fmi2SetString(
 ) -> fmi2Status {
     run(c, Call::SetString, |i| {
         slice(value, nvr, "value")?;
-        i.set_string(slice(vr, nvr, "vr")?)
+        i.strings(slice(vr, nvr, "vr")?)
     })
 }
 
@@ -374,7 +366,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> fmi2Status {
     run(c, Call::SerializeFMUstate, |i| {
         let buffer = slice_mut(serializedState as *mut u8, size, "serializedState")?;
-        i.serialize_fmu_state(FMUstate, buffer)
+        i.serialize_fmu_state(FMUstate, buffer, "fmi2SerializedFMUstateSize")
     })
 }
 
@@ -407,7 +399,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     run(c, Call::GetDirectionalDerivative, |i| {
-        i.get_directional_derivative(
+        i.directional_derivative(
             slice(vUnknown_ref, nUnknown, "vUnknown_ref")?,
             slice(vKnown_ref, nKnown, "vKnown_ref")?,
             slice(dvKnown, nKnown, "dvKnown")?,
@@ -427,7 +419,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     value: *const fmi2Real,
 ) -> fmi2Status {
     run(c, Call::SetRealInputDerivatives, |i| {
-        i.set_real_input_derivatives(
+        i.set_input_derivatives(
             slice(vr, nvr, "vr")?,
             slice(order, nvr, "order")?,
             slice(value, nvr, "value")?,
@@ -446,7 +438,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     run(c, Call::GetRealOutputDerivatives, |i| {
-        i.get_real_output_derivatives(
+        i.output_derivatives(
             slice(vr, nvr, "vr")?,
             slice(order, nvr, "order")?,
             slice_mut(value, nvr, "value")?,
@@ -465,6 +457,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> fmi2Status {
     run(c, Call::DoStep, |i| {
         i.do_step(currentCommunicationPoint, communicationStepSize)
+            .map(|report| report.status)
     })
 }
 
@@ -472,7 +465,11 @@ pub unsafe extern "C" fn fmi2DoStep(
 /// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    run(c, Call::CancelStep, |i| i.cancel_step())
+    // The call table refuses it in every state: there is never a step in
+    // progress to cancel.
+    run(c, Call::CancelStep, |_| {
+        Err("no asynchronous step is in progress".into())
+    })
 }
 
 /// # Safety
@@ -484,7 +481,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
     value: *mut fmi2Status,
 ) -> fmi2Status {
     run(c, Call::GetStatus, |i| {
-        i.get_status(s, out(value, "value")?)
+        status::status(i, s, out(value, "value")?)
     })
 }
 
@@ -497,7 +494,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     run(c, Call::GetRealStatus, |i| {
-        i.get_real_status(s, out(value, "value")?)
+        status::real_status(i, s, out(value, "value")?)
     })
 }
 
@@ -510,7 +507,8 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     run(c, Call::GetIntegerStatus, |i| {
-        i.get_integer_status(s, out(value, "value")?)
+        out(value, "value")?;
+        status::integer_status(i, s)
     })
 }
 
@@ -523,7 +521,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     run(c, Call::GetBooleanStatus, |i| {
-        i.get_boolean_status(s, out(value, "value")?)
+        status::boolean_status(i, s, out(value, "value")?)
     })
 }
 
@@ -536,7 +534,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     value: *mut fmi2String,
 ) -> fmi2Status {
     run(c, Call::GetStringStatus, |i| {
-        i.get_string_status(s, out(value, "value")?)
+        status::string_status(i, s, out(value, "value")?)
     })
 }
 

@@ -1,60 +1,11 @@
-//! The FMI 2.0 co-simulation state machine (standard, section 4.2.4) as one
-//! table: which call is allowed in which state. Nothing else in the crate
-//! decides whether a call is legal in a state.
+//! FMI 2.0's co-simulation call table (standard, section 4.2.4): which
+//! function may be called in which state. The states are the core's
+//! ([`State`]); there is no stepCanceled or stepInProgress, since fmi2DoStep
+//! always completes before it returns (canRunAsynchronuously = false).
 
-use serde::{Deserialize, Serialize};
-use std::fmt;
-
-/// States of a co-simulation slave. There is no `stepInProgress`: `fmi2DoStep`
-/// always completes before it returns (canRunAsynchronuously = false).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum State {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-    Fatal,
-}
-
-impl State {
-    /// Every state, in the order of the standard's table.
-    pub const ALL: [State; 8] = [
-        State::Instantiated,
-        State::InitializationMode,
-        State::StepComplete,
-        State::StepFailed,
-        State::StepCanceled,
-        State::Terminated,
-        State::Error,
-        State::Fatal,
-    ];
-
-    const fn bit(self) -> u16 {
-        1 << self as u16
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            State::Instantiated => "instantiated",
-            State::InitializationMode => "initializationMode",
-            State::StepComplete => "stepComplete",
-            State::StepFailed => "stepFailed",
-            State::StepCanceled => "stepCanceled",
-            State::Terminated => "terminated",
-            State::Error => "error",
-            State::Fatal => "fatal",
-        }
-    }
-}
-
-impl fmt::Display for State {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+use super::types::*;
+use crate::fmu::{State, Status};
+use crate::guard;
 
 /// The functions that act on an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -127,8 +78,80 @@ impl Call {
         Call::GetBooleanStatus,
         Call::GetStringStatus,
     ];
+}
 
-    pub fn name(self) -> &'static str {
+const INS: u16 = State::Instantiated.bit();
+const INI: u16 = State::InitializationMode.bit();
+const SC: u16 = State::StepMode.bit();
+const SF: u16 = State::StepFailed.bit();
+const TRM: u16 = State::Terminated.bit();
+const ERR: u16 = State::Error.bit();
+const FAT: u16 = State::Fatal.bit();
+
+/// Everything but `fatal`.
+const RECOVERABLE: u16 = INS | INI | SC | SF | TRM | ERR;
+/// Where variable values can be read (in stepFailed and error for diagnosis
+/// only, as the standard says).
+const READABLE: u16 = INI | SC | SF | TRM | ERR;
+
+/// The table. `fmi2FreeInstance` is also allowed in `fatal`: the memory is ours
+/// and a host must be able to release it.
+const fn allowed_states(call: Call) -> u16 {
+    match call {
+        Call::SetDebugLogging => RECOVERABLE,
+        Call::FreeInstance => RECOVERABLE | FAT,
+        Call::SetupExperiment => INS,
+        Call::EnterInitializationMode => INS,
+        Call::ExitInitializationMode => INI,
+        Call::Terminate => SC | SF,
+        Call::Reset => RECOVERABLE,
+        Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
+        // Which variables may be set in which of these states is decided per
+        // value by their causality and variability (crate::fmu::lifecycle).
+        Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => INS | INI | SC,
+        Call::GetFMUstate
+        | Call::SetFMUstate
+        | Call::FreeFMUstate
+        | Call::SerializedFMUstateSize
+        | Call::SerializeFMUstate
+        | Call::DeSerializeFMUstate => RECOVERABLE,
+        Call::GetDirectionalDerivative => READABLE,
+        Call::SetRealInputDerivatives => INS | INI | SC,
+        Call::GetRealOutputDerivatives => SC | SF | TRM | ERR,
+        Call::DoStep => SC,
+        // Only in stepInProgress, which this FMU never enters.
+        Call::CancelStep => 0,
+        Call::GetStatus
+        | Call::GetRealStatus
+        | Call::GetIntegerStatus
+        | Call::GetBooleanStatus
+        | Call::GetStringStatus => SC | SF | TRM,
+    }
+}
+
+/// Whether `call` is legal in `state`.
+pub fn allowed(call: Call, state: State) -> bool {
+    allowed_states(call) & state.bit() != 0
+}
+
+/// The state's name in FMI 2.0.
+pub fn state_name(state: State) -> &'static str {
+    match state {
+        State::Instantiated => "instantiated",
+        State::InitializationMode => "initializationMode",
+        State::StepMode => "stepComplete",
+        State::StepFailed => "stepFailed",
+        State::Terminated => "terminated",
+        State::Error => "error",
+        State::Fatal => "fatal",
+    }
+}
+
+impl guard::Call for Call {
+    type Status = fmi2Status;
+    const ERROR: fmi2Status = fmi2Error;
+
+    fn name(self) -> &'static str {
         match self {
             Call::SetDebugLogging => "fmi2SetDebugLogging",
             Call::FreeInstance => "fmi2FreeInstance",
@@ -163,61 +186,22 @@ impl Call {
             Call::GetStringStatus => "fmi2GetStringStatus",
         }
     }
-}
 
-const INS: u16 = State::Instantiated.bit();
-const INI: u16 = State::InitializationMode.bit();
-const SC: u16 = State::StepComplete.bit();
-const SF: u16 = State::StepFailed.bit();
-const SX: u16 = State::StepCanceled.bit();
-const TRM: u16 = State::Terminated.bit();
-const ERR: u16 = State::Error.bit();
-const FAT: u16 = State::Fatal.bit();
-
-/// Everything but `fatal`.
-const RECOVERABLE: u16 = INS | INI | SC | SF | SX | TRM | ERR;
-/// Where variable values can be read (in stepFailed, stepCanceled and error for
-/// diagnosis only, as the standard says).
-const READABLE: u16 = INI | SC | SF | SX | TRM | ERR;
-
-/// The table. `fmi2FreeInstance` is also allowed in `fatal`: the memory is ours
-/// and a host must be able to release it.
-const fn allowed_states(call: Call) -> u16 {
-    match call {
-        Call::SetDebugLogging => RECOVERABLE,
-        Call::FreeInstance => RECOVERABLE | FAT,
-        Call::SetupExperiment => INS,
-        Call::EnterInitializationMode => INS,
-        Call::ExitInitializationMode => INI,
-        Call::Terminate => SC | SF,
-        Call::Reset => RECOVERABLE,
-        Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
-        // Which variables may be set in which of these states is the
-        // variables' business (causality and variability), checked per value.
-        Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => INS | INI | SC,
-        Call::GetFMUstate
-        | Call::SetFMUstate
-        | Call::FreeFMUstate
-        | Call::SerializedFMUstateSize
-        | Call::SerializeFMUstate
-        | Call::DeSerializeFMUstate => RECOVERABLE,
-        Call::GetDirectionalDerivative => READABLE,
-        Call::SetRealInputDerivatives => INS | INI | SC,
-        Call::GetRealOutputDerivatives => SC | SF | SX | TRM | ERR,
-        Call::DoStep => SC,
-        // Only in stepInProgress, which this FMU never enters.
-        Call::CancelStep => 0,
-        Call::GetStatus
-        | Call::GetRealStatus
-        | Call::GetIntegerStatus
-        | Call::GetBooleanStatus
-        | Call::GetStringStatus => SC | SF | SX | TRM,
+    fn allowed(self, state: State) -> bool {
+        allowed(self, state)
     }
-}
 
-/// Whether `call` is legal in `state`.
-pub fn allowed(call: Call, state: State) -> bool {
-    allowed_states(call) & state.bit() != 0
+    fn state_name(state: State) -> &'static str {
+        state_name(state)
+    }
+
+    fn status(status: Status) -> fmi2Status {
+        match status {
+            Status::Ok => fmi2OK,
+            Status::Warning => fmi2Warning,
+            Status::Discard => fmi2Discard,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -226,7 +210,7 @@ mod tests {
 
     #[test]
     fn do_step_only_after_initialization() {
-        assert!(allowed(Call::DoStep, State::StepComplete));
+        assert!(allowed(Call::DoStep, State::StepMode));
         for s in [
             State::Instantiated,
             State::InitializationMode,

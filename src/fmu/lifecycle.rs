@@ -1,0 +1,105 @@
+//! The states of an instance, common to both ABIs, and which variables may be
+//! set in which of them.
+//!
+//! Which *function* may be called in which state is each ABI's table
+//! (`fmi2::calls`, `fmi3::calls`); the transitions are made by the core's
+//! methods ([`super::Instance`]). Which *variable* may be set in a state is the
+//! same for both standards and decided here only.
+
+use super::interface::{Causality, Variability};
+
+/// States of a co-simulation instance. There is no step in progress:
+/// a step always completes before its call returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    /// FMI 2.0's stepComplete, FMI 3.0's Step Mode.
+    StepMode,
+    /// A step returned Discard (FMI 2.0's stepFailed).
+    StepFailed,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+impl State {
+    /// Every state.
+    pub const ALL: [State; 7] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepMode,
+        State::StepFailed,
+        State::Terminated,
+        State::Error,
+        State::Fatal,
+    ];
+
+    /// A set of states as bits, for the ABIs' call tables.
+    pub const fn bit(self) -> u16 {
+        1 << self as u16
+    }
+}
+
+/// Why a variable cannot be set now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NotSettable {
+    /// Outputs (and anything but inputs and parameters) are never set.
+    Causality,
+    /// A fixed parameter after initialization.
+    Fixed,
+    /// Nothing can be set in this state.
+    State,
+}
+
+/// Whether a variable of this causality and variability can be set in `state`
+/// (FMI 2.0 section 4.2.4, FMI 3.0 section 4.2.1: inputs and tunable
+/// parameters until the end of the simulation, fixed parameters until the end
+/// of initialization).
+pub fn settable(
+    causality: Causality,
+    variability: Variability,
+    state: State,
+) -> Result<(), NotSettable> {
+    let before_steps = matches!(state, State::Instantiated | State::InitializationMode);
+    let stepping = state == State::StepMode;
+    if !(before_steps || stepping) {
+        return Err(NotSettable::State);
+    }
+    match (causality, variability) {
+        (Causality::Input, _) => Ok(()),
+        (Causality::Parameter, Variability::Tunable) => Ok(()),
+        (Causality::Parameter, Variability::Fixed) if before_steps => Ok(()),
+        (Causality::Parameter, Variability::Fixed) => Err(NotSettable::Fixed),
+        (Causality::Parameter, _)
+        | (Causality::CalculatedParameter, _)
+        | (Causality::Output, _)
+        | (Causality::Local, _)
+        | (Causality::Independent, _) => Err(NotSettable::Causality),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_parameters_only_before_the_steps() {
+        let fixed = |s| settable(Causality::Parameter, Variability::Fixed, s);
+        assert_eq!(fixed(State::Instantiated), Ok(()));
+        assert_eq!(fixed(State::InitializationMode), Ok(()));
+        assert_eq!(fixed(State::StepMode), Err(NotSettable::Fixed));
+        assert_eq!(
+            settable(Causality::Parameter, Variability::Tunable, State::StepMode),
+            Ok(())
+        );
+        assert_eq!(
+            settable(Causality::Output, Variability::Continuous, State::StepMode),
+            Err(NotSettable::Causality)
+        );
+        assert_eq!(
+            settable(Causality::Input, Variability::Continuous, State::Terminated),
+            Err(NotSettable::State)
+        );
+    }
+}

@@ -1,0 +1,285 @@
+//! What an instance simulates: parameters, inputs and the two operators, and
+//! their evaluation at the current inputs from the committed state. It knows
+//! the variables but nothing of an ABI, the call states or the log; it is the
+//! serializable part of an FMU state.
+//!
+//! The jobs on it are in their own modules: [`super::variables`] (get and set),
+//! [`super::stepping`] (initialization, steps, commits) and
+//! [`super::derivatives`] (output and partial derivatives). Hysteresis memory
+//! changes only in the stepping; everything else evaluates from the committed
+//! state, so a master that sets inputs and reads outputs repeatedly without a
+//! step never accumulates hysteresis.
+
+use super::interface::{items, start};
+use ja_physics::{
+    check_field_limit, Curve, Direction, Forward, ForwardEval, Inverse, InverseEval, Model,
+    RawParams, DEFAULT_TOLERANCE,
+};
+use serde::{Deserialize, Serialize};
+
+/// The two real inputs, or their time derivatives.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Inputs {
+    pub u_d: f64,
+    pub h: f64,
+}
+
+/// The committed hysteresis memory of the compensator and of the actuator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Operators {
+    pub inverse: Inverse,
+    pub forward: Forward,
+}
+
+/// Both operators evaluated at the current inputs from the committed state.
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    pub inverse: InverseEval,
+    pub forward: ForwardEval,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Simulation {
+    pub(super) model: Model,
+    pub(super) v_max: f64,
+    pub(super) series: bool,
+    pub(super) tolerance: f64,
+    pub(super) inputs: Inputs,
+    /// Input derivatives for the next step (0 unless set since the last one).
+    pub(super) derivatives: Inputs,
+    /// `derivatives` were set since the last step.
+    pub(super) derivatives_pending: bool,
+    /// The input derivatives of the last step: the slopes of the inputs at its
+    /// end, for output derivatives read before new ones are set.
+    pub(super) last_derivatives: Inputs,
+    pub(super) start_time: f64,
+    /// End of the last step: where the next one must start.
+    pub(super) time: f64,
+    /// `None` until initialization mode is left.
+    pub(super) committed: Option<Operators>,
+    /// v sat at the limit after the last commit (for one warning per excursion).
+    pub(super) saturated: bool,
+    /// The pole rule was in use at the last commit (one event per excursion).
+    pub(super) pole: bool,
+    #[serde(skip)]
+    /// The evaluation at the current inputs, or why it failed: a failure is
+    /// not retried until the inputs or the state change (a failing evaluation
+    /// can cost up to the integrator's step limit).
+    pub(super) cache: Option<Result<Evaluation, String>>,
+    /// The inputs are those of the last commit and nothing changed since: the
+    /// evaluation would move nothing, so outputs and slopes are read from the
+    /// committed state without building one.
+    #[serde(skip)]
+    pub(super) settled: bool,
+}
+
+pub(super) fn curve_of(item: i32) -> Option<Curve> {
+    match item {
+        items::ANHYSTERETIC_ISING => Some(Curve::Ising),
+        items::ANHYSTERETIC_LANGEVIN => Some(Curve::Langevin),
+        _ => None,
+    }
+}
+
+pub(super) fn item_of(curve: Curve) -> i32 {
+    match curve {
+        Curve::Ising => items::ANHYSTERETIC_ISING,
+        Curve::Langevin => items::ANHYSTERETIC_LANGEVIN,
+    }
+}
+
+impl Simulation {
+    /// The start values of the model description.
+    pub fn new() -> Result<Simulation, String> {
+        let raw = RawParams {
+            ms: start::MS,
+            a: start::A,
+            alpha: start::ALPHA,
+            k: start::K,
+            c: start::C,
+        };
+        let curve = curve_of(start::ANHYSTERETIC).ok_or_else(|| {
+            format!(
+                "start value of anhysteretic {} is no item",
+                start::ANHYSTERETIC
+            )
+        })?;
+        let model = Model::new(raw, curve).map_err(|e| format!("start values: {e}"))?;
+        check_field_limit(start::V_MAX).map_err(|e| format!("start values: {e}"))?;
+        Ok(Simulation {
+            model,
+            v_max: start::V_MAX,
+            series: start::SERIES,
+            tolerance: DEFAULT_TOLERANCE,
+            inputs: Inputs {
+                u_d: start::U_D,
+                h: start::H,
+            },
+            derivatives: Inputs::default(),
+            derivatives_pending: false,
+            last_derivatives: Inputs::default(),
+            start_time: 0.0,
+            time: 0.0,
+            committed: None,
+            saturated: false,
+            pole: false,
+            cache: None,
+            settled: false,
+        })
+    }
+
+    /// The end of the last step (the start time before the first).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn is_initialized(&self) -> bool {
+        self.committed.is_some()
+    }
+
+    pub(super) fn fresh_operators(&self) -> Result<Operators, String> {
+        let inverse =
+            Inverse::new(self.model, self.tolerance, self.v_max).map_err(|e| e.to_string())?;
+        Ok(Operators {
+            inverse,
+            forward: Forward::new(self.model, self.tolerance),
+        })
+    }
+
+    /// Both operators moved from the committed state (fresh ones before
+    /// initialization) to `inputs`; nothing is committed.
+    pub(super) fn evaluate_at(&self, inputs: Inputs) -> Result<Evaluation, String> {
+        let fresh;
+        let ops = match &self.committed {
+            Some(ops) => ops,
+            None => {
+                fresh = self.fresh_operators()?;
+                &fresh
+            }
+        };
+        let inverse = ops
+            .inverse
+            .evaluate(inputs.u_d)
+            .map_err(|e| format!("compensator at u_d = {:?}: {e}", inputs.u_d))?;
+        // In series the actuator is driven by the command of the same step.
+        let field = if self.series { inverse.v } else { inputs.h };
+        let forward = ops
+            .forward
+            .evaluate(field)
+            .map_err(|e| format!("actuator at H = {field:?}: {e}"))?;
+        // Never hand a non-finite output to the host, whatever the state.
+        if !(inverse.v.is_finite() && inverse.m.is_finite() && forward.m.is_finite()) {
+            return Err(format!(
+                "the model gave a non-finite result (v = {}, M = {}) at u_d = {}, H = {field}",
+                inverse.v, forward.m, inputs.u_d
+            ));
+        }
+        Ok(Evaluation { inverse, forward })
+    }
+
+    /// `(dv/du_d, dM/dH)` at the end of the current evaluation, in the
+    /// direction of the inputs' slopes `d` (of the last move where a slope
+    /// is 0).
+    pub(super) fn slopes(&mut self, d: Inputs) -> Result<(f64, f64), String> {
+        let toward = |rate: f64, last| Direction::between(0.0, rate).unwrap_or(last);
+        // In series the actuator's field moves with u_d (dv/du_d >= 0).
+        let rate_h = if self.series { d.u_d } else { d.h };
+        if let Some(ops) = self.settled_operators() {
+            let dir_u = toward(d.u_d, ops.inverse.direction());
+            let dir_h = toward(rate_h, ops.forward.direction());
+            return Ok((
+                ops.inverse.slope_toward(dir_u),
+                ops.forward.slope_toward(dir_h),
+            ));
+        }
+        let e = self.evaluation()?.clone();
+        let dir_u = toward(d.u_d, e.inverse.dir);
+        let dir_h = toward(rate_h, e.forward.dir);
+        let fresh;
+        let ops = match &self.committed {
+            Some(ops) => ops,
+            None => {
+                fresh = self.fresh_operators()?;
+                &fresh
+            }
+        };
+        Ok((
+            ops.inverse.slope_at(&e.inverse, dir_u),
+            ops.forward.slope_at(&e.forward, dir_h),
+        ))
+    }
+
+    pub(super) fn invalidate(&mut self) {
+        self.cache = None;
+        self.settled = false;
+    }
+
+    /// The committed operators when the outputs can be read from them.
+    pub(super) fn settled_operators(&self) -> Option<&Operators> {
+        self.committed.as_ref().filter(|_| self.settled)
+    }
+
+    /// The evaluation at the current inputs, computed once per change.
+    pub(super) fn evaluation(&mut self) -> Result<&Evaluation, String> {
+        if self.cache.is_none() {
+            self.cache = Some(self.evaluate_at(self.inputs));
+        }
+        match &self.cache {
+            Some(Ok(e)) => Ok(e),
+            Some(Err(e)) => Err(e.clone()),
+            None => Err("no evaluation".to_string()),
+        }
+    }
+
+    /// Checks a deserialized simulation: everything a constructor would have
+    /// guaranteed, since deserialization bypasses the constructors.
+    pub fn validate(&self) -> Result<(), String> {
+        let check_model = |m: &Model, what: &str| {
+            Model::new(m.params.raw(), m.curve)
+                .map(|_| ())
+                .map_err(|e| format!("{what}: {e}"))
+        };
+        check_model(&self.model, "parameters")?;
+        check_field_limit(self.v_max).map_err(|e| e.to_string())?;
+        let finite = [
+            self.tolerance,
+            self.inputs.u_d,
+            self.inputs.h,
+            self.derivatives.u_d,
+            self.derivatives.h,
+            self.last_derivatives.u_d,
+            self.last_derivatives.h,
+            self.start_time,
+            self.time,
+        ];
+        if finite.iter().any(|x| !x.is_finite()) {
+            return Err("a time, input or tolerance is not finite".into());
+        }
+        // Every tolerance the constructors and the setup store is clamped into
+        // the integrator's range.
+        let in_range = |tol: f64| ja_physics::clamp_tolerance(tol) == tol;
+        if let Some(ops) = &self.committed {
+            check_model(ops.inverse.model(), "compensator parameters")?;
+            check_model(ops.forward.model(), "actuator parameters")?;
+            check_field_limit(ops.inverse.field_limit()).map_err(|e| e.to_string())?;
+            let state = [
+                ops.inverse.v(),
+                ops.inverse.m(),
+                ops.forward.h(),
+                ops.forward.m(),
+                ops.inverse.tolerance(),
+                ops.forward.tolerance(),
+            ];
+            if state.iter().any(|x| !x.is_finite()) {
+                return Err("the hysteresis state is not finite".into());
+            }
+            if !(in_range(ops.inverse.tolerance()) && in_range(ops.forward.tolerance())) {
+                return Err("a tolerance is out of range".into());
+            }
+        }
+        if !in_range(self.tolerance) {
+            return Err("a tolerance is out of range".into());
+        }
+        Ok(())
+    }
+}

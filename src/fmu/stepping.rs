@@ -1,0 +1,272 @@
+//! Setup, initialization and communication steps: where the hysteresis memory
+//! is committed, with the time semantics of MODEL.md. What happened in a commit
+//! that a host should hear of comes back as [`Notice`]s; the instance logs them.
+
+use super::interface::{Real, RealInput};
+use super::simulation::{Evaluation, Inputs, Simulation};
+use super::variables::not_of_type;
+use ja_physics::clamp_tolerance;
+
+/// Relative tolerance on the communication point: masters accumulate t += h
+/// in floating point.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+/// Why a step was not taken.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepFailure {
+    /// The arguments or the inputs are wrong (an error).
+    Refused(String),
+    /// The model could not be integrated over the step; nothing was committed
+    /// (a discard).
+    Failed(String),
+}
+
+/// Something a commit did that the host should hear of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Notice {
+    /// u_d became unreachable: v sits at the limit (a warning).
+    Saturated {
+        time: f64,
+        u_d: f64,
+        v_max: f64,
+        v: f64,
+    },
+    /// u_d is reachable again after a saturation (an event).
+    Reachable { time: f64, u_d: f64 },
+    /// The susceptibility reached its pole and the pole rule applies (an event).
+    Pole { time: f64 },
+}
+
+impl Notice {
+    pub fn is_warning(&self) -> bool {
+        matches!(self, Notice::Saturated { .. })
+    }
+
+    pub fn text(&self) -> String {
+        match *self {
+            Notice::Saturated { time, u_d, v_max, v } => format!(
+                "t = {time}: u_d = {u_d} is not reachable within |v| <= v_max = {v_max}; v saturates at {v}"
+            ),
+            Notice::Reachable { time, u_d } => format!("t = {time}: u_d = {u_d} is reachable again"),
+            Notice::Pole { time } => format!(
+                "t = {time}: the susceptibility reached its pole; the pole rule keeps it finite"
+            ),
+        }
+    }
+}
+
+/// What one commit reports, in order: at most a pole event and a saturation
+/// warning or a reachable-again event.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Notices([Option<Notice>; 2]);
+
+impl Notices {
+    fn push(&mut self, n: Notice) {
+        if let Some(slot) = self.0.iter_mut().find(|s| s.is_none()) {
+            *slot = Some(n);
+        }
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &Notice> {
+        self.0.iter().flatten()
+    }
+
+    /// A saturation began: the step's status is a warning.
+    pub fn warns(&self) -> bool {
+        self.iter().any(Notice::is_warning)
+    }
+}
+
+impl Simulation {
+    /// The experiment's setup (fmi2SetupExperiment, fmi3EnterInitializationMode).
+    /// Returns a note when the tolerance was clamped.
+    pub fn setup(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<Option<String>, String> {
+        if !start_time.is_finite() {
+            return Err(format!("startTime = {start_time} is not finite"));
+        }
+        if let Some(stop) = stop_time {
+            if stop.is_nan() || stop < start_time {
+                return Err(format!(
+                    "stopTime = {stop} is before startTime = {start_time}"
+                ));
+            }
+        }
+        self.start_time = start_time;
+        self.time = start_time;
+        let Some(tol) = tolerance else {
+            return Ok(None);
+        };
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(format!("tolerance = {tol}: must be finite and > 0"));
+        }
+        self.tolerance = clamp_tolerance(tol);
+        Ok((self.tolerance != tol).then(|| {
+            format!(
+                "tolerance {tol:e} is outside the integrator's range; using {:e}",
+                self.tolerance
+            )
+        }))
+    }
+
+    /// Commits the initial evaluation: from the demagnetized state along the
+    /// virgin curves to the inputs at the start time.
+    pub fn exit_initialization(&mut self) -> Result<Notices, String> {
+        self.committed = None;
+        let ops = self.fresh_operators()?;
+        self.committed = Some(ops);
+        let eval = match self.evaluate_at(self.inputs) {
+            Ok(e) => e,
+            Err(e) => {
+                self.committed = None;
+                return Err(e);
+            }
+        };
+        self.time = self.start_time;
+        Ok(self.commit(eval))
+    }
+
+    fn commit(&mut self, eval: Evaluation) -> Notices {
+        let saturated = eval.inverse.saturated;
+        let pole = eval.inverse.pole || eval.forward.pole;
+        let (u_d, v) = (self.inputs.u_d, eval.inverse.v);
+        if let Some(ops) = &mut self.committed {
+            ops.inverse.commit(eval.inverse);
+            ops.forward.commit(eval.forward);
+        }
+        self.cache = None;
+        self.settled = true;
+        let time = self.time;
+        let mut notices = Notices::default();
+        if pole && !self.pole {
+            notices.push(Notice::Pole { time });
+        }
+        self.pole = pole;
+        if saturated && !self.saturated {
+            notices.push(Notice::Saturated {
+                time,
+                u_d,
+                v_max: self.v_max,
+                v,
+            });
+        } else if !saturated && self.saturated {
+            notices.push(Notice::Reachable { time, u_d });
+        }
+        self.saturated = saturated;
+        notices
+    }
+
+    /// The step `(t, t+h)`: the inputs move over it (linearly with input
+    /// derivatives, else held) and the state is committed at its end.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Notices, StepFailure> {
+        use StepFailure::Refused;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Refused(format!(
+                "communicationStepSize = {h}: must be finite and > 0"
+            )));
+        }
+        if !t.is_finite() {
+            return Err(Refused(format!(
+                "currentCommunicationPoint = {t} is not finite"
+            )));
+        }
+        let tol = TIME_TOLERANCE * self.time.abs().max(h);
+        if (t - self.time).abs() > tol {
+            return Err(Refused(format!(
+                "currentCommunicationPoint = {t} is not the end of the previous step, {} \
+                 (difference {:e})",
+                self.time,
+                t - self.time
+            )));
+        }
+        if !(t + h).is_finite() {
+            return Err(Refused(format!(
+                "the end of the step, {t:?} + {h:?}, is not finite"
+            )));
+        }
+        if self.committed.is_none() {
+            return Err(Refused("the instance is not initialized".into()));
+        }
+        let end = Inputs {
+            u_d: self.inputs.u_d + self.derivatives.u_d * h,
+            h: self.inputs.h + self.derivatives.h * h,
+        };
+        if !(end.u_d.is_finite() && end.h.is_finite()) {
+            return Err(Refused(format!(
+                "the inputs at the end of the step are not finite (u_d = {}, H = {})",
+                end.u_d, end.h
+            )));
+        }
+        let eval = if self.derivatives == Inputs::default() {
+            self.evaluate_at(end)
+        } else {
+            self.evaluate_along_line(end)
+        }
+        .map_err(StepFailure::Failed)?;
+        self.inputs = end;
+        self.last_derivatives = self.derivatives;
+        self.derivatives = Inputs::default();
+        self.derivatives_pending = false;
+        self.time = t + h;
+        Ok(self.commit(eval))
+    }
+
+    /// With input derivatives the path runs from the committed state to the
+    /// inputs set at t (a jump if they differ from the last step's end), then
+    /// along the line to `end`: two monotone moves, since hysteresis depends on
+    /// the path and not only on its end.
+    fn evaluate_along_line(&self, end: Inputs) -> Result<Evaluation, String> {
+        let at_t = self.evaluate_at(self.inputs)?;
+        let pole_at_t = (at_t.inverse.pole, at_t.forward.pole);
+        let mut moved = self.clone();
+        if let Some(ops) = &mut moved.committed {
+            ops.inverse.commit(at_t.inverse);
+            ops.forward.commit(at_t.forward);
+        }
+        let mut e = moved.evaluate_at(end)?;
+        // Report the pole rule for either leg.
+        e.inverse.pole |= pole_at_t.0;
+        e.forward.pole |= pole_at_t.1;
+        Ok(e)
+    }
+
+    /// Slopes of the inputs over the next step (fmi2SetRealInputDerivatives):
+    /// the inputs move linearly, so only order 1 (canInterpolateInputs).
+    pub fn set_input_derivatives(
+        &mut self,
+        refs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<(), String> {
+        let mut d = self.derivatives;
+        for ((&r, &order), &x) in refs.iter().zip(orders).zip(values) {
+            let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, "Real"))?;
+            let Real::Input(input) = var else {
+                return Err(format!("{} is not a Real input", var.name()));
+            };
+            if order != 1 {
+                return Err(format!(
+                    "derivative order {order} of {}: only order 1 is supported",
+                    var.name()
+                ));
+            }
+            if !x.is_finite() {
+                return Err(format!(
+                    "derivative of {} = {x}: must be finite",
+                    var.name()
+                ));
+            }
+            match input {
+                RealInput::UD => d.u_d = x,
+                RealInput::H => d.h = x,
+            }
+        }
+        self.derivatives = d;
+        self.derivatives_pending = true;
+        Ok(())
+    }
+}

@@ -1,0 +1,210 @@
+//! Getting and setting variables by value reference. Every variable of the
+//! model description is matched by name (the generated enums), so a variable
+//! added there does not compile until it is handled here.
+//!
+//! Setting is all or nothing: a call with one bad value changes nothing, and
+//! parameters that depend on each other (alpha, Ms, a) can change together in
+//! one call.
+
+use super::interface::{
+    items, name_of, Boolean, BooleanParameter, Enumeration, EnumerationParameter, Real, RealInput,
+    RealOutput, RealParameter,
+};
+use super::lifecycle::{settable, NotSettable, State};
+use super::simulation::{curve_of, item_of, Simulation};
+use ja_physics::{check_field_limit, Model};
+
+/// The message for a value reference that is not a variable of the type a
+/// function accesses (`accessed_as`, in the words of the ABI).
+pub fn not_of_type(vr: u32, accessed_as: &str) -> String {
+    match name_of(vr) {
+        Some(name) => format!("value reference {vr} ({name}) is not a {accessed_as} variable"),
+        None => format!("unknown value reference {vr}"),
+    }
+}
+
+/// The FMU has no String variables: the message for any value reference.
+pub fn no_string(vr: u32) -> String {
+    match name_of(vr) {
+        Some(name) => {
+            format!("value reference {vr} ({name}) is not a String variable (the FMU has none)")
+        }
+        None => format!("unknown value reference {vr} (the FMU has no String variables)"),
+    }
+}
+
+fn check_settable(
+    name: &str,
+    settability: Result<(), NotSettable>,
+    state: State,
+) -> Result<(), String> {
+    settability.map_err(|why| match why {
+        NotSettable::Causality => format!("{name} is an output and cannot be set"),
+        NotSettable::Fixed => format!(
+            "{name} is a fixed parameter: it can only be set before the end of initialization"
+        ),
+        NotSettable::State => format!("{name} cannot be set in state {state:?}"),
+    })
+}
+
+impl Simulation {
+    pub fn get_real(&mut self, r: u32, accessed_as: &str) -> Result<f64, String> {
+        let p = self.model.params;
+        let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
+        Ok(match var {
+            Real::Input(RealInput::UD) => self.inputs.u_d,
+            Real::Input(RealInput::H) => self.inputs.h,
+            Real::Output(RealOutput::V) => match self.settled_operators() {
+                Some(ops) => ops.inverse.v(),
+                None => self.evaluation()?.inverse.v,
+            },
+            Real::Output(RealOutput::M) => match self.settled_operators() {
+                Some(ops) => ops.forward.m(),
+                None => self.evaluation()?.forward.m,
+            },
+            Real::Parameter(RealParameter::Ms) => p.ms(),
+            Real::Parameter(RealParameter::A) => p.a(),
+            Real::Parameter(RealParameter::Alpha) => p.alpha(),
+            Real::Parameter(RealParameter::K) => p.k(),
+            Real::Parameter(RealParameter::C) => p.c(),
+            Real::Parameter(RealParameter::VMax) => self.v_max,
+        })
+    }
+
+    pub fn set_reals(
+        &mut self,
+        refs: &[u32],
+        values: &[f64],
+        state: State,
+        accessed_as: &str,
+    ) -> Result<(), String> {
+        let mut raw = self.model.params.raw();
+        let mut v_max = self.v_max;
+        let mut inputs = self.inputs;
+        let mut params_changed = false;
+        for (&r, &x) in refs.iter().zip(values) {
+            let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
+            check_settable(
+                var.name(),
+                settable(var.causality(), var.variability(), state),
+                state,
+            )?;
+            match var {
+                Real::Input(input) => {
+                    if !x.is_finite() {
+                        return Err(format!("input {} = {x}: inputs must be finite", var.name()));
+                    }
+                    match input {
+                        RealInput::UD => inputs.u_d = x,
+                        RealInput::H => inputs.h = x,
+                    }
+                }
+                Real::Parameter(p) => {
+                    params_changed = true;
+                    match p {
+                        RealParameter::Ms => raw.ms = x,
+                        RealParameter::A => raw.a = x,
+                        RealParameter::Alpha => raw.alpha = x,
+                        RealParameter::K => raw.k = x,
+                        RealParameter::C => raw.c = x,
+                        RealParameter::VMax => v_max = x,
+                    }
+                }
+                // Refused by the settability check above.
+                Real::Output(_) => return Err(format!("{} cannot be set", var.name())),
+            }
+        }
+        if params_changed {
+            let model = Model::new(raw, self.model.curve).map_err(|e| e.to_string())?;
+            check_field_limit(v_max).map_err(|e| e.to_string())?;
+            if let Some(ops) = &mut self.committed {
+                if v_max != self.v_max {
+                    ops.inverse
+                        .set_field_limit(v_max)
+                        .map_err(|e| e.to_string())?;
+                }
+                // The state (H, M) carries over; the next evaluation uses the
+                // new parameters.
+                ops.inverse.set_model(model);
+                ops.forward.set_model(model);
+            }
+            self.model = model;
+            self.v_max = v_max;
+        }
+        self.inputs = inputs;
+        self.invalidate();
+        Ok(())
+    }
+
+    pub fn get_enumeration(&self, r: u32, accessed_as: &str) -> Result<i32, String> {
+        match Enumeration::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))? {
+            Enumeration::Parameter(EnumerationParameter::Anhysteretic) => {
+                Ok(item_of(self.model.curve))
+            }
+        }
+    }
+
+    pub fn set_enumerations(
+        &mut self,
+        refs: &[u32],
+        values: &[i64],
+        state: State,
+        accessed_as: &str,
+    ) -> Result<(), String> {
+        let mut curve = self.model.curve;
+        for (&r, &x) in refs.iter().zip(values) {
+            let var = Enumeration::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
+            check_settable(
+                var.name(),
+                settable(var.causality(), var.variability(), state),
+                state,
+            )?;
+            match var {
+                Enumeration::Parameter(EnumerationParameter::Anhysteretic) => {
+                    curve = i32::try_from(x).ok().and_then(curve_of).ok_or_else(|| {
+                        format!(
+                            "{} = {x}: must be {} (Ising) or {} (Langevin)",
+                            var.name(),
+                            items::ANHYSTERETIC_ISING,
+                            items::ANHYSTERETIC_LANGEVIN
+                        )
+                    })?;
+                }
+            }
+        }
+        let model = Model::new(self.model.params.raw(), curve)
+            .map_err(|e| format!("anhysteretic = {curve:?}: {e}"))?;
+        self.model = model;
+        self.invalidate();
+        Ok(())
+    }
+
+    pub fn get_boolean(&self, r: u32) -> Result<bool, String> {
+        match Boolean::from_vr(r).ok_or_else(|| not_of_type(r, "Boolean"))? {
+            Boolean::Parameter(BooleanParameter::Series) => Ok(self.series),
+        }
+    }
+
+    pub fn set_booleans(
+        &mut self,
+        refs: &[u32],
+        values: &[bool],
+        state: State,
+    ) -> Result<(), String> {
+        let mut series = self.series;
+        for (&r, &x) in refs.iter().zip(values) {
+            let var = Boolean::from_vr(r).ok_or_else(|| not_of_type(r, "Boolean"))?;
+            check_settable(
+                var.name(),
+                settable(var.causality(), var.variability(), state),
+                state,
+            )?;
+            match var {
+                Boolean::Parameter(BooleanParameter::Series) => series = x,
+            }
+        }
+        self.series = series;
+        self.invalidate();
+        Ok(())
+    }
+}
