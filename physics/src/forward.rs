@@ -1,6 +1,7 @@
 //! The actuator model N: applied field H -> magnetization M.
 
 use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
+use super::memory::{check_finite, check_tolerance, ForwardMemory, MemoryError};
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
 
@@ -178,6 +179,31 @@ impl Forward {
             self.tol = tol;
             self.path = None;
         }
+    }
+
+    /// The operator's memory as plain data.
+    pub fn memory(&self) -> ForwardMemory {
+        ForwardMemory {
+            model: self.model,
+            tolerance: self.tol,
+            h: self.h,
+            m: self.m,
+            dir: self.dir,
+            path: self.path.as_ref().map(Path::memory),
+        }
+    }
+
+    /// The operator with that memory, checked as the constructor would.
+    pub fn from_memory(memory: &ForwardMemory) -> Result<Forward, MemoryError> {
+        check_finite(&[memory.h, memory.m], "the actuator's state")?;
+        Ok(Forward {
+            model: memory.model,
+            tol: check_tolerance(memory.tolerance)?,
+            h: memory.h,
+            m: memory.m,
+            dir: memory.dir,
+            path: memory.path.as_ref().map(Path::from_memory).transpose()?,
+        })
     }
 
     /// Sets the state directly (e.g. a non-demagnetized start); drops the cache.

@@ -180,6 +180,33 @@ pub struct Path {
 }
 
 impl Path {
+    pub fn memory(&self) -> crate::memory::PathMemory {
+        crate::memory::PathMemory {
+            x0: self.seg.x0,
+            x1: self.seg.x1,
+            dense: self.seg.r,
+            f1: self.seg.f1,
+            dir: self.dir,
+            step: self.step,
+            above: self.above,
+        }
+    }
+
+    pub fn from_memory(m: &crate::memory::PathMemory) -> Result<Path, crate::memory::MemoryError> {
+        m.check()?;
+        Ok(Path {
+            seg: Segment {
+                x0: m.x0,
+                x1: m.x1,
+                r: m.dense,
+                f1: m.f1,
+            },
+            dir: m.dir,
+            step: m.step,
+            above: m.above,
+        })
+    }
+
     /// Starts a stretch at `(x, y)`. `step0` is the first trial step: a scale of
     /// the problem, not of the sampling, so that results do not depend on it.
     pub fn start<O: PathOde>(ode: &O, x: f64, y: f64, dir: Direction, step0: f64) -> Path {

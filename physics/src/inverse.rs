@@ -5,6 +5,7 @@
 
 use super::forward::Forward;
 use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
+use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
 use super::params::{ParamError, ParamName};
 use super::roots;
 use super::susceptibility::{Direction, Model};
@@ -267,6 +268,35 @@ impl Inverse {
             self.path = None;
             self.saturated = false;
         }
+    }
+
+    /// The operator's memory as plain data.
+    pub fn memory(&self) -> InverseMemory {
+        InverseMemory {
+            model: self.model,
+            tolerance: self.tol,
+            v_max: self.v_max,
+            v: self.v,
+            m: self.m,
+            dir: self.dir,
+            saturated: self.saturated,
+            path: self.path.as_ref().map(Path::memory),
+        }
+    }
+
+    /// The operator with that memory, checked as the constructor would.
+    pub fn from_memory(memory: &InverseMemory) -> Result<Inverse, MemoryError> {
+        check_finite(&[memory.v, memory.m], "the compensator's state")?;
+        Ok(Inverse {
+            model: memory.model,
+            tol: check_tolerance(memory.tolerance)?,
+            v_max: check_field_limit(memory.v_max).map_err(|e| MemoryError(e.to_string()))?,
+            v: memory.v,
+            m: memory.m,
+            dir: memory.dir,
+            saturated: memory.saturated,
+            path: memory.path.as_ref().map(Path::from_memory).transpose()?,
+        })
     }
 
     pub fn field_limit(&self) -> f64 {

@@ -6,11 +6,14 @@
 //! * [`integrator`]: the adaptive Dormand-Prince path integrator with switch location.
 //! * [`forward`] / [`inverse`]: the actuator `N` and the compensator `N^-1`.
 //! * [`roots`]: the bracketed root finder both of them use.
+//! * [`memory`]: the operators' memory as plain data, to store and restore.
+//! * [`sampling`]: sampled input paths.
 
 pub mod anhysteretic;
 pub mod forward;
 pub mod integrator;
 pub mod inverse;
+pub mod memory;
 pub mod params;
 pub mod roots;
 pub mod sampling;
@@ -20,6 +23,7 @@ pub use anhysteretic::Curve;
 pub use forward::{Forward, ForwardEval};
 pub use integrator::PathError;
 pub use inverse::{check_field_limit, Inverse, InverseEval};
+pub use memory::{ForwardMemory, InverseMemory, MemoryError, PathMemory};
 pub use params::{ParamError, ParamName, Params, RawParams, PAPER};
 pub use susceptibility::{Direction, Model, Susceptibility, POLE_FLOOR};
 

@@ -10,7 +10,7 @@ use super::interface::{Causality, Variability};
 
 /// States of a co-simulation instance. There is no step in progress:
 /// a step always completes before its call returns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum State {
     Instantiated,
     InitializationMode,

@@ -15,17 +15,16 @@ use ja_physics::{
     check_field_limit, Curve, Direction, Forward, ForwardEval, Inverse, InverseEval, Model,
     RawParams, DEFAULT_TOLERANCE,
 };
-use serde::{Deserialize, Serialize};
 
 /// The two real inputs, or their time derivatives.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Inputs {
     pub u_d: f64,
     pub h: f64,
 }
 
 /// The committed hysteresis memory of the compensator and of the actuator.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Operators {
     pub inverse: Inverse,
     pub forward: Forward,
@@ -38,7 +37,8 @@ pub struct Evaluation {
     pub forward: ForwardEval,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// Serialized by [`super::state_format`], field by field.
+#[derive(Debug, Clone)]
 pub struct Simulation {
     pub(super) model: Model,
     pub(super) v_max: f64,
@@ -61,15 +61,13 @@ pub struct Simulation {
     pub(super) saturated: bool,
     /// The pole rule was in use at the last commit (one event per excursion).
     pub(super) pole: bool,
-    #[serde(skip)]
     /// The evaluation at the current inputs, or why it failed: a failure is
     /// not retried until the inputs or the state change (a failing evaluation
-    /// can cost up to the integrator's step limit).
+    /// can cost up to the integrator's step limit). Not serialized.
     pub(super) cache: Option<Result<Evaluation, String>>,
     /// The inputs are those of the last commit and nothing changed since: the
     /// evaluation would move nothing, so outputs and slopes are read from the
-    /// committed state without building one.
-    #[serde(skip)]
+    /// committed state without building one. Not serialized.
     pub(super) settled: bool,
 }
 

@@ -1,36 +1,72 @@
-//! FMU states and their serialized form.
-//!
-//! Format, all integers little-endian:
+//! FMU states and their serialized format, the same for both ABIs and every
+//! platform: an explicit layout of little-endian, fixed-width fields, written
+//! and read field by field here, so that no change of an internal type can
+//! change what a serialized state means without changing this file (and its
+//! version, and the checked-in state of `tests/state_format.rs`).
 //!
 //! | bytes | content |
 //! |---|---|
 //! | 8 | magic `JAFMUST\0` |
-//! | 4 | format version (1) |
-//! | 38 | the GUID of the model description, ASCII |
-//! | 8 | payload length |
-//! | 4 | CRC-32 of the payload |
-//! | n | payload: postcard encoding of [`Snapshot`] |
+//! | 4 | format version (u32) |
+//! | 38 | the GUID of the model description, ASCII, space-padded |
+//! | 8 | payload length (u64) |
+//! | 4 | CRC-32 of the payload (u32) |
+//! | n | payload |
+//!
+//! The payload, version 2, in order (`f64` IEEE 754 binary64, `u8` codes;
+//! booleans are 0 or 1, anything else is refused):
+//!
+//! | field | encoding |
+//! |---|---|
+//! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error |
+//! | parameters | model (below) |
+//! | v_max, series, tolerance | f64, bool, f64 |
+//! | u_d, H | f64, f64 |
+//! | du_d/dt, dH/dt for the next step, and whether they were set | f64, f64, bool |
+//! | du_d/dt, dH/dt of the last step | f64, f64 |
+//! | start time, time | f64, f64 |
+//! | saturated, pole rule in use | bool, bool |
+//! | initialized | bool; if 1: compensator, then actuator (below) |
+//!
+//! model: Ms, a, alpha, k, c (f64 each), anhysteretic (u8: 1 Ising, 2 Langevin).
+//! compensator: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
+//! 1 down), saturated (bool), path. actuator: model, tolerance, H, M (f64),
+//! direction, path. path: present (bool); if 1: x0, x1, the 5 dense-output
+//! coefficients, f(x1), next step (f64 each), direction, above the switch (bool).
 //!
 //! A buffer that is truncated, corrupt, of another format version or of
-//! another model interface is refused with a message; postcard stores f64 as
-//! their 8 bytes, so a restored state continues bit-identically.
+//! another model interface is refused with a message; every value is checked
+//! as the constructors would, and the f64 are their 8 bytes, so a restored
+//! state continues bit-identically.
 
 use super::interface::GUID;
 use super::lifecycle::State;
-use super::simulation::Simulation;
-use serde::{Deserialize, Serialize};
+use super::simulation::{Inputs, Operators, Simulation};
+use ja_physics::{
+    Curve, Direction, Forward, ForwardMemory, Inverse, InverseMemory, Model, PathMemory, RawParams,
+};
 
 /// Everything an instance needs to continue from a point.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct Snapshot {
     pub state: State,
     pub simulation: Simulation,
 }
 
 const MAGIC: [u8; 8] = *b"JAFMUST\0";
-const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const GUID_LEN: usize = 38;
-const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
+pub const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
+
+/// The call states a serialized state may be in, by code (fatal never).
+const STATES: [State; 6] = [
+    State::Instantiated,
+    State::InitializationMode,
+    State::StepMode,
+    State::StepFailed,
+    State::Terminated,
+    State::Error,
+];
 
 fn guid_bytes() -> [u8; GUID_LEN] {
     let mut b = [b' '; GUID_LEN];
@@ -40,10 +76,250 @@ fn guid_bytes() -> [u8; GUID_LEN] {
     b
 }
 
+/// Appends fields in the payload's encoding.
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn f64(&mut self, x: f64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn u8(&mut self, x: u8) {
+        self.0.push(x);
+    }
+    fn bool(&mut self, b: bool) {
+        self.u8(u8::from(b));
+    }
+    fn direction(&mut self, d: Direction) {
+        self.u8(match d {
+            Direction::Up => 0,
+            Direction::Down => 1,
+        });
+    }
+    fn model(&mut self, m: &Model) {
+        let p = m.params;
+        for x in [p.ms(), p.a(), p.alpha(), p.k(), p.c()] {
+            self.f64(x);
+        }
+        self.u8(match m.curve {
+            Curve::Ising => 1,
+            Curve::Langevin => 2,
+        });
+    }
+    fn path(&mut self, p: &Option<PathMemory>) {
+        self.bool(p.is_some());
+        if let Some(p) = p {
+            for x in [p.x0, p.x1] {
+                self.f64(x);
+            }
+            for x in p.dense {
+                self.f64(x);
+            }
+            self.f64(p.f1);
+            self.f64(p.step);
+            self.direction(p.dir);
+            self.bool(p.above);
+        }
+    }
+}
+
+/// Reads fields in the payload's encoding; every error names the field.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
+        let Some(end) = end else {
+            return Err(format!(
+                "serialized state ends inside {what} (byte {} of {})",
+                self.at,
+                self.bytes.len()
+            ));
+        };
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn f64(&mut self, what: &str) -> Result<f64, String> {
+        let b = self.take(8, what)?;
+        let mut a = [0u8; 8];
+        a.copy_from_slice(b);
+        Ok(f64::from_le_bytes(a))
+    }
+    fn u8(&mut self, what: &str) -> Result<u8, String> {
+        Ok(self.take(1, what)?[0])
+    }
+    fn bool(&mut self, what: &str) -> Result<bool, String> {
+        match self.u8(what)? {
+            0 => Ok(false),
+            1 => Ok(true),
+            x => Err(format!("{what}: {x} is not a boolean (0 or 1)")),
+        }
+    }
+    fn direction(&mut self, what: &str) -> Result<Direction, String> {
+        match self.u8(what)? {
+            0 => Ok(Direction::Up),
+            1 => Ok(Direction::Down),
+            x => Err(format!("{what}: {x} is not a direction (0 up, 1 down)")),
+        }
+    }
+    fn model(&mut self, what: &str) -> Result<Model, String> {
+        let raw = RawParams {
+            ms: self.f64(what)?,
+            a: self.f64(what)?,
+            alpha: self.f64(what)?,
+            k: self.f64(what)?,
+            c: self.f64(what)?,
+        };
+        let curve = match self.u8(what)? {
+            1 => Curve::Ising,
+            2 => Curve::Langevin,
+            x => {
+                return Err(format!(
+                    "{what}: anhysteretic {x} is no curve (1 Ising, 2 Langevin)"
+                ))
+            }
+        };
+        Model::new(raw, curve).map_err(|e| format!("{what}: {e}"))
+    }
+    fn path(&mut self, what: &str) -> Result<Option<PathMemory>, String> {
+        if !self.bool(what)? {
+            return Ok(None);
+        }
+        let x0 = self.f64(what)?;
+        let x1 = self.f64(what)?;
+        let mut dense = [0.0; 5];
+        for d in &mut dense {
+            *d = self.f64(what)?;
+        }
+        Ok(Some(PathMemory {
+            x0,
+            x1,
+            dense,
+            f1: self.f64(what)?,
+            step: self.f64(what)?,
+            dir: self.direction(what)?,
+            above: self.bool(what)?,
+        }))
+    }
+    fn inputs(&mut self, what: &str) -> Result<Inputs, String> {
+        Ok(Inputs {
+            u_d: self.f64(what)?,
+            h: self.f64(what)?,
+        })
+    }
+}
+
+fn encode(s: &Snapshot) -> Result<Vec<u8>, String> {
+    let mut w = Writer(Vec::with_capacity(512));
+    let code = STATES
+        .iter()
+        .position(|&x| x == s.state)
+        .ok_or("an instance in state fatal has no state to save")?;
+    w.u8(code as u8);
+    let sim = &s.simulation;
+    w.model(&sim.model);
+    w.f64(sim.v_max);
+    w.bool(sim.series);
+    w.f64(sim.tolerance);
+    for i in [sim.inputs, sim.derivatives] {
+        w.f64(i.u_d);
+        w.f64(i.h);
+    }
+    w.bool(sim.derivatives_pending);
+    w.f64(sim.last_derivatives.u_d);
+    w.f64(sim.last_derivatives.h);
+    w.f64(sim.start_time);
+    w.f64(sim.time);
+    w.bool(sim.saturated);
+    w.bool(sim.pole);
+    w.bool(sim.committed.is_some());
+    if let Some(ops) = &sim.committed {
+        let inv = ops.inverse.memory();
+        w.model(&inv.model);
+        for x in [inv.tolerance, inv.v_max, inv.v, inv.m] {
+            w.f64(x);
+        }
+        w.direction(inv.dir);
+        w.bool(inv.saturated);
+        w.path(&inv.path);
+        let fwd = ops.forward.memory();
+        w.model(&fwd.model);
+        for x in [fwd.tolerance, fwd.h, fwd.m] {
+            w.f64(x);
+        }
+        w.direction(fwd.dir);
+        w.path(&fwd.path);
+    }
+    Ok(w.0)
+}
+
+fn decode(payload: &[u8]) -> Result<Snapshot, String> {
+    let mut r = Reader {
+        bytes: payload,
+        at: 0,
+    };
+    let code = r.u8("the call state")?;
+    let state = *STATES.get(usize::from(code)).ok_or_else(|| match code {
+        6 => "serialized state is in state fatal".to_string(),
+        _ => format!("the call state {code} is not a state (0..=5)"),
+    })?;
+    let mut sim = Simulation::new()?;
+    sim.model = r.model("the parameters")?;
+    sim.v_max = r.f64("v_max")?;
+    sim.series = r.bool("series")?;
+    sim.tolerance = r.f64("the tolerance")?;
+    sim.inputs = r.inputs("the inputs")?;
+    sim.derivatives = r.inputs("the input derivatives")?;
+    sim.derivatives_pending = r.bool("the input derivatives' flag")?;
+    sim.last_derivatives = r.inputs("the last input derivatives")?;
+    sim.start_time = r.f64("the start time")?;
+    sim.time = r.f64("the time")?;
+    sim.saturated = r.bool("saturated")?;
+    sim.pole = r.bool("the pole rule's flag")?;
+    if r.bool("initialized")? {
+        let what = "the compensator";
+        let inverse = InverseMemory {
+            model: r.model(what)?,
+            tolerance: r.f64(what)?,
+            v_max: r.f64(what)?,
+            v: r.f64(what)?,
+            m: r.f64(what)?,
+            dir: r.direction(what)?,
+            saturated: r.bool(what)?,
+            path: r.path(what)?,
+        };
+        let what = "the actuator";
+        let forward = ForwardMemory {
+            model: r.model(what)?,
+            tolerance: r.f64(what)?,
+            h: r.f64(what)?,
+            m: r.f64(what)?,
+            dir: r.direction(what)?,
+            path: r.path(what)?,
+        };
+        sim.committed = Some(Operators {
+            inverse: Inverse::from_memory(&inverse).map_err(|e| format!("the compensator: {e}"))?,
+            forward: Forward::from_memory(&forward).map_err(|e| format!("the actuator: {e}"))?,
+        });
+    }
+    if r.at != payload.len() {
+        return Err(format!(
+            "serialized state has {} bytes after its payload",
+            payload.len() - r.at
+        ));
+    }
+    Ok(Snapshot {
+        state,
+        simulation: sim,
+    })
+}
+
 impl Snapshot {
     pub fn serialize(&self) -> Result<Vec<u8>, String> {
-        let payload =
-            postcard::to_allocvec(self).map_err(|e| format!("cannot encode the state: {e}"))?;
+        let payload = encode(self)?;
         let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
         out.extend_from_slice(&MAGIC);
         out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -92,21 +368,17 @@ impl Snapshot {
         if crc32fast::hash(payload) != crc {
             return Err("serialized state is corrupt (checksum mismatch)".into());
         }
-        let (snapshot, rest): (Snapshot, &[u8]) = postcard::take_from_bytes(payload)
-            .map_err(|e| format!("serialized state does not decode: {e}"))?;
-        if !rest.is_empty() {
-            return Err(format!(
-                "serialized state has {} bytes after its payload",
-                rest.len()
-            ));
-        }
+        let snapshot = decode(payload).map_err(|e| {
+            if e.starts_with("serialized state") {
+                e
+            } else {
+                format!("serialized state is invalid: {e}")
+            }
+        })?;
         snapshot
             .simulation
             .validate()
             .map_err(|e| format!("serialized state is invalid: {e}"))?;
-        if snapshot.state == State::Fatal {
-            return Err("serialized state is in state fatal".into());
-        }
         Ok(snapshot)
     }
 }

@@ -1,0 +1,161 @@
+//! The serialized FMU state as a contract: `tests/data/fmu_state_v2.bin` is a
+//! state serialized by this format's version 2 (after the run of
+//! [`recorded_run`]), checked in. Whatever changes inside the code, that file
+//! must keep meaning what it meant: the values below are read back from it
+//! exactly, re-encoding it gives its bytes back, and continuing from it
+//! follows the run it was saved from.
+//!
+//! The header's GUID is that of the model description the file was written
+//! with; a state of another interface is refused by design (tested in the
+//! bad-input matrix), so the test puts the current GUID into the header
+//! before reading: what is under test here is the payload.
+//!
+//! `cargo test --test state_format -- --ignored --nocapture write_the_file`
+//! writes the file anew and prints the values; only for a new format version.
+
+mod common;
+
+use common::Fmu;
+use jiles_atherton::fmi2::exports::*;
+use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::{vr, GUID};
+use jiles_atherton::fmu::state_format::{FORMAT_VERSION, HEADER_LEN};
+
+const BLOB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v2.bin");
+
+/// The run the file was saved after: initialization at u_d = 1e5, H = -5e4
+/// with tolerance 1e-9 and k = 4000, steps up and back down (a reversal), a
+/// v_max of 5e5, and input derivatives set for the next step.
+fn recorded_run(f: &Fmu) {
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(f.c, fmi2True, 1e-9, 0.5, fmi2False, 0.0) },
+        fmi2OK
+    );
+    assert_eq!(f.set_real(&[vr::K, vr::V_MAX], &[4000.0, 5e5]), fmi2OK);
+    assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(f.set_real(&[vr::U_D, vr::H], &[1e5, -5e4]), fmi2OK);
+    assert_eq!(f.exit(), fmi2OK);
+    let mut t = 0.5;
+    for (u, h) in [(3e5, 1e5), (4e5, 2.5e5), (2e5, 1.5e5)] {
+        assert_eq!(f.set_real(&[vr::U_D, vr::H], &[u, h]), fmi2OK);
+        assert_eq!(f.step(t, 0.01), fmi2OK);
+        t += 0.01;
+    }
+    let (r, o, d) = ([vr::U_D, vr::H], [1, 1], [1e6, -2e6]);
+    assert_eq!(
+        unsafe { fmi2SetRealInputDerivatives(f.c, r.as_ptr(), 2, o.as_ptr(), d.as_ptr()) },
+        fmi2OK
+    );
+}
+
+/// What the file holds, as read through the FMI functions: (value
+/// reference, value as bits).
+const RECORDED: [(u32, u64); 10] = [
+    (vr::U_D, 0x4108_6a00_0000_0000),
+    (vr::H, 0x4102_4f80_0000_0000),
+    (vr::V, 0x40dd_c7af_6454_29dd),
+    (vr::M, 0x4123_2152_a844_bcf4),
+    (vr::MS, 0x4127_5890_0000_0000),
+    (vr::A, 0x4102_4f80_0000_0000),
+    (vr::ALPHA, 0x3fa0_624d_d2f1_a9fc),
+    (vr::K, 0x40af_4000_0000_0000),
+    (vr::C, 0x3fc7_0a3d_70a3_d70a),
+    (vr::V_MAX, 0x411e_8480_0000_0000),
+];
+const RECORDED_TIME: u64 = 0x3fe0_f5c2_8f5c_28f6;
+
+fn with_current_guid(mut bytes: Vec<u8>) -> Vec<u8> {
+    let mut g = [b' '; 38];
+    g[..GUID.len()].copy_from_slice(GUID.as_bytes());
+    bytes[12..50].copy_from_slice(&g);
+    bytes
+}
+
+fn restored() -> (Fmu, Vec<u8>) {
+    let bytes = with_current_guid(std::fs::read(BLOB).expect("tests/data/fmu_state_v2.bin"));
+    let f = Fmu::new();
+    let (s, st) = f.deserialize(&bytes);
+    assert_eq!(s, fmi2OK, "{}", f.last_error());
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, st) }, fmi2OK);
+    (f, bytes)
+}
+
+#[test]
+fn the_file_is_of_this_format_version() {
+    let bytes = std::fs::read(BLOB).expect("tests/data/fmu_state_v2.bin");
+    assert_eq!(&bytes[..8], b"JAFMUST\0");
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 2);
+    assert_eq!(
+        FORMAT_VERSION, 2,
+        "a new version needs a new checked-in state"
+    );
+    assert!(bytes.len() > HEADER_LEN);
+}
+
+#[test]
+fn the_recorded_values_read_back_exactly() {
+    let (f, _) = restored();
+    for (r, bits) in RECORDED {
+        let x = f.real(r);
+        assert_eq!(
+            x.to_bits(),
+            bits,
+            "vr {r}: {x:e} is not {:e}",
+            f64::from_bits(bits)
+        );
+    }
+    let mut t = 0.0;
+    assert_eq!(
+        unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) },
+        fmi2OK
+    );
+    assert_eq!(t.to_bits(), RECORDED_TIME, "{t}");
+}
+
+#[test]
+fn re_encoding_gives_the_same_bytes() {
+    let (f, bytes) = restored();
+    let st = f.get_state();
+    assert_eq!(f.serialize(st), bytes);
+}
+
+#[test]
+fn continuing_from_the_file_follows_the_recorded_run() {
+    let (restored, _) = restored();
+    let fresh = Fmu::new();
+    recorded_run(&fresh);
+    let mut t = 0.53;
+    for i in 0..20 {
+        let x = 2e5 + 1.5e4 * i as f64;
+        for f in [&restored, &fresh] {
+            if i > 0 {
+                assert_eq!(f.set_real(&[vr::U_D, vr::H], &[x, -x]), fmi2OK);
+            }
+            assert_eq!(f.step(t, 0.01), fmi2OK);
+        }
+        for r in [vr::V, vr::M] {
+            let (a, b) = (restored.real(r), fresh.real(r));
+            assert!(
+                (a - b).abs() <= 1e-7 * 7.65e5,
+                "step {i} vr {r}: {a} vs {b}"
+            );
+        }
+        t += 0.01;
+    }
+}
+
+/// Not a check: writes the file, for a new format version.
+#[test]
+#[ignore = "writes tests/data/fmu_state_v2.bin"]
+fn write_the_file() {
+    let f = Fmu::new();
+    recorded_run(&f);
+    let st = f.get_state();
+    std::fs::write(BLOB, f.serialize(st)).expect("write the state");
+    for (r, _) in RECORDED {
+        println!("    (vr {r}, {:#018x}),", f.real(r).to_bits());
+    }
+    let mut t = 0.0;
+    unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) };
+    println!("time {:#018x}", t.to_bits());
+}
