@@ -181,8 +181,8 @@ fn run(cli: Cli) -> Result<(), String> {
     );
 
     let input = cli.input.display().to_string();
-    let json = report::to_json(&result, &loops, Some(&input));
-    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+    let file = report::parameter_file(&result, &loops, Some(&input));
+    let text = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
     let params_file = match (&cli.output, &cli.fmu) {
         (Some(p), _) => Some(p.clone()),
         (None, Some(fmu)) => Some(fmu.with_extension("params.json")),
@@ -208,7 +208,7 @@ fn run(cli: Cli) -> Result<(), String> {
             cli.input
                 .file_name()
                 .map_or(input.clone(), |n| n.to_string_lossy().into_owned()),
-            report::curve_name(curve)
+            curve.name()
         );
         report::plot_png(png, &loops, &result, &title)?;
     }

@@ -2,47 +2,35 @@
 
 use crate::data::Loop;
 use crate::optimize::FitResult;
-use ja_physics::Curve;
-use serde_json::{json, Value};
+use ja_physics::parameter_file::{FitErrors, FitRecord, LoopError, ParameterFile};
 use std::path::Path;
 
-/// Name of a curve as the parameter file spells it.
-pub fn curve_name(curve: Curve) -> &'static str {
-    match curve {
-        Curve::Ising => "Ising",
-        Curve::Langevin => "Langevin",
-    }
-}
-
-/// The parameter file: top-level keys `Ms, a, alpha, k, c, anhysteretic` (what
-/// the FMU packager reads), plus `errors` (normalized RMS per loop and
-/// overall) and `fit` (how it was obtained).
-pub fn to_json(result: &FitResult, loops: &[Loop], input: Option<&str>) -> Value {
-    let p = &result.params;
-    let per_loop: Vec<Value> = loops
-        .iter()
-        .zip(&result.nrms)
-        .map(|(l, e)| json!({"loop": l.id, "points": l.m.len(), "nrms": e}))
-        .collect();
-    json!({
-        "Ms": p.ms,
-        "a": p.a,
-        "alpha": p.alpha,
-        "k": p.k,
-        "c": p.c,
-        "anhysteretic": curve_name(result.curve),
-        "errors": {
-            "definition": "RMS of M_fit - M_data over max|M_data|; overall: over all samples and the largest max|M_data|",
-            "loops": per_loop,
-            "overall": result.nrms_overall,
-        },
-        "fit": {
-            "input": input,
-            "ms_fixed": result.ms_fixed,
-            "evaluations": result.evaluations,
-            "seconds": result.seconds,
-        },
-    })
+/// The parameter file (what the FMU packager reads), with `errors`
+/// (normalized RMS per loop and overall) and `fit` (how it was obtained).
+pub fn parameter_file(result: &FitResult, loops: &[Loop], input: Option<&str>) -> ParameterFile {
+    let mut file = ParameterFile::new(result.params, Some(result.curve));
+    file.errors = Some(FitErrors {
+        definition: "RMS of M_fit - M_data over max|M_data|; overall: over all samples and \
+                     the largest max|M_data|"
+            .into(),
+        loops: loops
+            .iter()
+            .zip(&result.nrms)
+            .map(|(l, &nrms)| LoopError {
+                id: l.id.clone(),
+                points: l.m.len(),
+                nrms,
+            })
+            .collect(),
+        overall: result.nrms_overall,
+    });
+    file.fit = Some(FitRecord {
+        input: input.map(str::to_string),
+        ms_fixed: result.ms_fixed,
+        evaluations: result.evaluations,
+        seconds: result.seconds,
+    });
+    file
 }
 
 const FONT: &str = "sans-serif";

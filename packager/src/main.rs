@@ -112,7 +112,7 @@ fn run(command: Command) -> Result<(), String> {
             let mut xml = read(&source)?;
             if let Some(p) = params {
                 let starts =
-                    params::load(&read(&p)?).map_err(|e| format!("{}: {e}", p.display()))?;
+                    params::load(&read(&p)?, &xml).map_err(|e| format!("{}: {e}", p.display()))?;
                 xml = params::rewrite_starts(&xml, &starts)?;
             }
             let xml = params::with_matching_guid(&xml)?;

@@ -1,80 +1,64 @@
-//! Parameter files of a fitted actuator, and the start values they rewrite.
-//!
-//! A parameter file is a JSON object with the numbers `Ms`, `a`, `alpha`, `k`,
-//! `c` and optionally `anhysteretic` ("Ising" or "Langevin"); besides those,
-//! only the `errors` and `fit` records that `ja-fit` writes next to them (not
-//! read here). Any other key is refused, so that a misspelt parameter is not
-//! silently left at its default. The values are checked by the model's own
-//! validation.
+//! Parameter files of a fitted actuator (`ja_physics::ParameterFile`, the type
+//! ja-fit writes), and the start values they rewrite. The values are checked by
+//! the model's own validation; the curve becomes the enumeration item of the
+//! same name in the model description.
 
 use crate::interface;
-use ja_physics::{Curve, Model, RawParams};
-use serde_json::Value;
+use ja_physics::{Curve, ParameterFile};
 
 /// Start values to write, as (variable name, attribute text).
 pub type Starts = Vec<(&'static str, String)>;
 
-pub fn load(json: &str) -> Result<Starts, String> {
-    let value: Value = serde_json::from_str(json).map_err(|e| format!("not valid JSON: {e}"))?;
-    let obj = value.as_object().ok_or("must be a JSON object")?;
-    for key in obj.keys() {
-        let known = [
-            "Ms",
-            "a",
-            "alpha",
-            "k",
-            "c",
-            "anhysteretic",
-            "errors",
-            "fit",
-        ];
-        if !known.contains(&key.as_str()) {
-            return Err(format!(
-                "unknown key \"{key}\" (allowed: Ms, a, alpha, k, c, anhysteretic, and \
-                 ja-fit's errors and fit)"
-            ));
-        }
-    }
-    let number = |k: &str| {
-        obj.get(k)
-            .ok_or_else(|| format!("\"{k}\" is missing"))?
-            .as_f64()
-            .ok_or_else(|| format!("\"{k}\" must be a number"))
-    };
-    let raw = RawParams {
-        ms: number("Ms")?,
-        a: number("a")?,
-        alpha: number("alpha")?,
-        k: number("k")?,
-        c: number("c")?,
-    };
-    let curve = match obj.get("anhysteretic") {
-        None => None,
-        Some(Value::String(s)) if s == "Ising" => Some(Curve::Ising),
-        Some(Value::String(s)) if s == "Langevin" => Some(Curve::Langevin),
-        Some(other) => {
-            return Err(format!(
-                "\"anhysteretic\" must be \"Ising\" or \"Langevin\", not {other}"
-            ))
-        }
-    };
-    Model::new(raw, curve.unwrap_or(Curve::Ising)).map_err(|e| e.to_string())?;
+/// The variable that selects the curve.
+const CURVE_VARIABLE: &str = "anhysteretic";
+
+/// The start values of a parameter file for the model description `xml`.
+pub fn load(json: &str, xml: &str) -> Result<Starts, String> {
+    let file: ParameterFile =
+        serde_json::from_str(json).map_err(|e| format!("not a parameter file: {e}"))?;
+    file.model(Curve::Ising).map_err(|e| e.to_string())?;
     // `{:?}` of an f64 is its shortest round-trip form.
     let mut starts: Starts = vec![
-        ("Ms", format!("{:?}", raw.ms)),
-        ("a", format!("{:?}", raw.a)),
-        ("alpha", format!("{:?}", raw.alpha)),
-        ("k", format!("{:?}", raw.k)),
-        ("c", format!("{:?}", raw.c)),
+        ("Ms", format!("{:?}", file.ms)),
+        ("a", format!("{:?}", file.a)),
+        ("alpha", format!("{:?}", file.alpha)),
+        ("k", format!("{:?}", file.k)),
+        ("c", format!("{:?}", file.c)),
     ];
-    if let Some(c) = curve {
-        let item = match c {
-            Curve::Ising => "1",
-            Curve::Langevin => "2",
-        };
-        starts.push(("anhysteretic", item.to_string()));
+    if let Some(curve) = file.anhysteretic {
+        starts.push((CURVE_VARIABLE, item_value(xml, curve.name())?.to_string()));
     }
     Ok(starts)
+}
+
+/// The value of the item called `name` of the curve variable's enumeration.
+fn item_value(xml: &str, name: &str) -> Result<i32, String> {
+    let iface = interface::parse(xml)?;
+    let var = iface
+        .variables
+        .iter()
+        .find(|v| v.name == CURVE_VARIABLE)
+        .ok_or_else(|| format!("the model description has no variable {CURVE_VARIABLE}"))?;
+    let ty = var
+        .declared_type
+        .as_deref()
+        .ok_or_else(|| format!("{CURVE_VARIABLE} has no declared enumeration type"))?;
+    let items: Vec<_> = iface
+        .enum_items
+        .iter()
+        .filter(|i| i.type_name == ty)
+        .collect();
+    items
+        .iter()
+        .find(|i| i.name == name)
+        .map(|i| i.value)
+        .ok_or_else(|| {
+            let known: Vec<&str> = items.iter().map(|i| i.name.as_str()).collect();
+            format!(
+                "curve {name} is not an item of {ty} (items: {})",
+                known.join(", ")
+            )
+        })
 }
 
 /// Replaces the `start` attribute values of the named variables in place,
@@ -128,8 +112,11 @@ mod tests {
 
     #[test]
     fn fitted_values_are_written_and_the_guid_follows() {
-        let starts = load(r#"{"Ms": 8e5, "a": 1.2e5, "alpha": 0.05, "k": 4000, "c": 0.2, "anhysteretic": "Langevin"}"#)
-            .expect("valid");
+        let starts = load(
+            r#"{"Ms": 8e5, "a": 1.2e5, "alpha": 0.05, "k": 4000, "c": 0.2, "anhysteretic": "Langevin"}"#,
+            XML,
+        )
+        .expect("valid");
         let xml =
             with_matching_guid(&rewrite_starts(XML, &starts).expect("rewrites")).expect("guid");
         let iface = interface::parse(&xml).expect("parses");
@@ -146,20 +133,35 @@ mod tests {
         assert_ne!(iface.guid, interface::parse(XML).expect("parses").guid);
     }
 
+    /// A file as ja-fit writes it (docs/ja-fit.md), with its records.
+    #[test]
+    fn a_file_of_ja_fit_is_read() {
+        let json = r#"{
+          "Ms": 257735, "a": 60.357, "alpha": 0.000178751, "k": 24.1512, "c": 0.831158,
+          "anhysteretic": "Ising",
+          "errors": { "definition": "...", "loops": [{"loop": "1", "points": 129, "nrms": 0.0186}],
+                      "overall": 0.0129 },
+          "fit": { "input": "mnzn_ferrite.csv", "ms_fixed": false, "evaluations": 422, "seconds": 0.19 }
+        }"#;
+        let starts = load(json, XML).expect("valid");
+        assert_eq!(starts[0], ("Ms", "257735.0".to_string()));
+        assert_eq!(starts[5], ("anhysteretic", "1".to_string()));
+    }
+
     #[test]
     fn invalid_files_are_refused() {
-        assert!(load("[]").is_err());
-        assert!(load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1}"#)
-            .unwrap_err()
-            .contains("\"c\" is missing"));
-        assert!(load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 1.5}"#)
-            .unwrap_err()
-            .contains("0 <= c < 1"));
+        let err = |json: &str| load(json, XML).unwrap_err();
+        assert!(err("[]").contains("not a parameter file"));
+        assert!(err(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1}"#).contains("missing field `c`"));
+        assert!(err(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 1.5}"#).contains("0 <= c < 1"));
         assert!(
-            load(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 0, "kk": 2}"#)
-                .unwrap_err()
-                .contains("unknown key")
+            err(r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 0, "kk": 2}"#)
+                .contains("unknown field `kk`")
         );
-        assert!(load(r#"{"Ms": "1", "a": 1, "alpha": 0, "k": 1, "c": 0}"#).is_err());
+        assert!(err(r#"{"Ms": "1", "a": 1, "alpha": 0, "k": 1, "c": 0}"#).contains("invalid type"));
+        assert!(err(
+            r#"{"Ms": 1, "a": 1, "alpha": 0, "k": 1, "c": 0, "anhysteretic": "Brillouin"}"#
+        )
+        .contains("unknown variant `Brillouin`"));
     }
 }

@@ -21,6 +21,15 @@ pub struct CurvePoint {
 }
 
 impl Curve {
+    /// The curve's name, as the FMU's enumeration items and the parameter
+    /// file spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Curve::Ising => "Ising",
+            Curve::Langevin => "Langevin",
+        }
+    }
+
     /// `f(z)` and `f'(z)`; finite and accurate for every finite `z`.
     #[inline]
     pub fn eval(self, z: f64) -> CurvePoint {
