@@ -3,11 +3,13 @@
 //! operators directly), on the same compensated triangle. Prints numbers;
 //! asserts nothing about time.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use ja_physics::{Curve, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER};
 use jiles_atherton::fmi2::exports::*;
 use jiles_atherton::fmi2::types::*;
-use jiles_atherton::fmu::interface::{vr, GUID};
-use std::ffi::CString;
+use jiles_atherton::fmu::interface::vr;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -42,25 +44,9 @@ fn core_ns_per_sample() -> f64 {
 }
 
 fn fmi_ns_per_step() -> f64 {
-    let functions = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
-    let guid = CString::new(GUID).expect("no NUL");
+    let fmu = common::Fmu::silent();
+    let c = fmu.c;
     unsafe {
-        let c = fmi2Instantiate(
-            c"bench".as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &functions,
-            0,
-            0,
-        );
-        assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
         assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
         let series = vr::SERIES;
@@ -77,9 +63,7 @@ fn fmi_ns_per_step() -> f64 {
             fmi2GetReal(c, outputs.as_ptr(), 2, values.as_mut_ptr());
             black_box(values);
         }
-        let ns = start.elapsed().as_nanos() as f64 / STEPS as f64;
-        fmi2FreeInstance(c);
-        ns
+        start.elapsed().as_nanos() as f64 / STEPS as f64
     }
 }
 

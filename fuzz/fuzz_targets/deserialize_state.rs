@@ -7,9 +7,11 @@
 
 #[path = "support.rs"]
 mod support;
+#[path = "../../tests/common/mod.rs"]
+mod common;
 
 use jiles_atherton::fmi2::exports::*;
-use jiles_atherton::fmu::interface::vr;
+use jiles_atherton::fmu::interface::{vr, GUID};
 use jiles_atherton::fmi2::types::*;
 use libfuzzer_sys::fuzz_target;
 use std::ptr::null_mut;
@@ -59,9 +61,9 @@ fn seeds(c: fmi2Component) -> Vec<Vec<u8>> {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let functions = support::callbacks(true);
-    let c = support::instantiate(&functions, false);
-    assert!(!c.is_null());
+    let (fmu, _) = common::Fmu::instantiate(GUID, fmi2CoSimulation, true, false);
+    let fmu = fmu.expect("instantiation with the right GUID must succeed");
+    let c = fmu.c;
     let bytes = match data.split_first() {
         Some((&mode, rest)) if mode & 1 == 1 => {
             // A valid state with a mutated payload and a matching header.
@@ -156,6 +158,6 @@ fuzz_target!(|data: &[u8]| {
             fmi2FreeFMUstate(c, &mut st2);
             fmi2FreeFMUstate(c, &mut st);
         }
-        fmi2FreeInstance(c);
     }
+    fmu.check_messages();
 });

@@ -8,9 +8,12 @@
 
 #[path = "support.rs"]
 mod support;
+#[path = "../../tests/common/mod.rs"]
+mod common;
 
 use jiles_atherton::fmi2::exports::*;
 use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmu::interface::GUID;
 use libfuzzer_sys::fuzz_target;
 use std::os::raw::c_void;
 use std::ptr::{null, null_mut};
@@ -433,12 +436,9 @@ impl Fuzz<'_> {
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes(data);
     let with_logger = b.u8() % 8 != 0;
-    let functions = support::callbacks(with_logger);
-    let c = support::instantiate(&functions, b.bool());
-    assert!(
-        !c.is_null(),
-        "instantiation with the right GUID must succeed"
-    );
+    let (fmu, _) = common::Fmu::instantiate(GUID, fmi2CoSimulation, with_logger, b.bool());
+    let fmu = fmu.expect("instantiation with the right GUID must succeed");
+    let c = fmu.c;
     let mut f = Fuzz {
         b,
         c,
@@ -457,5 +457,6 @@ fuzz_target!(|data: &[u8]| {
             unsafe { fmi2FreeFMUstate(c, &mut st) };
         }
     }
-    unsafe { fmi2FreeInstance(c) };
+    fmu.check_messages();
+    // Dropping the driver frees the instance with the states left in it.
 });

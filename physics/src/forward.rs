@@ -77,7 +77,7 @@ impl Forward {
         Settings {
             atol: self.tol * p.ms(),
             // Steps longer than the anhysteretic width gain nothing.
-            max_step: 2.0 * p.a(),
+            step_scale: 2.0 * p.a(),
             limit: None,
         }
     }

@@ -236,9 +236,11 @@ pub struct Advance {
 pub struct Settings {
     /// Absolute tolerance on the local error of `y` per step.
     pub atol: f64,
-    /// Largest step near the origin, a scale of the problem; further out steps
-    /// may be as long as a quarter of the distance from the origin.
-    pub max_step: f64,
+    /// The scale of the problem's steps: near the origin no step is longer;
+    /// further out a step may be as long as a quarter of the distance from
+    /// the origin (so that far fields are reached in O(log) steps), and the
+    /// smallest step is relative to this scale or that distance.
+    pub step_scale: f64,
     /// `|y|` may not exceed this in the direction of motion.
     pub limit: Option<f64>,
 }
@@ -341,9 +343,9 @@ pub fn advance<O: PathOde>(
         // origin, so that any finite target is reached in O(log) steps. A
         // quarter of it: longer steps there cross the pinning switch too often
         // and leave M measurably above Ms.
-        let max_step = set.max_step.max(0.25 * x.abs());
+        let max_step = set.step_scale.max(0.25 * x.abs());
         let mut h = s * p.step.min(max_step);
-        let min_step = 1e-13 * x.abs().max(set.max_step * 1e-3);
+        let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
         let (trial, grow) = loop {
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });
@@ -463,7 +465,7 @@ mod tests {
     fn settings(atol: f64) -> Settings {
         Settings {
             atol,
-            max_step: 1.0,
+            step_scale: 1.0,
             limit: None,
         }
     }

@@ -116,7 +116,7 @@ impl Inverse {
             // A field error dv shows as F*dv in the actuator's output; F is at
             // most about the anhysteretic susceptibility at the origin.
             atol: self.tol * p.ms() / self.model.anhysteretic_susceptibility_max().max(1.0),
-            max_step: 0.5 * p.ms(),
+            step_scale: 0.5 * p.ms(),
             limit: Some(self.v_max),
         }
     }

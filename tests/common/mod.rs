@@ -1,6 +1,6 @@
-//! Test support: an FMU
-//! instance driven through the exported C functions with a logger that
-//! records every message.
+//! The one driver of an FMU instance through the exported FMI 2.0 functions,
+//! with a logger that records every message: used by the Rust test suites,
+//! the fuzz targets and the step bench (they include this file).
 #![allow(dead_code)]
 
 use jiles_atherton::fmi2::exports::*;
@@ -84,8 +84,21 @@ pub fn callbacks(log: &Log) -> Box<fmi2CallbackFunctions> {
 
 impl Fmu {
     pub fn try_new(guid: &str, fmu_type: fmi2Type) -> (Option<Fmu>, Vec<Message>) {
+        Fmu::instantiate(guid, fmu_type, true, true)
+    }
+
+    /// With or without a logger (NULL), with debug logging on or off.
+    pub fn instantiate(
+        guid: &str,
+        fmu_type: fmi2Type,
+        with_logger: bool,
+        logging_on: bool,
+    ) -> (Option<Fmu>, Vec<Message>) {
         let log: Box<Log> = Box::new(RefCell::new(Vec::new()));
-        let functions = callbacks(&log);
+        let mut functions = callbacks(&log);
+        if !with_logger {
+            functions.logger = None;
+        }
         let name = CString::new("test").unwrap();
         let guid = CString::new(guid).unwrap();
         let c = unsafe {
@@ -96,7 +109,7 @@ impl Fmu {
                 std::ptr::null(),
                 &*functions,
                 fmi2False,
-                fmi2True,
+                if logging_on { fmi2True } else { fmi2False },
             )
         };
         let messages = log.borrow().clone();
@@ -118,6 +131,25 @@ impl Fmu {
         Fmu::try_new(GUID, fmi2CoSimulation)
             .0
             .expect("instantiates")
+    }
+
+    /// An instance without a logger (for benches).
+    pub fn silent() -> Fmu {
+        Fmu::instantiate(GUID, fmi2CoSimulation, false, false)
+            .0
+            .expect("instantiates")
+    }
+
+    /// Every message so far was passed as data (format "%s") with a status
+    /// of the standard.
+    pub fn check_messages(&self) {
+        for m in self.log.borrow().iter() {
+            assert_eq!(m.format, "%s", "the format must be constant: {m:?}");
+            assert!(
+                [fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal].contains(&m.status),
+                "{m:?}"
+            );
+        }
     }
 
     pub fn messages(&self) -> Vec<Message> {
