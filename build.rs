@@ -164,6 +164,7 @@ fn generate(iface: &Interface) -> Result<String, String> {
         "/// Enumeration items, `TYPE_ITEM`.\n#[allow(dead_code)]\npub mod items {{\n{items}}}"
     );
     let _ = writeln!(w, "{}", capabilities(iface)?);
+    let _ = writeln!(w, "{}", output_dependencies(iface)?);
     let _ = writeln!(w, "{}", variable_enums(iface)?);
     Ok(out)
 }
@@ -188,6 +189,32 @@ fn capabilities(iface: &Interface) -> Result<String, String> {
         s.push_str(&line);
     }
     s.push('}');
+    Ok(s)
+}
+
+/// `ModelStructure/Outputs` by value reference, with the kinds as
+/// [`DependencyKind`]s (the type is in the interface module).
+fn output_dependencies(iface: &Interface) -> Result<String, String> {
+    let mut s = String::from(
+        "/// Each output's value reference, with the value references it depends\n\
+         /// on and the kinds of dependency (ModelStructure/Outputs).\n\
+         pub const OUTPUT_DEPENDENCIES: &[(u32, &[(u32, DependencyKind)])] = &[\n",
+    );
+    for d in &iface.output_dependencies {
+        let entries: Vec<String> =
+            d.on.iter()
+                .zip(&d.kinds)
+                .map(|(vr, k)| {
+                    let kind = match k.as_str() {
+                        "dependent" | "constant" | "fixed" | "tunable" | "discrete" => camel(k),
+                        other => return Err(format!("dependency kind {other:?} is not known")),
+                    };
+                    Ok(format!("({vr}, DependencyKind::{kind})"))
+                })
+                .collect::<Result<_, String>>()?;
+        let _ = writeln!(s, "    ({}, &[{}]),", d.unknown, entries.join(", "));
+    }
+    s.push_str("];");
     Ok(s)
 }
 

@@ -38,6 +38,18 @@ pub struct Interface {
     pub log_categories: Vec<String>,
     /// The attributes of `CoSimulation` (capability flags), as written.
     pub capabilities: Vec<(String, String)>,
+    /// `ModelStructure/Outputs`: each output's value reference with those of
+    /// the variables it depends on and the kinds of dependency.
+    pub output_dependencies: Vec<Dependencies>,
+}
+
+/// The dependencies of one unknown, by value reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dependencies {
+    pub unknown: u32,
+    pub on: Vec<u32>,
+    /// `dependent`, `constant`, `fixed`, `tunable`, `discrete`, one per entry of `on`.
+    pub kinds: Vec<String>,
 }
 
 const BASE_TYPES: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enumeration"];
@@ -125,6 +137,16 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
         })
         .unwrap_or_default();
 
+    let output_dependencies = match child(root, "ModelStructure").and_then(|m| child(m, "Outputs"))
+    {
+        Some(outputs) => outputs
+            .children()
+            .filter(|n| n.has_tag_name("Unknown"))
+            .map(|u| dependencies(u, &variables))
+            .collect::<Result<Vec<_>, String>>()?,
+        None => Vec::new(),
+    };
+
     Ok(Interface {
         guid,
         model_identifier,
@@ -132,6 +154,44 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
         enum_items,
         log_categories,
         capabilities,
+        output_dependencies,
+    })
+}
+
+/// The value reference of the variable with 1-based `index` in document order.
+fn vr_of_index(index: &str, variables: &[Variable]) -> Result<u32, String> {
+    let i: usize = index
+        .parse()
+        .map_err(|e| format!("ModelStructure index {index}: {e}"))?;
+    i.checked_sub(1)
+        .and_then(|i| variables.get(i))
+        .map(|v| v.value_reference)
+        .ok_or_else(|| format!("ModelStructure index {index} is no variable"))
+}
+
+fn dependencies(unknown: roxmltree::Node, variables: &[Variable]) -> Result<Dependencies, String> {
+    let index = unknown.attribute("index").ok_or("Unknown without index")?;
+    let on = unknown
+        .attribute("dependencies")
+        .unwrap_or("")
+        .split_whitespace()
+        .map(|i| vr_of_index(i, variables))
+        .collect::<Result<Vec<_>, _>>()?;
+    let kinds: Vec<String> = match unknown.attribute("dependenciesKind") {
+        Some(k) => k.split_whitespace().map(str::to_string).collect(),
+        None => vec!["dependent".to_string(); on.len()],
+    };
+    if kinds.len() != on.len() {
+        return Err(format!(
+            "Unknown index {index}: {} dependencies but {} kinds",
+            on.len(),
+            kinds.len()
+        ));
+    }
+    Ok(Dependencies {
+        unknown: vr_of_index(index, variables)?,
+        on,
+        kinds,
     })
 }
 

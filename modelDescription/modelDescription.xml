@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{1dd4506b-5c1e-5219-b487-40ad6b7dbd3e}"
+  guid="{72d66a43-25d7-5d58-b568-e500452ecf2b}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -26,6 +26,9 @@
       <BaseUnit A="1" m="-1"/>
     </Unit>
     <Unit name="1"/>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -116,6 +119,16 @@
       description="true: the actuator is driven by the compensator's v inside the FMU (input H ignored)">
       <Boolean start="false"/>
     </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="tolerance" valueReference="13" causality="parameter" variability="tunable" initial="exact"
+      description="Relative tolerance (of Ms) of the path integrator, 1e-14 to 1e-3; an importer's tolerance can make it tighter, never looser">
+      <Real declaredType="Dimensionless" start="1e-08" min="1e-14" max="0.001"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="time" valueReference="0" causality="independent" variability="continuous"
+      description="Simulation time">
+      <Real unit="s"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -127,8 +140,8 @@
     </Outputs>
     <InitialUnknowns>
       <!-- in initialization mode the parameters are knowns too -->
-      <Unknown index="3" dependencies="1 5 6 7 8 9 10 11"/>
-      <Unknown index="4" dependencies="1 2 5 6 7 8 9 10 11 12"/>
+      <Unknown index="3" dependencies="1 5 6 7 8 9 10 11 13"/>
+      <Unknown index="4" dependencies="1 2 5 6 7 8 9 10 11 12 13"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -249,7 +249,11 @@ fn cases() -> Vec<Case> {
         // --- unknown value references ---
         case!("fmi2GetReal", "vr", "999 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 999", |f| f.get_real(999).0),
         case!("fmi2GetReal", "vr", "4294967295 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 4294967295", |f| f.get_real(u32::MAX).0),
-        case!("fmi2GetReal", "vr", "0 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 0", |f| f.get_real(0).0),
+        case!("fmi2GetReal", "vr", "14 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 14", |f| f.get_real(14).0),
+        case!("fmi2SetReal", "time", "the independent variable", StepComplete, fmi2Error, "fmi2SetReal: time is the independent variable and cannot be set", |f| set1(f, vr::TIME, 1.0)),
+        case!("fmi2SetReal", "tolerance", "0 (parameter)", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter tolerance = 0: must satisfy 1e-14 <= tolerance <= 1e-3", |f| set1(f, vr::TOLERANCE, 0.0)),
+        case!("fmi2SetReal", "tolerance", "1e-2 while stepping (parameter)", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter tolerance = 0.01: must satisfy 1e-14 <= tolerance <= 1e-3", |f| set1(f, vr::TOLERANCE, 1e-2)),
+        case!("fmi2SetReal", "tolerance", "NaN (parameter)", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter tolerance = NaN: must satisfy 1e-14 <= tolerance <= 1e-3", |f| set1(f, vr::TOLERANCE, f64::NAN)),
         case!("fmi2GetReal", "vr", "12 (series: a Boolean)", StepComplete, fmi2Error, "fmi2GetReal: value reference 12 (series) is not a Real variable", |f| f.get_real(vr::SERIES).0),
         case!("fmi2SetReal", "vr", "999 (unknown)", Instantiated, fmi2Error, "fmi2SetReal: unknown value reference 999", |f| set1(f, 999, 1.0)),
         case!("fmi2SetReal", "vr", "11 (anhysteretic: an Enumeration)", Instantiated, fmi2Error, "fmi2SetReal: value reference 11 (anhysteretic) is not a Real variable", |f| set1(f, vr::ANHYSTERETIC, 1.0)),
@@ -370,8 +374,10 @@ fn cases() -> Vec<Case> {
         case!("fmi2SetupExperiment", "tolerance", "-1 (defined)", Instantiated, fmi2Error, "fmi2SetupExperiment: tolerance = -1: must be finite and > 0", |f| unsafe { fmi2SetupExperiment(f.c, 1, -1.0, 0.0, 0, 0.0) }),
         case!("fmi2SetupExperiment", "tolerance", "+Inf (defined)", Instantiated, fmi2Error, "fmi2SetupExperiment: tolerance = inf: must be finite and > 0", |f| unsafe { fmi2SetupExperiment(f.c, 1, f64::INFINITY, 0.0, 0, 0.0) }),
         case!("fmi2SetupExperiment", "tolerance", "NaN (not defined: ignored)", Instantiated, fmi2OK, "", |f| unsafe { fmi2SetupExperiment(f.c, 0, f64::NAN, 0.0, 0, 0.0) }),
-        case!("fmi2SetupExperiment", "tolerance", "1 (clamped)", Instantiated, fmi2Warning, "tolerance 1e0 is outside the integrator's range; using 1e-3", |f| unsafe { fmi2SetupExperiment(f.c, 1, 1.0, 0.0, 0, 0.0) }),
-        case!("fmi2SetupExperiment", "tolerance", "1e-300 (clamped)", Instantiated, fmi2Warning, "tolerance 1e-300 is outside the integrator's range; using 1e-14", |f| unsafe { fmi2SetupExperiment(f.c, 1, 1e-300, 0.0, 0, 0.0) }),
+        case!("fmi2SetupExperiment", "tolerance", "1e-4 (looser than the parameter, which applies; an event under logEvents)", Instantiated, fmi2OK, "", |f| unsafe { fmi2SetupExperiment(f.c, 1, 1e-4, 0.0, 0, 0.0) }),
+        case!("fmi2SetupExperiment", "tolerance", "1 (looser than the parameter, which applies; an event under logEvents)", Instantiated, fmi2OK, "", |f| unsafe { fmi2SetupExperiment(f.c, 1, 1.0, 0.0, 0, 0.0) }),
+        case!("fmi2SetupExperiment", "tolerance", "1e-300 (clamped)", Instantiated, fmi2Warning, "tolerance 1e-300 is below the integrator's range; using 1e-14", |f| unsafe { fmi2SetupExperiment(f.c, 1, 1e-300, 0.0, 0, 0.0) }),
+        case!("fmi2DoStep", "communicationStepSize", "past stopTime", StepComplete, fmi2Error, "fmi2DoStep: the step to 2.5 goes past stopTime = 2.0", |f| { unsafe { fmi2Reset(f.c); fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 2.0) }; f.enter(); f.exit(); f.step(0.0, 2.5) }),
         case!("fmi2SetupExperiment", "stopTime", "before startTime", Instantiated, fmi2Error, "fmi2SetupExperiment: stopTime = 1 is before startTime = 2", |f| unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 2.0, 1, 1.0) }),
         case!("fmi2SetupExperiment", "stopTime", "NaN (defined)", Instantiated, fmi2Error, "fmi2SetupExperiment: stopTime = NaN is before startTime = 0", |f| unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, f64::NAN) }),
         case!("fmi2SetupExperiment", "stopTime", "NaN (not defined: ignored)", Instantiated, fmi2OK, "", |f| unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, f64::NAN) }),
@@ -412,8 +418,8 @@ fn cases() -> Vec<Case> {
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, Ms = -1", StepComplete, fmi2Error, "serialized state is invalid: the parameters: invalid parameter Ms = -1", |f| { let b = forged(f, |p| replace_f64(p, 7.65e5, -1.0)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, c = NaN", StepComplete, fmi2Error, "serialized state is invalid: the parameters: invalid parameter c = NaN", |f| { let b = forged(f, |p| replace_f64(p, 0.18, f64::NAN)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, v_max = 0", StepComplete, fmi2Error, "serialized state is invalid: invalid parameter v_max = 0", |f| { let b = forged(f, |p| replace_f64(p, 1e6, 0.0)); deser(f, &b) }),
-        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, tolerance = -1e-8", StepComplete, fmi2Error, "serialized state is invalid: a tolerance is out of range", |f| { let b = forged(f, |p| replace_f64(p, 1e-8, -1e-8)); deser(f, &b) }),
-        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, tolerance = 1e-300", StepComplete, fmi2Error, "serialized state is invalid: a tolerance is out of range", |f| { let b = forged(f, |p| replace_f64(p, 1e-8, 1e-300)); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, tolerance = -1e-8", StepComplete, fmi2Error, "serialized state is invalid: invalid parameter tolerance = -1e-8: must satisfy 1e-14 <= tolerance <= 1e-3", |f| { let b = forged(f, |p| replace_f64(p, 1e-8, -1e-8)); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, tolerance = 1e-300", StepComplete, fmi2Error, "serialized state is invalid: invalid parameter tolerance = 1e-300: must satisfy 1e-14 <= tolerance <= 1e-3", |f| { let b = forged(f, |p| replace_f64(p, 1e-8, 1e-300)); deser(f, &b) }),
     ]
 }
 

@@ -475,3 +475,72 @@ fn debug_logging_with_categories_logs_only_those() {
         fmu.messages()
     );
 }
+
+/// M along a major loop with nested minor loops, with the importer's
+/// tolerance (if any) and the parameter `tolerance` (if set).
+fn loop_with_tolerances(importer: Option<f64>, parameter: Option<f64>) -> (Vec<f64>, Vec<Message>) {
+    let fmu = Fmu::new();
+    let (defined, tol) = match importer {
+        Some(t) => (fmi2True, t),
+        None => (fmi2False, 0.0),
+    };
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(fmu.c, defined, tol, 0.0, fmi2False, 0.0) },
+        fmi2OK
+    );
+    if let Some(p) = parameter {
+        assert_eq!(fmu.set_real(&[vr::TOLERANCE], &[p]), fmi2OK);
+    }
+    assert_eq!(fmu.enter(), fmi2OK);
+    assert_eq!(fmu.exit(), fmi2OK);
+    let mut t = 0.0;
+    let mut m = Vec::new();
+    for h in ja_physics::sampling::piecewise(&[0.0, 3e5, -3e5, 1e5, -1e5, 3e5], 40) {
+        fmu.set_real(&[vr::H], &[h]);
+        stepped(&fmu, &mut t);
+        m.push(fmu.real(vr::M));
+    }
+    (m, fmu.messages())
+}
+
+#[test]
+fn an_importers_loose_tolerance_does_not_loosen_the_model() {
+    let (exact, _) = loop_with_tolerances(None, None);
+    for importer in [1e-3, 1e-4, 1e-6, 1e-8] {
+        let (m, log) = loop_with_tolerances(Some(importer), None);
+        assert_eq!(
+            m, exact,
+            "importer tolerance {importer:e} changed the results"
+        );
+        let noted = log.iter().any(|l| {
+            l.text
+                .contains("is looser than the FMU's parameter tolerance")
+        });
+        assert_eq!(noted, importer > 1e-8, "{importer:e}: {log:?}");
+    }
+    // A tighter one does tighten: the results move (by far less than 1e-7 Ms).
+    let (tight, _) = loop_with_tolerances(Some(1e-11), None);
+    assert_ne!(tight, exact);
+    let worst = tight
+        .iter()
+        .zip(&exact)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-7 * 7.65e5, "{worst}");
+}
+
+#[test]
+fn the_tolerance_parameter_loosens_on_request() {
+    let (exact, _) = loop_with_tolerances(None, None);
+    let (loose, _) = loop_with_tolerances(None, Some(1e-4));
+    let worst = loose
+        .iter()
+        .zip(&exact)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    // Looser, as asked: further from the exact loop than the default's 1e-7 Ms.
+    assert!(worst > 1e-7 * 7.65e5, "{worst}");
+    // Importer and parameter: the tighter of the two.
+    let (both, _) = loop_with_tolerances(Some(1e-8), Some(1e-4));
+    assert_eq!(both, exact);
+}

@@ -42,6 +42,19 @@ pub const TOLERANCE_RANGE: (f64, f64) = (1e-14, 1e-3);
 /// Default compensator field limit `v_max`, A/m.
 pub const DEFAULT_FIELD_LIMIT: f64 = 1e6;
 
+/// A tolerance as a parameter: within [`TOLERANCE_RANGE`], not clamped.
+pub fn check_tolerance(tol: f64) -> Result<f64, ParamError> {
+    if tol >= TOLERANCE_RANGE.0 && tol <= TOLERANCE_RANGE.1 {
+        Ok(tol)
+    } else {
+        Err(ParamError {
+            name: ParamName::Tolerance,
+            value: tol,
+            condition: "1e-14 <= tolerance <= 1e-3",
+        })
+    }
+}
+
 /// Clamps a requested tolerance into [`TOLERANCE_RANGE`]; NaN gives the default.
 pub fn clamp_tolerance(tol: f64) -> f64 {
     if tol.is_nan() {

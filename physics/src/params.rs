@@ -46,6 +46,8 @@ pub enum ParamName {
     C,
     /// The compensator's field limit.
     FieldLimit,
+    /// The path integrator's relative tolerance.
+    Tolerance,
 }
 
 impl ParamName {
@@ -57,6 +59,7 @@ impl ParamName {
             ParamName::K => "k",
             ParamName::C => "c",
             ParamName::FieldLimit => "v_max",
+            ParamName::Tolerance => "tolerance",
         }
     }
 }
@@ -72,13 +75,15 @@ pub struct ParamError {
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "invalid parameter {} = {}: must satisfy {}",
-            self.name.as_str(),
-            self.value,
-            self.condition
-        )
+        write!(f, "invalid parameter {} = ", self.name.as_str())?;
+        // Plain decimals, but no hundreds of zeros for tiny or huge values.
+        let x = self.value;
+        if x != 0.0 && x.is_finite() && !(1e-4..1e16).contains(&x.abs()) {
+            write!(f, "{x:e}")?;
+        } else {
+            write!(f, "{x}")?;
+        }
+        write!(f, ": must satisfy {}", self.condition)
     }
 }
 

@@ -9,7 +9,7 @@ use super::lifecycle::State;
 use super::log::Log;
 use super::simulation::Simulation;
 use super::state_format::Snapshot;
-use super::stepping::{Notices, StepFailure};
+use super::stepping::{Notices, StepFailure, ToleranceNote};
 use super::variables::no_string;
 use std::os::raw::c_void;
 
@@ -136,9 +136,13 @@ impl Instance {
     /// the arguments of fmi3EnterInitializationMode).
     pub fn setup(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Outcome {
         match self.simulation.setup(tolerance, start, stop)? {
-            Some(note) => {
+            Some(ToleranceNote::Clamped(note)) => {
                 self.log.warning(&note);
                 Ok(Status::Warning)
+            }
+            Some(ToleranceNote::Looser(note)) => {
+                self.log.event(&note);
+                Ok(Status::Ok)
             }
             None => Ok(Status::Ok),
         }

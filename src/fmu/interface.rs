@@ -24,6 +24,17 @@ pub enum Variability {
     Continuous,
 }
 
+/// How an output depends on a variable (the model description's
+/// `dependenciesKind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DependencyKind {
+    Dependent,
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+}
+
 include!(concat!(env!("OUT_DIR"), "/interface.rs"));
 
 #[cfg(test)]

@@ -45,7 +45,7 @@ impl State {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NotSettable {
     /// Outputs (and anything but inputs and parameters) are never set.
-    Causality,
+    Causality(Causality),
     /// A fixed parameter after initialization.
     Fixed,
     /// Nothing can be set in this state.
@@ -71,11 +71,11 @@ pub fn settable(
         (Causality::Parameter, Variability::Tunable) => Ok(()),
         (Causality::Parameter, Variability::Fixed) if before_steps => Ok(()),
         (Causality::Parameter, Variability::Fixed) => Err(NotSettable::Fixed),
-        (Causality::Parameter, _)
-        | (Causality::CalculatedParameter, _)
-        | (Causality::Output, _)
-        | (Causality::Local, _)
-        | (Causality::Independent, _) => Err(NotSettable::Causality),
+        (c @ Causality::Parameter, _)
+        | (c @ Causality::CalculatedParameter, _)
+        | (c @ Causality::Output, _)
+        | (c @ Causality::Local, _)
+        | (c @ Causality::Independent, _) => Err(NotSettable::Causality(c)),
     }
 }
 
@@ -95,7 +95,7 @@ mod tests {
         );
         assert_eq!(
             settable(Causality::Output, Variability::Continuous, State::StepMode),
-            Err(NotSettable::Causality)
+            Err(NotSettable::Causality(Causality::Output))
         );
         assert_eq!(
             settable(Causality::Input, Variability::Continuous, State::Terminated),

@@ -12,8 +12,8 @@
 
 use super::interface::{items, start};
 use ja_physics::{
-    check_field_limit, Curve, Direction, Forward, ForwardEval, Inverse, InverseEval, Model,
-    RawParams, DEFAULT_TOLERANCE,
+    check_field_limit, check_tolerance, Curve, Direction, Forward, ForwardEval, Inverse,
+    InverseEval, Model, RawParams,
 };
 
 /// The two real inputs, or their time derivatives.
@@ -43,7 +43,12 @@ pub struct Simulation {
     pub(super) model: Model,
     pub(super) v_max: f64,
     pub(super) series: bool,
+    /// The parameter `tolerance`: the integrator's tolerance unless the
+    /// importer asks for a tighter one.
     pub(super) tolerance: f64,
+    /// The importer's tolerance from the setup, clamped into the integrator's
+    /// range; it can only tighten the integration.
+    pub(super) importer_tolerance: Option<f64>,
     pub(super) inputs: Inputs,
     /// Input derivatives for the next step (0 unless set since the last one).
     pub(super) derivatives: Inputs,
@@ -53,6 +58,8 @@ pub struct Simulation {
     /// end, for output derivatives read before new ones are set.
     pub(super) last_derivatives: Inputs,
     pub(super) start_time: f64,
+    /// Steps may not go past it (FMI 2.0 and 3.0: an error).
+    pub(super) stop_time: Option<f64>,
     /// End of the last step: where the next one must start.
     pub(super) time: f64,
     /// `None` until initialization mode is left.
@@ -104,11 +111,13 @@ impl Simulation {
         })?;
         let model = Model::new(raw, curve).map_err(|e| format!("start values: {e}"))?;
         check_field_limit(start::V_MAX).map_err(|e| format!("start values: {e}"))?;
+        check_tolerance(start::TOLERANCE).map_err(|e| format!("start values: {e}"))?;
         Ok(Simulation {
             model,
             v_max: start::V_MAX,
             series: start::SERIES,
-            tolerance: DEFAULT_TOLERANCE,
+            tolerance: start::TOLERANCE,
+            importer_tolerance: None,
             inputs: Inputs {
                 u_d: start::U_D,
                 h: start::H,
@@ -117,6 +126,7 @@ impl Simulation {
             derivatives_pending: false,
             last_derivatives: Inputs::default(),
             start_time: 0.0,
+            stop_time: None,
             time: 0.0,
             committed: None,
             saturated: false,
@@ -135,12 +145,22 @@ impl Simulation {
         self.committed.is_some()
     }
 
+    /// The tolerance the operators integrate with: the parameter, or the
+    /// importer's when that is tighter. Importers pass their own solvers'
+    /// defaults (1e-4 is common); those must not loosen an exact model.
+    pub(super) fn integration_tolerance(&self) -> f64 {
+        match self.importer_tolerance {
+            Some(t) => t.min(self.tolerance),
+            None => self.tolerance,
+        }
+    }
+
     pub(super) fn fresh_operators(&self) -> Result<Operators, String> {
-        let inverse =
-            Inverse::new(self.model, self.tolerance, self.v_max).map_err(|e| e.to_string())?;
+        let tol = self.integration_tolerance();
+        let inverse = Inverse::new(self.model, tol, self.v_max).map_err(|e| e.to_string())?;
         Ok(Operators {
             inverse,
-            forward: Forward::new(self.model, self.tolerance),
+            forward: Forward::new(self.model, tol),
         })
     }
 
@@ -239,8 +259,8 @@ impl Simulation {
         };
         check_model(&self.model, "parameters")?;
         check_field_limit(self.v_max).map_err(|e| e.to_string())?;
+        check_tolerance(self.tolerance).map_err(|e| e.to_string())?;
         let finite = [
-            self.tolerance,
             self.inputs.u_d,
             self.inputs.h,
             self.derivatives.u_d,
@@ -275,8 +295,11 @@ impl Simulation {
                 return Err("a tolerance is out of range".into());
             }
         }
-        if !in_range(self.tolerance) {
+        if !self.importer_tolerance.is_none_or(in_range) {
             return Err("a tolerance is out of range".into());
+        }
+        if self.stop_time.is_some_and(|s| !(s >= self.start_time)) {
+            return Err("the stop time is before the start time".into());
         }
         Ok(())
     }

@@ -20,11 +20,14 @@
 //! |---|---|
 //! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error |
 //! | parameters | model (below) |
-//! | v_max, series, tolerance | f64, bool, f64 |
+//! | v_max, series, the parameter tolerance | f64, bool, f64 |
+//! | the importer's tolerance | bool present; if 1: f64 |
 //! | u_d, H | f64, f64 |
 //! | du_d/dt, dH/dt for the next step, and whether they were set | f64, f64, bool |
 //! | du_d/dt, dH/dt of the last step | f64, f64 |
-//! | start time, time | f64, f64 |
+//! | start time | f64 |
+//! | stop time | bool present; if 1: f64 |
+//! | time | f64 |
 //! | saturated, pole rule in use | bool, bool |
 //! | initialized | bool; if 1: compensator, then actuator (below) |
 //!
@@ -104,6 +107,12 @@ impl Writer {
             Curve::Ising => 1,
             Curve::Langevin => 2,
         });
+    }
+    fn optional_f64(&mut self, x: Option<f64>) {
+        self.bool(x.is_some());
+        if let Some(x) = x {
+            self.f64(x);
+        }
     }
     fn path(&mut self, p: &Option<PathMemory>) {
         self.bool(p.is_some());
@@ -204,6 +213,13 @@ impl<'a> Reader<'a> {
             above: self.bool(what)?,
         }))
     }
+    fn optional_f64(&mut self, what: &str) -> Result<Option<f64>, String> {
+        if self.bool(what)? {
+            Ok(Some(self.f64(what)?))
+        } else {
+            Ok(None)
+        }
+    }
     fn inputs(&mut self, what: &str) -> Result<Inputs, String> {
         Ok(Inputs {
             u_d: self.f64(what)?,
@@ -224,6 +240,7 @@ fn encode(s: &Snapshot) -> Result<Vec<u8>, String> {
     w.f64(sim.v_max);
     w.bool(sim.series);
     w.f64(sim.tolerance);
+    w.optional_f64(sim.importer_tolerance);
     for i in [sim.inputs, sim.derivatives] {
         w.f64(i.u_d);
         w.f64(i.h);
@@ -232,6 +249,7 @@ fn encode(s: &Snapshot) -> Result<Vec<u8>, String> {
     w.f64(sim.last_derivatives.u_d);
     w.f64(sim.last_derivatives.h);
     w.f64(sim.start_time);
+    w.optional_f64(sim.stop_time);
     w.f64(sim.time);
     w.bool(sim.saturated);
     w.bool(sim.pole);
@@ -271,11 +289,13 @@ fn decode(payload: &[u8]) -> Result<Snapshot, String> {
     sim.v_max = r.f64("v_max")?;
     sim.series = r.bool("series")?;
     sim.tolerance = r.f64("the tolerance")?;
+    sim.importer_tolerance = r.optional_f64("the importer's tolerance")?;
     sim.inputs = r.inputs("the inputs")?;
     sim.derivatives = r.inputs("the input derivatives")?;
     sim.derivatives_pending = r.bool("the input derivatives' flag")?;
     sim.last_derivatives = r.inputs("the last input derivatives")?;
     sim.start_time = r.f64("the start time")?;
+    sim.stop_time = r.optional_f64("the stop time")?;
     sim.time = r.f64("the time")?;
     sim.saturated = r.bool("saturated")?;
     sim.pole = r.bool("the pole rule's flag")?;

@@ -55,6 +55,15 @@ impl Notice {
     }
 }
 
+/// What the setup says of the importer's tolerance.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ToleranceNote {
+    /// Below what double precision resolves: clamped (a warning).
+    Clamped(String),
+    /// Looser than the parameter, which applies (an event).
+    Looser(String),
+}
+
 /// What one commit reports, in order: at most a pole event and a saturation
 /// warning or a reachable-again event.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -79,13 +88,13 @@ impl Notices {
 
 impl Simulation {
     /// The experiment's setup (fmi2SetupExperiment, fmi3EnterInitializationMode).
-    /// Returns a note when the tolerance was clamped.
+    /// Returns what the host should hear of the tolerance it asked for.
     pub fn setup(
         &mut self,
         tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
-    ) -> Result<Option<String>, String> {
+    ) -> Result<Option<ToleranceNote>, String> {
         if !start_time.is_finite() {
             return Err(format!("startTime = {start_time} is not finite"));
         }
@@ -96,21 +105,36 @@ impl Simulation {
                 ));
             }
         }
-        self.start_time = start_time;
-        self.time = start_time;
         let Some(tol) = tolerance else {
+            self.start_time = start_time;
+            self.stop_time = stop_time;
+            self.time = start_time;
+            self.importer_tolerance = None;
             return Ok(None);
         };
         if !(tol.is_finite() && tol > 0.0) {
             return Err(format!("tolerance = {tol}: must be finite and > 0"));
         }
-        self.tolerance = clamp_tolerance(tol);
-        Ok((self.tolerance != tol).then(|| {
-            format!(
-                "tolerance {tol:e} is outside the integrator's range; using {:e}",
+        self.start_time = start_time;
+        self.stop_time = stop_time;
+        self.time = start_time;
+        // Only a tighter tolerance than the parameter's changes anything; one
+        // below what double precision can resolve is clamped.
+        let clamped = clamp_tolerance(tol);
+        self.importer_tolerance = Some(clamped);
+        Ok(if clamped > tol {
+            Some(ToleranceNote::Clamped(format!(
+                "tolerance {tol:e} is below the integrator's range; using {clamped:e}"
+            )))
+        } else if clamped > self.tolerance {
+            Some(ToleranceNote::Looser(format!(
+                "tolerance {tol:e} is looser than the FMU's parameter tolerance = {:e}, which \
+                 applies (set the parameter to integrate more loosely)",
                 self.tolerance
-            )
-        }))
+            )))
+        } else {
+            None
+        })
     }
 
     /// Commits the initial evaluation: from the demagnetized state along the
@@ -187,6 +211,14 @@ impl Simulation {
             return Err(Refused(format!(
                 "the end of the step, {t:?} + {h:?}, is not finite"
             )));
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + TIME_TOLERANCE * stop.abs().max(h) {
+                return Err(Refused(format!(
+                    "the step to {:?} goes past stopTime = {stop:?}",
+                    t + h
+                )));
+            }
         }
         if self.committed.is_none() {
             return Err(Refused("the instance is not initialized".into()));

@@ -7,12 +7,12 @@
 //! one call.
 
 use super::interface::{
-    items, name_of, Boolean, BooleanParameter, Enumeration, EnumerationParameter, Real, RealInput,
-    RealOutput, RealParameter,
+    items, name_of, Boolean, BooleanParameter, Causality, Enumeration, EnumerationParameter, Real,
+    RealIndependent, RealInput, RealOutput, RealParameter,
 };
 use super::lifecycle::{settable, NotSettable, State};
 use super::simulation::{curve_of, item_of, Simulation};
-use ja_physics::{check_field_limit, Model};
+use ja_physics::{check_field_limit, check_tolerance, Model};
 
 /// The message for a value reference that is not a variable of the type a
 /// function accesses (`accessed_as`, in the words of the ABI).
@@ -39,7 +39,10 @@ fn check_settable(
     state: State,
 ) -> Result<(), String> {
     settability.map_err(|why| match why {
-        NotSettable::Causality => format!("{name} is an output and cannot be set"),
+        NotSettable::Causality(Causality::Independent) => {
+            format!("{name} is the independent variable and cannot be set")
+        }
+        NotSettable::Causality(_) => format!("{name} is an output and cannot be set"),
         NotSettable::Fixed => format!(
             "{name} is a fixed parameter: it can only be set before the end of initialization"
         ),
@@ -52,6 +55,7 @@ impl Simulation {
         let p = self.model.params;
         let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
         Ok(match var {
+            Real::Independent(RealIndependent::Time) => self.time,
             Real::Input(RealInput::UD) => self.inputs.u_d,
             Real::Input(RealInput::H) => self.inputs.h,
             Real::Output(RealOutput::V) => match self.settled_operators() {
@@ -68,6 +72,7 @@ impl Simulation {
             Real::Parameter(RealParameter::K) => p.k(),
             Real::Parameter(RealParameter::C) => p.c(),
             Real::Parameter(RealParameter::VMax) => self.v_max,
+            Real::Parameter(RealParameter::Tolerance) => self.tolerance,
         })
     }
 
@@ -80,6 +85,7 @@ impl Simulation {
     ) -> Result<(), String> {
         let mut raw = self.model.params.raw();
         let mut v_max = self.v_max;
+        let mut tolerance = self.tolerance;
         let mut inputs = self.inputs;
         let mut params_changed = false;
         for (&r, &x) in refs.iter().zip(values) {
@@ -108,16 +114,24 @@ impl Simulation {
                         RealParameter::K => raw.k = x,
                         RealParameter::C => raw.c = x,
                         RealParameter::VMax => v_max = x,
+                        RealParameter::Tolerance => tolerance = x,
                     }
                 }
                 // Refused by the settability check above.
-                Real::Output(_) => return Err(format!("{} cannot be set", var.name())),
+                Real::Output(_) | Real::Independent(_) => {
+                    return Err(format!("{} cannot be set", var.name()))
+                }
             }
         }
         if params_changed {
             let model = Model::new(raw, self.model.curve).map_err(|e| e.to_string())?;
             check_field_limit(v_max).map_err(|e| e.to_string())?;
+            check_tolerance(tolerance).map_err(|e| e.to_string())?;
+            self.tolerance = tolerance;
+            let tol = self.integration_tolerance();
             if let Some(ops) = &mut self.committed {
+                ops.inverse.set_tolerance(tol);
+                ops.forward.set_tolerance(tol);
                 if v_max != self.v_max {
                     ops.inverse
                         .set_field_limit(v_max)
