@@ -164,7 +164,25 @@ fn generate(iface: &Interface) -> Result<String, String> {
         "/// Enumeration items, `TYPE_ITEM`.\n#[allow(dead_code)]\npub mod items {{\n{items}}}"
     );
     let _ = writeln!(w, "{}", capabilities(iface)?);
-    let _ = writeln!(w, "{}", output_dependencies(iface)?);
+    let _ = writeln!(
+        w,
+        "{}",
+        dependencies(
+            "OUTPUT_DEPENDENCIES",
+            "Each output's value reference, with the value references it depends\n\
+             /// on and the kinds of dependency (ModelStructure/Outputs).",
+            &iface.output_dependencies
+        )?
+    );
+    let _ = writeln!(
+        w,
+        "{}",
+        dependencies(
+            "INITIAL_DEPENDENCIES",
+            "The same for initialization (ModelStructure/InitialUnknowns).",
+            &iface.initial_dependencies
+        )?
+    );
     let _ = writeln!(w, "{}", variable_enums(iface)?);
     Ok(out)
 }
@@ -192,15 +210,11 @@ fn capabilities(iface: &Interface) -> Result<String, String> {
     Ok(s)
 }
 
-/// `ModelStructure/Outputs` by value reference, with the kinds as
-/// [`DependencyKind`]s (the type is in the interface module).
-fn output_dependencies(iface: &Interface) -> Result<String, String> {
-    let mut s = String::from(
-        "/// Each output's value reference, with the value references it depends\n\
-         /// on and the kinds of dependency (ModelStructure/Outputs).\n\
-         pub const OUTPUT_DEPENDENCIES: &[(u32, &[(u32, DependencyKind)])] = &[\n",
-    );
-    for d in &iface.output_dependencies {
+/// A list of `ModelStructure` by value reference, with the kinds as
+/// `DependencyKind`s (the type is in the interface module).
+fn dependencies(name: &str, doc: &str, list: &[interface::Dependencies]) -> Result<String, String> {
+    let mut s = format!("/// {doc}\npub const {name}: &[(u32, &[(u32, DependencyKind)])] = &[\n");
+    for d in list {
         let entries: Vec<String> =
             d.on.iter()
                 .zip(&d.kinds)

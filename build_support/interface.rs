@@ -41,6 +41,8 @@ pub struct Interface {
     /// `ModelStructure/Outputs`: each output's value reference with those of
     /// the variables it depends on and the kinds of dependency.
     pub output_dependencies: Vec<Dependencies>,
+    /// `ModelStructure/InitialUnknowns`, likewise.
+    pub initial_dependencies: Vec<Dependencies>,
 }
 
 /// The dependencies of one unknown, by value reference.
@@ -137,15 +139,18 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
         })
         .unwrap_or_default();
 
-    let output_dependencies = match child(root, "ModelStructure").and_then(|m| child(m, "Outputs"))
-    {
-        Some(outputs) => outputs
-            .children()
-            .filter(|n| n.has_tag_name("Unknown"))
-            .map(|u| dependencies(u, &variables))
-            .collect::<Result<Vec<_>, String>>()?,
-        None => Vec::new(),
+    let structure = |list: &str| -> Result<Vec<Dependencies>, String> {
+        match child(root, "ModelStructure").and_then(|m| child(m, list)) {
+            Some(unknowns) => unknowns
+                .children()
+                .filter(|n| n.has_tag_name("Unknown"))
+                .map(|u| dependencies(u, &variables))
+                .collect(),
+            None => Ok(Vec::new()),
+        }
     };
+    let output_dependencies = structure("Outputs")?;
+    let initial_dependencies = structure("InitialUnknowns")?;
 
     Ok(Interface {
         guid,
@@ -155,6 +160,7 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
         log_categories,
         capabilities,
         output_dependencies,
+        initial_dependencies,
     })
 }
 

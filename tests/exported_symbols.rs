@@ -1,11 +1,12 @@
-//! The shared library exports exactly the FMI functions: every exported
-//! function symbol starts with `fmi2`, and every function the standard
-//! requires of a co-simulation FMU is there.
+//! The shared library exports exactly the FMI functions: those FMI 2.0
+//! requires of a co-simulation FMU, and every function of FMI 3.0's
+//! fmi3Functions.h (3.0 requires them all, whatever the interface types), and
+//! nothing else.
 
 use std::path::PathBuf;
 use std::process::Command;
 
-const REQUIRED: [&str; 34] = [
+const FMI2: [&str; 34] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
     "fmi2SetDebugLogging",
@@ -42,6 +43,85 @@ const REQUIRED: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
+/// fmi3Functions.h of FMI 3.0, in its order.
+const FMI3: [&str; 75] = [
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
 /// The cdylib cargo built with this test: in the deps directory beside the
 /// test executable (`cargo test`), or uplifted next to it (`cargo build`).
 fn library() -> PathBuf {
@@ -55,7 +135,7 @@ fn library() -> PathBuf {
 }
 
 #[test]
-fn only_fmi2_functions_are_exported() {
+fn exactly_the_fmi_functions_are_exported() {
     let lib = library();
     assert!(lib.exists(), "{} not built", lib.display());
     let out = Command::new("nm")
@@ -80,14 +160,14 @@ fn only_fmi2_functions_are_exported() {
         .collect();
     let foreign: Vec<&&str> = functions
         .iter()
-        .filter(|n| !n.starts_with("fmi2"))
+        .filter(|n| !FMI2.contains(n) && !FMI3.contains(n))
         .collect();
     assert!(
         foreign.is_empty(),
         "non-FMI functions exported: {foreign:?}"
     );
-    for f in REQUIRED {
-        assert!(functions.contains(&f), "{f} is not exported");
+    for f in FMI2.iter().chain(&FMI3) {
+        assert!(functions.contains(f), "{f} is not exported");
     }
-    assert_eq!(functions.len(), REQUIRED.len(), "{functions:?}");
+    assert_eq!(functions.len(), FMI2.len() + FMI3.len(), "{functions:?}");
 }

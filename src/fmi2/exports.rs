@@ -244,7 +244,7 @@ pub unsafe extern "C" fn fmi2GetString(
 ) -> fmi2Status {
     run(c, Call::GetString, |i| {
         slice_mut(value, nvr, "value")?;
-        i.strings(slice(vr, nvr, "vr")?)
+        i.absent(slice(vr, nvr, "vr")?, "String")
     })
 }
 
@@ -307,7 +307,7 @@ pub unsafe extern "C" fn fmi2SetString(
 ) -> fmi2Status {
     run(c, Call::SetString, |i| {
         slice(value, nvr, "value")?;
-        i.strings(slice(vr, nvr, "vr")?)
+        i.absent(slice(vr, nvr, "vr")?, "String")
     })
 }
 

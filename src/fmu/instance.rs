@@ -4,13 +4,13 @@
 //! thing) and runs after the ABI's guard (`crate::guard::run`) has checked the
 //! pointers and that the call is legal in the current state.
 
-use super::interface::GUID;
+use super::interface::{name_of, DependencyKind, GUID, INITIAL_DEPENDENCIES, OUTPUT_DEPENDENCIES};
 use super::lifecycle::State;
 use super::log::Log;
 use super::simulation::Simulation;
 use super::state_format::Snapshot;
 use super::stepping::{Notices, StepFailure, ToleranceNote};
-use super::variables::no_string;
+use super::variables::none_of_type;
 use std::os::raw::c_void;
 
 /// The status of a call that was carried out; a call that was not is an
@@ -228,10 +228,12 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    /// The FMU has no String variables: any value reference is refused.
-    pub fn strings(&mut self, refs: &[u32]) -> Outcome {
+    /// Get or set of a type `ty` the FMU has no variables of (String, and in
+    /// FMI 3.0 Float32, the integer types but Int64, Binary, Clock): any value
+    /// reference is refused.
+    pub fn absent(&mut self, refs: &[u32], ty: &str) -> Outcome {
         match refs.first() {
-            Some(r) => Err(no_string(*r)),
+            Some(r) => Err(none_of_type(*r, ty)),
             None => Ok(Status::Ok),
         }
     }
@@ -411,6 +413,24 @@ impl Instance {
             status,
             last_successful_time: self.simulation.time(),
         })
+    }
+
+    /// What the variable `vr` depends on, from the model description: its
+    /// initial unknowns until initialization ends, its outputs after. Inputs,
+    /// parameters and the time depend on nothing.
+    pub fn dependencies(&self, vr: u32) -> Result<&'static [(u32, DependencyKind)], String> {
+        if name_of(vr).is_none() {
+            return Err(format!("unknown value reference {vr}"));
+        }
+        let list = if self.simulation.is_initialized() {
+            OUTPUT_DEPENDENCIES
+        } else {
+            INITIAL_DEPENDENCIES
+        };
+        Ok(list
+            .iter()
+            .find(|(unknown, _)| *unknown == vr)
+            .map_or(&[][..], |(_, on)| *on))
     }
 
     /// The status of the last step (fmi2GetStatus).

@@ -298,7 +298,10 @@ impl Simulation {
         if !self.importer_tolerance.is_none_or(in_range) {
             return Err("a tolerance is out of range".into());
         }
-        if self.stop_time.is_some_and(|s| s.is_nan() || s < self.start_time) {
+        if self
+            .stop_time
+            .is_some_and(|s| s.is_nan() || s < self.start_time)
+        {
             return Err("the stop time is before the start time".into());
         }
         Ok(())

@@ -23,13 +23,14 @@ pub fn not_of_type(vr: u32, accessed_as: &str) -> String {
     }
 }
 
-/// The FMU has no String variables: the message for any value reference.
-pub fn no_string(vr: u32) -> String {
+/// The message for any value reference of a type the FMU has no variables of
+/// (`ty` in the words of the ABI: String, Float32, ...).
+pub fn none_of_type(vr: u32, ty: &str) -> String {
     match name_of(vr) {
         Some(name) => {
-            format!("value reference {vr} ({name}) is not a String variable (the FMU has none)")
+            format!("value reference {vr} ({name}) is not a {ty} variable (the FMU has none)")
         }
-        None => format!("unknown value reference {vr} (the FMU has no String variables)"),
+        None => format!("unknown value reference {vr} (the FMU has no {ty} variables)"),
     }
 }
 
