@@ -1,7 +1,13 @@
 #!/usr/bin/env bash
-# Builds the FMU's libraries and assembles target/fmu/JilesAtherton.fmu.
+# Builds the FMU's libraries and assembles the FMUs: target/fmu/JilesAtherton.fmu
+# (FMI 2.0) and target/fmu/JilesAtherton-fmi3.fmu (FMI 3.0), with the same
+# libraries (each exports both ABIs over one core) and model descriptions
+# from the one source, modelDescription/modelDescription.xml.
 #
 #   ./package.sh [--params PARAMS.json] [--output FILE.fmu] [--host-only]
+#
+# --output FILE.fmu  also copies the FMI 2.0 FMU there, and the FMI 3.0 one
+#                    next to it as FILE-fmi3.fmu
 #   ./package.sh [PARAMS.json]            (same as --params)
 #
 # Platforms (binaries/<folder>/ of the FMU), each a cdylib built alone so that
@@ -34,7 +40,7 @@ while (($#)); do
     --params) PARAMS="${2:?--params needs a file}"; shift 2 ;;
     --output) OUTPUT="${2:?--output needs a file}"; shift 2 ;;
     --host-only) HOST_ONLY=1; shift ;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
     -*) echo "package.sh: unknown option $1" >&2; exit 2 ;;
     *) PARAMS="$1"; shift ;;
   esac
@@ -57,30 +63,46 @@ export JA_MODEL_DESCRIPTION="$STAGE/modelDescription.xml"
 
 source build_support/platforms.sh
 
+# The platforms' folders in FMI 2.0 and in FMI 3.0.
+declare -A FMI3_FOLDER=([linux64]=x86_64-linux [win64]=x86_64-windows [aarch64-linux]=aarch64-linux)
 BINARIES=()
+BINARIES3=()
+add() {  # platform library
+  BINARIES+=(--binary "$1=$2")
+  BINARIES3+=(--binary "${FMI3_FOLDER[$1]}=$2")
+}
 if ((HOST_ONLY)); then
   build_host
-  BINARIES+=(--binary "linux64=$(library_of host)")
+  add linux64 "$(library_of host)"
 else
   for platform in linux64 win64 aarch64-linux; do
     "build_$(tr -- - _ <<<"$platform")"
-    BINARIES+=(--binary "$platform=$(library_of "$platform")")
+    add "$platform" "$(library_of "$platform")"
   done
 fi
 
 # The report figures made by scripts/main.sh, when the checkout has them.
 FIGURES=()
 [[ -d docs/figures ]] && FIGURES=(--figures docs/figures)
-"$PACKAGER" fmu \
-  --xml "$STAGE/modelDescription.xml" \
-  "${BINARIES[@]}" \
-  --template docs/index.html.in \
-  ${FIGURES[@]+"${FIGURES[@]}"} \
-  --out "$OUT/JilesAtherton.fmu"
-echo "package.sh: platforms: $(printf '%s ' "${BINARIES[@]}" | sed 's/--binary //g; s/=[^ ]*//g')" >&2
+for version in 2 3; do
+  if [[ $version == 2 ]]; then
+    binaries=("${BINARIES[@]}") fmu="$OUT/JilesAtherton.fmu"
+  else
+    binaries=("${BINARIES3[@]}") fmu="$OUT/JilesAtherton-fmi3.fmu"
+  fi
+  "$PACKAGER" fmu \
+    --xml "$STAGE/modelDescription.xml" \
+    --fmi-version "$version" \
+    "${binaries[@]}" \
+    --template docs/index.html.in \
+    ${FIGURES[@]+"${FIGURES[@]}"} \
+    --out "$fmu"
+  echo "package.sh: FMI $version.0: $fmu, platforms: $(printf '%s ' "${binaries[@]}" | sed 's/--binary //g; s/=[^ ]*//g')" >&2
+done
 if [[ -n "$OUTPUT" ]]; then
   mkdir -p "$(dirname "$OUTPUT")"
   cp "$OUT/JilesAtherton.fmu" "$OUTPUT"
+  cp "$OUT/JilesAtherton-fmi3.fmu" "${OUTPUT%.fmu}-fmi3.fmu"
   echo "$OUTPUT"
 else
   echo "$OUT/JilesAtherton.fmu"

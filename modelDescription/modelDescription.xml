@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{72d66a43-25d7-5d58-b568-e500452ecf2b}"
+  guid="{2fddb67b-c469-5b8d-9065-eb6fd2bcabdd}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -52,7 +52,7 @@
   <LogCategories>
     <Category name="logStatusError" description="Errors: wrong call sequence, invalid arguments or values"/>
     <Category name="logStatusWarning" description="Warnings: unreachable desired magnetization, clamped tolerance"/>
-    <Category name="logCalls" description="Every fmi2 function call"/>
+    <Category name="logCalls" description="Every call of an FMI function"/>
     <Category name="logEvents" description="Model events: compensator saturation, pole rule of the susceptibility"/>
   </LogCategories>
 

@@ -1,90 +1,104 @@
-//! The FMU archive layout of the FMI 2.0 standard.
+//! The FMU archive layout of FMI 2.0 and 3.0.
 
 use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 
-/// A platform folder of `binaries/` that this FMU can ship.
+/// A platform this FMU can ship, with its folder of `binaries/` in each
+/// standard.
 pub struct Platform {
-    pub folder: &'static str,
+    /// The folder in FMI 2.0 (the standard's names, and FMPy's
+    /// `aarch64-linux` for 64-bit ARM Linux, which FMI 2.0 leaves to the tools).
+    pub fmi2: &'static str,
+    /// The folder in FMI 3.0 (its platform tuples).
+    pub fmi3: &'static str,
     /// File name extension of its shared libraries.
     pub extension: &'static str,
     /// What it runs on, for the documentation.
     pub requires: &'static str,
 }
 
-/// The standard's names, and FMPy's `aarch64-linux` for 64-bit ARM Linux,
-/// which FMI 2.0 leaves to the tools. The requirements are those of the
-/// builds in build_support/platforms.sh.
+/// The requirements are those of the builds in build_support/platforms.sh.
 pub const PLATFORMS: [Platform; 3] = [
     Platform {
-        folder: "linux64",
+        fmi2: "linux64",
+        fmi3: "x86_64-linux",
         extension: "so",
         requires: "x86_64 Linux with glibc 2.17 or later (RHEL/CentOS 7, Ubuntu 14.04, Debian 8 and later)",
     },
     Platform {
-        folder: "win64",
+        fmi2: "win64",
+        fmi3: "x86_64-windows",
         extension: "dll",
         requires: "x86_64 Windows 10 or later; needs only system DLLs",
     },
     Platform {
-        folder: "aarch64-linux",
+        fmi2: "aarch64-linux",
+        fmi3: "aarch64-linux",
         extension: "so",
         requires: "64-bit ARM Linux with glibc 2.17 or later",
     },
 ];
 
-/// `PLATFORM=PATH` of the command line, with PLATFORM one of [`PLATFORMS`].
-pub fn parse_binary(spec: &str) -> Result<(&'static str, &str), String> {
+/// Which standard an archive is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+impl Platform {
+    pub fn folder(&self, version: Version) -> &'static str {
+        match version {
+            Version::Fmi2 => self.fmi2,
+            Version::Fmi3 => self.fmi3,
+        }
+    }
+}
+
+/// `PLATFORM=PATH` of the command line, with PLATFORM a folder of `version`.
+pub fn parse_binary(spec: &str, version: Version) -> Result<(&'static Platform, &str), String> {
     let known = || {
         PLATFORMS
             .iter()
-            .map(|p| p.folder)
+            .map(|p| p.folder(version))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let (platform, path) = spec.split_once('=').ok_or_else(|| {
-        format!(
-            "--binary {spec}: expected PLATFORM=PATH (platforms: {})",
-            known()
-        )
-    })?;
+    let (folder, path) = spec
+        .split_once('=')
+        .ok_or_else(|| format!("--binary {spec}: expected PLATFORM=PATH (platforms: {})", known()))?;
     let platform = PLATFORMS
         .iter()
-        .map(|p| p.folder)
-        .find(|p| *p == platform)
-        .ok_or_else(|| {
-            format!(
-                "--binary {spec}: unknown platform {platform} (known: {})",
-                known()
-            )
-        })?;
+        .find(|p| p.folder(version) == folder)
+        .ok_or_else(|| format!("--binary {spec}: unknown platform {folder} (known: {})", known()))?;
     if path.is_empty() {
         return Err(format!("--binary {spec}: the path is empty"));
     }
     Ok((platform, path))
 }
 
-fn library_entry(platform: &str) -> String {
-    let ext = PLATFORMS
-        .iter()
-        .find(|p| p.folder == platform)
-        .map_or("so", |p| p.extension);
-    format!("binaries/{platform}/JilesAtherton.{ext}")
+fn library_entry(platform: &Platform, version: Version) -> String {
+    format!(
+        "binaries/{}/JilesAtherton.{}",
+        platform.folder(version),
+        platform.extension
+    )
 }
 
 /// One library per platform (each platform once); `figures` go to
 /// `documentation/figures/NAME`.
 pub fn write(
     out: &Path,
+    version: Version,
     xml: &str,
-    libraries: &[(&str, Vec<u8>)],
+    libraries: &[(&Platform, Vec<u8>)],
     html: &str,
     figures: &[(String, Vec<u8>)],
 ) -> Result<(), String> {
     for (i, (p, _)) in libraries.iter().enumerate() {
-        if libraries[..i].iter().any(|(q, _)| q == p) {
-            return Err(format!("platform {p} is given twice"));
+        if libraries[..i].iter().any(|(q, _)| q.fmi2 == p.fmi2) {
+            return Err(format!("platform {} is given twice", p.folder(version)));
         }
     }
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", out.display());
@@ -100,7 +114,7 @@ pub fn write(
     ];
     let binaries = libraries
         .iter()
-        .map(|(p, bytes)| (library_entry(p), bytes.as_slice()));
+        .map(|(p, bytes)| (library_entry(p, version), bytes.as_slice()));
     let figures = figures
         .iter()
         .map(|(name, bytes)| (format!("documentation/figures/{name}"), bytes.as_slice()));

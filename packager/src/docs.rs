@@ -2,7 +2,7 @@
 //! and the GUID filled in from the model description, so the documentation
 //! lists exactly the packaged interface and start values.
 
-use crate::archive::PLATFORMS;
+use crate::archive::{Platform, Version};
 use crate::interface;
 
 fn escape(s: &str) -> String {
@@ -12,13 +12,15 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// `figures`: file names under `documentation/figures/`, shown in order;
-/// `platforms`: the folders of `binaries/` in the archive.
+/// `xml` is the FMI 2.0 source of the interface whatever the archive's
+/// `version`; `figures`: file names under `documentation/figures/`, shown in
+/// order; `platforms`: those of `binaries/` in the archive.
 pub fn render(
     xml: &str,
+    version: Version,
     template: &str,
     figures: &[&str],
-    platforms: &[&str],
+    platforms: &[&Platform],
 ) -> Result<String, String> {
     let iface = interface::parse(xml)?;
     let doc = roxmltree::Document::parse(xml).map_err(|e| format!("model description: {e}"))?;
@@ -50,21 +52,26 @@ pub fn render(
             format!("<figure><img src=\"figures/{name}\" alt=\"{name}\" style=\"max-width:100%\"></figure>\n")
         })
         .collect();
-    let platforms: String = PLATFORMS
+    let platforms: String = platforms
         .iter()
-        .filter(|p| platforms.contains(&p.folder))
         .map(|p| {
             format!(
                 "<tr><td><code>binaries/{}</code></td><td>{}</td></tr>\n",
-                p.folder,
+                p.folder(version),
                 escape(p.requires)
             )
         })
         .collect();
+    let (fmi_version, token) = match version {
+        Version::Fmi2 => ("2.0", "GUID"),
+        Version::Fmi3 => ("3.0", "instantiationToken"),
+    };
     let out = template
         .replace("{{VARIABLES}}", &rows)
         .replace("{{FIGURES}}", &figures)
         .replace("{{PLATFORMS}}", &platforms)
+        .replace("{{FMI_VERSION}}", fmi_version)
+        .replace("{{TOKEN}}", token)
         .replace("{{GUID}}", &escape(&iface.guid))
         .replace("{{MODEL_IDENTIFIER}}", &escape(&iface.model_identifier));
     if out.contains("{{") {

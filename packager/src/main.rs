@@ -4,16 +4,22 @@
 //! jiles-atherton-packager xml --out PATH [--params FILE.json]
 //!     writes the model description, with the start values of FILE.json (if
 //!     given) and the GUID that matches its content
-//! jiles-atherton-packager fmu --xml PATH --binary PLATFORM=PATH... --template PATH --out FILE.fmu
-//!     writes the archive: modelDescription.xml, binaries/PLATFORM/JilesAtherton.so
-//!     (.dll for win64) for each binary, and documentation/index.html generated
-//!     from the XML and the template
+//! jiles-atherton-packager xml ... --fmi3-out PATH
+//!     also writes the FMI 3.0 translation of the model description
+//! jiles-atherton-packager fmu --xml PATH [--fmi-version 2|3] --binary PLATFORM=PATH...
+//!         --template PATH --out FILE.fmu
+//!     writes the archive: modelDescription.xml (translated for FMI 3.0),
+//!     binaries/PLATFORM/JilesAtherton.so (.dll on Windows) for each binary
+//!     (PLATFORM in the standard's names: linux64 or x86_64-linux, ...), and
+//!     documentation/index.html generated from the XML and the template
 //! ```
 
 mod archive;
 mod docs;
 mod params;
 
+#[path = "../../build_support/fmi3_xml.rs"]
+mod fmi3_xml;
 #[path = "../../build_support/interface.rs"]
 #[allow(dead_code)] // the build script uses the rest
 mod interface;
@@ -48,11 +54,19 @@ enum Command {
         /// The model description to start from.
         #[arg(long, default_value = DEFAULT_XML)]
         source: PathBuf,
+        /// Also write its FMI 3.0 translation here.
+        #[arg(long)]
+        fmi3_out: Option<PathBuf>,
     },
     /// Writes the FMU archive.
     Fmu {
+        /// The FMI 2.0 model description (the single source of the interface;
+        /// translated for an FMI 3.0 archive).
         #[arg(long)]
         xml: PathBuf,
+        /// The standard of the archive: 2 or 3.
+        #[arg(long, default_value = "2", value_parser = ["2", "3"])]
+        fmi_version: String,
         /// A built library and its platform folder, e.g. `linux64=target/...so`;
         /// once per platform.
         #[arg(long = "binary", value_name = "PLATFORM=PATH", required = true)]
@@ -108,6 +122,7 @@ fn run(command: Command) -> Result<(), String> {
             out,
             params,
             source,
+            fmi3_out,
         } => {
             let mut xml = read(&source)?;
             if let Some(p) = params {
@@ -116,20 +131,35 @@ fn run(command: Command) -> Result<(), String> {
                 xml = params::rewrite_starts(&xml, &starts)?;
             }
             let xml = params::with_matching_guid(&xml)?;
-            std::fs::write(&out, xml).map_err(|e| format!("cannot write {}: {e}", out.display()))
+            let write = |path: &Path, text: &str| {
+                std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+            };
+            if let Some(path) = fmi3_out {
+                write(&path, &fmi3_xml::translate(&xml)?)?;
+            }
+            write(&out, &xml)
         }
         Command::Fmu {
             xml,
+            fmi_version,
             binaries,
             template,
             figures: figure_dir,
             out,
         } => {
-            let xml = read(&xml)?;
+            let source = read(&xml)?;
+            let version = match fmi_version.as_str() {
+                "3" => archive::Version::Fmi3,
+                _ => archive::Version::Fmi2,
+            };
+            let xml = match version {
+                archive::Version::Fmi2 => source.clone(),
+                archive::Version::Fmi3 => fmi3_xml::translate(&source)?,
+            };
             let template = read(&template)?;
             let mut libraries = Vec::with_capacity(binaries.len());
             for spec in &binaries {
-                let (platform, path) = archive::parse_binary(spec)?;
+                let (platform, path) = archive::parse_binary(spec, version)?;
                 libraries.push((platform, read_bytes(Path::new(path))?));
             }
             let figures = match figure_dir {
@@ -137,9 +167,9 @@ fn run(command: Command) -> Result<(), String> {
                 None => Vec::new(),
             };
             let names: Vec<&str> = figures.iter().map(|(n, _)| n.as_str()).collect();
-            let folders: Vec<&str> = libraries.iter().map(|(p, _)| *p).collect();
-            let html = docs::render(&xml, &template, &names, &folders)?;
-            archive::write(&out, &xml, &libraries, &html, &figures)
+            let platforms: Vec<&archive::Platform> = libraries.iter().map(|(p, _)| *p).collect();
+            let html = docs::render(&source, version, &template, &names, &platforms)?;
+            archive::write(&out, version, &xml, &libraries, &html, &figures)
         }
     }
 }
