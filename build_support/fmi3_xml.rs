@@ -156,7 +156,9 @@ pub fn translate(xml: &str) -> Result<String, String> {
                 }
                 out.push_str("    </EnumerationType>\n");
             } else {
-                return Err(format!("SimpleType {name}: only Real and Enumeration are translated"));
+                return Err(format!(
+                    "SimpleType {name}: only Real and Enumeration are translated"
+                ));
             }
         }
         out.push_str("  </TypeDefinitions>\n");
@@ -194,7 +196,14 @@ pub fn translate(xml: &str) -> Result<String, String> {
             .find(|n| n.is_element())
             .ok_or_else(|| format!("{name}: no type element"))?;
         let _ = write!(out, "    <{}", variable_type(ty.tag_name().name())?);
-        for key in ["name", "valueReference", "description", "causality", "variability", "initial"] {
+        for key in [
+            "name",
+            "valueReference",
+            "description",
+            "causality",
+            "variability",
+            "initial",
+        ] {
             if let Some(v) = sv.attribute(key) {
                 attrs(&mut out, &[(key, v)]);
             }
@@ -203,6 +212,21 @@ pub fn translate(xml: &str) -> Result<String, String> {
         attrs(&mut out, &pairs);
         out.push_str("/>\n");
     }
+    // The independent variable FMI 3.0 requires (see interface::INDEPENDENT).
+    let (time, time_vr) = crate::interface::INDEPENDENT;
+    out.push_str("    <Float64");
+    attrs(
+        &mut out,
+        &[
+            ("name", time),
+            ("valueReference", &time_vr.to_string()),
+            ("description", "Simulation time"),
+            ("causality", "independent"),
+            ("variability", "continuous"),
+            ("unit", "s"),
+        ],
+    );
+    out.push_str("/>\n");
     out.push_str("  </ModelVariables>\n");
 
     out.push_str("  <ModelStructure>\n");

@@ -18,7 +18,16 @@ pub struct Variable {
     /// The `start` attribute as written, if any.
     pub start: Option<String>,
     pub declared_type: Option<String>,
+    /// Declared in the FMI 2.0 document (all but [`INDEPENDENT`]).
+    pub in_fmi2: bool,
 }
+
+/// The independent variable (name, value reference). FMI 3.0 requires one;
+/// FMI 2.0 leaves it out, and FMIL (the XML reader of libcosim and others)
+/// rejects one declared the way FMI 2.0 prescribes, without a start value.
+/// So it is not in the FMI 2.0 document: the FMI 3.0 translation declares it,
+/// and the binary knows it from here.
+pub const INDEPENDENT: (&str, u32) = ("time", 0);
 
 /// An `Item` of an enumeration type.
 #[derive(Debug, Clone, PartialEq)]
@@ -105,6 +114,7 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
                 .to_string(),
             start: ty.attribute("start").map(str::to_string),
             declared_type: ty.attribute("declaredType").map(str::to_string),
+            in_fmi2: true,
         });
     }
 
@@ -151,6 +161,29 @@ pub fn parse(xml: &str) -> Result<Interface, String> {
     };
     let output_dependencies = structure("Outputs")?;
     let initial_dependencies = structure("InitialUnknowns")?;
+
+    let (time, time_vr) = INDEPENDENT;
+    if let Some(v) = variables
+        .iter()
+        .find(|v| v.causality == "independent" || v.value_reference == time_vr || v.name == time)
+    {
+        return Err(format!(
+            "{}: the independent variable {time} (value reference {time_vr}) is added by the \
+             translation to FMI 3.0; the FMI 2.0 document must not declare it or use its name \
+             or value reference",
+            v.name
+        ));
+    }
+    variables.push(Variable {
+        name: time.to_string(),
+        value_reference: time_vr,
+        base_type: "Real".to_string(),
+        causality: "independent".to_string(),
+        variability: "continuous".to_string(),
+        start: None,
+        declared_type: None,
+        in_fmi2: false,
+    });
 
     Ok(Interface {
         guid,

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{2fddb67b-c469-5b8d-9065-eb6fd2bcabdd}"
+  guid="{2eea82f0-ae40-54f5-8154-f8ed73b1a1c1}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -26,6 +26,8 @@
       <BaseUnit A="1" m="-1"/>
     </Unit>
     <Unit name="1"/>
+    <!-- the unit of the independent variable time, which only the FMI 3.0
+         translation declares (build_support/interface.rs, INDEPENDENT) -->
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
@@ -123,11 +125,6 @@
     <ScalarVariable name="tolerance" valueReference="13" causality="parameter" variability="tunable" initial="exact"
       description="Relative tolerance (of Ms) of the path integrator, 1e-14 to 1e-3; an importer's tolerance can make it tighter, never looser">
       <Real declaredType="Dimensionless" start="1e-08" min="1e-14" max="0.001"/>
-    </ScalarVariable>
-    <!-- index 14 -->
-    <ScalarVariable name="time" valueReference="0" causality="independent" variability="continuous"
-      description="Simulation time">
-      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
 

@@ -65,13 +65,21 @@ pub fn parse_binary(spec: &str, version: Version) -> Result<(&'static Platform, 
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let (folder, path) = spec
-        .split_once('=')
-        .ok_or_else(|| format!("--binary {spec}: expected PLATFORM=PATH (platforms: {})", known()))?;
+    let (folder, path) = spec.split_once('=').ok_or_else(|| {
+        format!(
+            "--binary {spec}: expected PLATFORM=PATH (platforms: {})",
+            known()
+        )
+    })?;
     let platform = PLATFORMS
         .iter()
         .find(|p| p.folder(version) == folder)
-        .ok_or_else(|| format!("--binary {spec}: unknown platform {folder} (known: {})", known()))?;
+        .ok_or_else(|| {
+            format!(
+                "--binary {spec}: unknown platform {folder} (known: {})",
+                known()
+            )
+        })?;
     if path.is_empty() {
         return Err(format!("--binary {spec}: the path is empty"));
     }

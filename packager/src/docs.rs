@@ -29,7 +29,11 @@ pub fn render(
         let sv = doc.descendants().find(|n| {
             n.has_tag_name("ScalarVariable") && n.attribute("name") == Some(v.name.as_str())
         });
-        let description = sv.and_then(|n| n.attribute("description")).unwrap_or("");
+        let description = match sv.and_then(|n| n.attribute("description")) {
+            Some(d) => d,
+            None if !v.in_fmi2 => "Simulation time (declared in FMI 3.0 only)",
+            None => "",
+        };
         let ty = v
             .declared_type
             .clone()

@@ -132,7 +132,8 @@ fn run(command: Command) -> Result<(), String> {
             }
             let xml = params::with_matching_guid(&xml)?;
             let write = |path: &Path, text: &str| {
-                std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+                std::fs::write(path, text)
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))
             };
             if let Some(path) = fmi3_out {
                 write(&path, &fmi3_xml::translate(&xml)?)?;

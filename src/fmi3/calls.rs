@@ -222,7 +222,10 @@ const SETTABLE: u16 = INS | INI | STEP | TRM;
 
 const fn allowed_states(row: Row) -> u16 {
     match row {
-        Row::SetDebugLogging | Row::Reset | Row::FmuState | Row::Dependencies => SETTABLE,
+        Row::SetDebugLogging | Row::Reset | Row::FmuState => SETTABLE,
+        // Listed in Instantiated, Initialization Mode, Event Mode and
+        // Terminated, not in Step Mode (sections 2.3 and 4.2.1).
+        Row::Dependencies => INS | INI | TRM,
         Row::FreeInstance => SETTABLE | FAT,
         Row::EnterInitializationMode => INS,
         Row::ExitInitializationMode => INI,

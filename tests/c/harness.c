@@ -1,6 +1,7 @@
-/* Drives the FMU's library through the FMI 2.0 C API as an importer would,
- * on any platform: loads it (dlopen or LoadLibrary), takes every function
- * through the official function-pointer types, and runs a fixed set of cases.
+/* Drives the FMU's library through its C API as an importer would, through
+ * FMI 2.0 or (compiled with -DFMI_VERSION=3) FMI 3.0 (abi.h), on any
+ * platform: loads it (dlopen or LoadLibrary), takes every function through
+ * the official function-pointer types, and runs a fixed set of cases.
  * It prints a transcript of every status, every logged message and every
  * result (17 significant digits), so that the runs on different platforms can
  * be compared line by line (tests/python/test_platforms.py), and checks what it
@@ -11,89 +12,29 @@
  * --save-state FILE  runs the portable-state case, writes the serialized FMU
  *                    state of its midpoint to FILE and prints the rest
  * --load-state FILE  restores that state in a fresh instance and prints the
- *                    rest from it (must equal what --save-state printed)
+ *                    rest from it (must equal what --save-state printed,
+ *                    whichever platform and ABI wrote it)
+ *
+ * The lines of results ("t ...") are the same through both ABIs, bit for bit.
  *
  * Exit status: 0 when every check passed, 1 otherwise, 2 if loading failed. */
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2FunctionTypes.h"
-
-#ifdef _WIN32
-#include <windows.h>
-typedef HMODULE library;
-static library lib_open(const char *path) { return LoadLibraryA(path); }
-static void *lib_symbol(library lib, const char *name) {
-    return (void *)(uintptr_t)GetProcAddress(lib, name);
-}
-static void lib_close(library lib) { FreeLibrary(lib); }
-static const char *lib_error(void) { return "LoadLibrary failed"; }
-#else
-#include <dlfcn.h>
-typedef void *library;
-static library lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *lib_symbol(library lib, const char *name) { return dlsym(lib, name); }
-static void lib_close(library lib) { dlclose(lib); }
-static const char *lib_error(void) { return dlerror(); }
-#endif
+#include "abi.h"
 
 enum {
-    VR_U_D = 1, VR_H = 2, VR_V = 3, VR_M = 4, VR_MS = 5, VR_A = 6, VR_ALPHA = 7, VR_K = 8,
-    VR_C = 9, VR_V_MAX = 10, VR_ANHYSTERETIC = 11, VR_SERIES = 12
+    VR_TIME = 0, VR_U_D = 1, VR_H = 2, VR_V = 3, VR_M = 4, VR_MS = 5, VR_A = 6, VR_ALPHA = 7,
+    VR_K = 8, VR_C = 9, VR_V_MAX = 10, VR_ANHYSTERETIC = 11, VR_SERIES = 12, VR_TOLERANCE = 13
 };
-
-#define FUNCTIONS(X) \
-    X(GetTypesPlatform) X(GetVersion) X(SetDebugLogging) X(Instantiate) X(FreeInstance) \
-    X(SetupExperiment) X(EnterInitializationMode) X(ExitInitializationMode) X(Terminate) X(Reset) \
-    X(GetReal) X(GetInteger) X(GetBoolean) X(GetString) X(SetReal) X(SetInteger) X(SetBoolean) \
-    X(SetString) X(GetFMUstate) X(SetFMUstate) X(FreeFMUstate) X(SerializedFMUstateSize) \
-    X(SerializeFMUstate) X(DeSerializeFMUstate) X(GetDirectionalDerivative) \
-    X(SetRealInputDerivatives) X(GetRealOutputDerivatives) X(DoStep) X(CancelStep) X(GetStatus) \
-    X(GetRealStatus) X(GetIntegerStatus) X(GetBooleanStatus) X(GetStringStatus)
-
-#define DECLARE(name) static fmi2##name##TYPE *fmi2##name;
-FUNCTIONS(DECLARE)
-
-static int load(library lib) {
-    int missing = 0;
-#define LOAD(name)                                                       \
-    fmi2##name = (fmi2##name##TYPE *)lib_symbol(lib, "fmi2" #name);      \
-    if (!fmi2##name) {                                                   \
-        fprintf(stderr, "missing symbol fmi2" #name "\n");               \
-        missing = 1;                                                     \
-    }
-    FUNCTIONS(LOAD)
-    return missing;
-}
 
 static const char *fmu_guid;
 static int failures = 0;
 
-static const char *status_name(fmi2Status s) {
-    static const char *names[] = {"OK", "Warning", "Discard", "Error", "Fatal", "Pending"};
-    return (unsigned)s < 6 ? names[s] : "?";
-}
-
-/* Every message the FMU logs goes into the transcript. */
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...) {
-    char text[2048];
-    va_list args;
-    (void)env;
-    va_start(args, message);
-    vsnprintf(text, sizeof text, message, args);
-    va_end(args);
-    printf("  log %s %s [%s]: %s\n", name ? name : "(null)", status_name(status),
-           category ? category : "(null)", text);
-}
-
-static fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
-
 /* Prints the status of a call and checks it against the expected one. */
-static fmi2Status expect(const char *what, fmi2Status got, fmi2Status want) {
+static int expect(const char *what, int got, int want) {
     printf("%s -> %s\n", what, status_name(got));
     if (got != want) {
         printf("  FAILED: expected %s\n", status_name(want));
@@ -109,32 +50,29 @@ static void check(int ok, const char *what) {
     }
 }
 
-static fmi2Component instantiate(const char *name) {
-    fmi2Component c = fmi2Instantiate(name, fmi2CoSimulation, fmu_guid, "", &callbacks, fmi2False,
-                                      fmi2False);
-    check(c != NULL, "fmi2Instantiate returned NULL");
+static instance instantiate(const char *name) {
+    instance c = abi_instantiate(name, fmu_guid);
+    check(c != NULL, "instantiation returned NULL");
     return c;
 }
 
-static void set_real(fmi2Component c, fmi2ValueReference vr, double x) {
+static void set_real(instance c, vr_t vr, double x) {
     char what[64];
     snprintf(what, sizeof what, "set vr %u = %.17g", (unsigned)vr, x);
-    expect(what, fmi2SetReal(c, &vr, 1, &x), fmi2OK);
+    expect(what, abi_set_reals(c, &vr, 1, &x), ST_OK);
 }
 
-static double get_real(fmi2Component c, fmi2ValueReference vr) {
+static double get_real(instance c, vr_t vr) {
     double x = NAN;
-    fmi2Status s = fmi2GetReal(c, &vr, 1, &x);
-    if (s != fmi2OK) expect("get", s, fmi2OK);
+    int s = abi_get_reals(c, &vr, 1, &x);
+    if (s != ST_OK) expect("get", s, ST_OK);
     return x;
 }
 
 /* Setup with an optional tolerance, then initialization. */
-static void initialize(fmi2Component c, int tolerance_defined, double tolerance) {
-    expect("setup", fmi2SetupExperiment(c, tolerance_defined, tolerance, 0.0, fmi2False, 0.0),
-           fmi2OK);
-    expect("enter initialization", fmi2EnterInitializationMode(c), fmi2OK);
-    expect("exit initialization", fmi2ExitInitializationMode(c), fmi2OK);
+static void initialize(instance c, int tolerance_defined, double tolerance) {
+    expect("enter initialization", abi_enter_initialization(c, tolerance_defined, tolerance), ST_OK);
+    expect("exit initialization", abi_exit_initialization(c), ST_OK);
 }
 
 /* `n` samples per leg of the piecewise-linear path through `tips`. */
@@ -150,14 +88,13 @@ static const double MAJOR_AND_MINOR[] = {0, 3e5, -3e5, 3e5, 5e4, 1.5e5, -1e5, 2e
 #define H 1e-3
 
 /* One communication step with input `vr` = x, printing the outputs. */
-static fmi2Status step(fmi2Component c, double t, fmi2ValueReference vr, double x,
-                       fmi2Status want) {
-    const fmi2ValueReference out[2] = {VR_V, VR_M};
+static int step(instance c, double t, vr_t vr, double x, int want) {
+    const vr_t out[2] = {VR_V, VR_M};
     double y[2] = {NAN, NAN};
-    fmi2SetReal(c, &vr, 1, &x);
-    fmi2Status s = fmi2DoStep(c, t, H, fmi2True);
+    abi_set_reals(c, &vr, 1, &x);
+    int s = abi_do_step(c, t, H);
     if (s != want) expect("doStep", s, want);
-    fmi2GetReal(c, out, 2, y);
+    abi_get_reals(c, out, 2, y);
     printf("t %.17g in %.17g v %.17g M %.17g\n", t + H, x, y[0], y[1]);
     return s;
 }
@@ -165,39 +102,39 @@ static fmi2Status step(fmi2Component c, double t, fmi2ValueReference vr, double 
 /* Forward loops with nested minor loops, then the slopes at the end. */
 static void case_loops(int curve) {
     printf("case loops, anhysteretic %d\n", curve);
-    fmi2Component c = instantiate("loops");
+    instance c = instantiate("loops");
     if (!c) return;
-    const fmi2ValueReference vr_curve = VR_ANHYSTERETIC;
-    expect("set anhysteretic", fmi2SetInteger(c, &vr_curve, 1, &curve), fmi2OK);
-    initialize(c, fmi2False, 0.0);
+    expect("set anhysteretic", abi_set_enumeration(c, VR_ANHYSTERETIC, curve), ST_OK);
+    initialize(c, 0, 0.0);
     double h[400];
     int n = path(MAJOR_AND_MINOR, NTIPS, 25, h);
-    for (int i = 0; i < n; i++) step(c, i * H, VR_H, h[i], fmi2OK);
-    const fmi2ValueReference m = VR_M, vh = VR_H;
-    const double dh = 1.0;
+    for (int i = 0; i < n; i++) step(c, i * H, VR_H, h[i], ST_OK);
     double dm = NAN, rate = NAN;
+    expect("directional derivative", abi_directional(c, VR_M, VR_H, 1.0, &dm), ST_OK);
+#if FMI_VERSION == 2
+    /* Output derivatives in the direction of an input slope (FMI 2.0 only). */
+    const fmi2ValueReference vh = VR_H;
     const fmi2Integer order = 1;
     const double slope = 1e5;
-    expect("directional derivative", fmi2GetDirectionalDerivative(c, &m, 1, &vh, 1, &dh, &dm),
-           fmi2OK);
-    expect("input derivative", fmi2SetRealInputDerivatives(c, &vh, 1, &order, &slope), fmi2OK);
-    expect("output derivative", fmi2GetRealOutputDerivatives(c, &m, 1, &order, &rate), fmi2OK);
+    expect("input derivative", fmi2SetRealInputDerivatives(c, &vh, 1, &order, &slope), ST_OK);
+#endif
+    expect("output derivative", abi_output_derivative(c, VR_M, &rate), ST_OK);
     printf("dM/dH %.17g dM/dt %.17g\n", dm, rate);
-    expect("terminate", fmi2Terminate(c), fmi2OK);
-    fmi2FreeInstance(c);
+    expect("terminate", abi_terminate(c), ST_OK);
+    abi_free(c);
 }
 
 /* The compensator alone: v for a path of u_d with minor loops. */
 static void case_inverse(void) {
     printf("case inverse\n");
-    fmi2Component c = instantiate("inverse");
+    instance c = instantiate("inverse");
     if (!c) return;
-    initialize(c, fmi2False, 0.0);
+    initialize(c, 0, 0.0);
     static const double tips[] = {0, 5e5, -5e5, 2e5, -1e5, 6e5};
     double u[200];
     int n = path(tips, 6, 30, u);
-    for (int i = 0; i < n; i++) step(c, i * H, VR_U_D, u[i], fmi2OK);
-    fmi2FreeInstance(c);
+    for (int i = 0; i < n; i++) step(c, i * H, VR_U_D, u[i], ST_OK);
+    abi_free(c);
 }
 
 /* Triangle 0 -> A -> -A -> 0 over one period. */
@@ -211,83 +148,83 @@ static double triangle(double x, double amplitude) {
 /* Compensator driving the actuator inside the FMU: M must track u_d. */
 static void case_series(void) {
     printf("case series\n");
-    fmi2Component c = instantiate("series");
+    instance c = instantiate("series");
     if (!c) return;
-    const fmi2ValueReference vr_series = VR_SERIES;
-    const fmi2Boolean on = fmi2True;
-    expect("set series", fmi2SetBoolean(c, &vr_series, 1, &on), fmi2OK);
-    initialize(c, fmi2False, 0.0);
+    expect("set series", abi_set_boolean(c, VR_SERIES, 1), ST_OK);
+    initialize(c, 0, 0.0);
     double worst = 0.0;
     for (int i = 0; i < 1000; i++) {
         double u = triangle(i / 1000.0, 6e5);
-        step(c, i * H, VR_U_D, u, fmi2OK);
+        step(c, i * H, VR_U_D, u, ST_OK);
         double e = fabs(get_real(c, VR_M) - u);
         if (e > worst) worst = e;
     }
     printf("max |M - u_d| %.17g\n", worst);
     check(worst < 0.1, "series tracking error above 0.1 A/m");
-    fmi2FreeInstance(c);
+    abi_free(c);
 }
 
 /* Tunable parameters changed between steps. */
 static void case_parameters(void) {
     printf("case parameters\n");
-    fmi2Component c = instantiate("parameters");
+    instance c = instantiate("parameters");
     if (!c) return;
-    initialize(c, fmi2False, 0.0);
+    initialize(c, 0, 0.0);
     double h[400];
     int n = path(MAJOR_AND_MINOR, 4, 30, h);
     for (int i = 0; i < n; i++) {
         if (i == 40) {
-            const fmi2ValueReference vr[3] = {VR_K, VR_A, VR_C};
+            const vr_t vr[3] = {VR_K, VR_A, VR_C};
             const double x[3] = {4000.0, 1.4e5, 0.2};
-            expect("set k, a, c", fmi2SetReal(c, vr, 3, x), fmi2OK);
+            expect("set k, a, c", abi_set_reals(c, vr, 3, x), ST_OK);
         }
-        step(c, i * H, VR_H, h[i], fmi2OK);
+        step(c, i * H, VR_H, h[i], ST_OK);
     }
-    fmi2FreeInstance(c);
+    abi_free(c);
 }
 
-/* The integrator's tolerance from fmi2SetupExperiment. */
-static void case_tolerance(double tolerance) {
-    printf("case tolerance %.17g\n", tolerance);
-    fmi2Component c = instantiate("tolerance");
+/* The integrator's tolerance: the importer's (which can only tighten it) and
+ * the parameter (which can loosen it). */
+static void case_tolerance(double importer, double parameter) {
+    printf("case tolerance %.17g parameter %.17g\n", importer, parameter);
+    instance c = instantiate("tolerance");
     if (!c) return;
-    initialize(c, fmi2True, tolerance);
+    set_real(c, VR_TOLERANCE, parameter);
+    initialize(c, 1, importer);
     double h[400];
     int n = path(MAJOR_AND_MINOR, 5, 20, h);
-    for (int i = 0; i < n; i++) step(c, i * H, VR_H, h[i], fmi2OK);
-    fmi2FreeInstance(c);
+    for (int i = 0; i < n; i++) step(c, i * H, VR_H, h[i], ST_OK);
+    abi_free(c);
 }
 
 /* v_max reached: v saturates, the step warns once per excursion. */
 static void case_field_limit(void) {
     printf("case field limit\n");
-    fmi2Component c = instantiate("limit");
+    instance c = instantiate("limit");
     if (!c) return;
     set_real(c, VR_V_MAX, 2e5);
-    initialize(c, fmi2False, 0.0);
+    initialize(c, 0, 0.0);
     static const double tips[] = {0, 7.4e5, 0, 7.4e5};
     double u[100];
     int n = path(tips, 4, 20, u);
     int warnings = 0;
     for (int i = 0; i < n; i++) {
         /* Warning exactly where u_d first becomes unreachable in an excursion. */
-        fmi2SetReal(c, &(fmi2ValueReference){VR_U_D}, 1, &u[i]);
-        fmi2Status s = fmi2DoStep(c, i * H, H, fmi2True);
-        warnings += s == fmi2Warning;
-        check(s == fmi2OK || s == fmi2Warning, "field-limit step neither OK nor Warning");
+        abi_set_reals(c, &(vr_t){VR_U_D}, 1, &u[i]);
+        int s = abi_do_step(c, i * H, H);
+        warnings += s == ST_WARNING;
+        check(s == ST_OK || s == ST_WARNING, "field-limit step neither ST_OK nor Warning");
         printf("t %.17g u_d %.17g status %s v %.17g\n", (i + 1) * H, u[i], status_name(s),
                get_real(c, VR_V));
     }
     check(warnings == 2, "expected one warning per excursion (2)");
-    fmi2FreeInstance(c);
+    abi_free(c);
 }
 
-static unsigned char *serialize(fmi2Component c, fmi2FMUstate s, size_t *size) {
-    expect("serialized size", fmi2SerializedFMUstateSize(c, s, size), fmi2OK);
+static unsigned char *serialize(instance c, void *s, size_t *size) {
+    expect("serialized size", abi_serialized_size(c, s, size), ST_OK);
     unsigned char *bytes = malloc(*size);
-    expect("serialize", fmi2SerializeFMUstate(c, s, (fmi2Byte *)bytes, *size), fmi2OK);
+    expect("serialize", abi_serialize(c, s, bytes, *size), ST_OK);
     return bytes;
 }
 
@@ -295,123 +232,186 @@ static unsigned char *serialize(fmi2Component c, fmi2FMUstate s, size_t *size) {
  * the run bit for bit. */
 static void case_state(void) {
     printf("case state\n");
-    fmi2Component c = instantiate("state");
+    instance c = instantiate("state");
     if (!c) return;
-    initialize(c, fmi2False, 0.0);
+    initialize(c, 0, 0.0);
     static double h[400], m[3][150]; /* zeroed: compared whole */
     int n = path(MAJOR_AND_MINOR, 5, 30, h);
-    for (int i = 0; i < 60; i++) step(c, i * H, VR_H, h[i], fmi2OK);
-    fmi2FMUstate s = NULL, restored = NULL;
-    expect("get state", fmi2GetFMUstate(c, &s), fmi2OK);
+    for (int i = 0; i < 60; i++) step(c, i * H, VR_H, h[i], ST_OK);
+    void *s = NULL, *restored = NULL;
+    expect("get state", abi_get_state(c, &s), ST_OK);
     size_t size = 0;
     unsigned char *bytes = serialize(c, s, &size);
     printf("serialized %u bytes\n", (unsigned)size);
     for (int pass = 0; pass < 3; pass++) {
-        if (pass == 1) expect("set state", fmi2SetFMUstate(c, s), fmi2OK);
+        if (pass == 1) expect("set state", abi_set_state(c, s), ST_OK);
         if (pass == 2) {
-            expect("deserialize",
-                   fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, &restored), fmi2OK);
-            expect("set restored state", fmi2SetFMUstate(c, restored), fmi2OK);
+            expect("deserialize", abi_deserialize(c, bytes, size, &restored), ST_OK);
+            expect("set restored state", abi_set_state(c, restored), ST_OK);
         }
         for (int i = 60; i < n; i++) {
-            step(c, i * H, VR_H, h[i], fmi2OK);
+            step(c, i * H, VR_H, h[i], ST_OK);
             m[pass][i - 60] = get_real(c, VR_M);
         }
     }
     check(memcmp(m[0], m[1], sizeof m[0]) == 0, "replay from the FMU state differs");
     check(memcmp(m[0], m[2], sizeof m[0]) == 0, "replay from the serialized state differs");
-    expect("free state", fmi2FreeFMUstate(c, &s), fmi2OK);
-    expect("free restored state", fmi2FreeFMUstate(c, &restored), fmi2OK);
+    expect("free state", abi_free_state(c, &s), ST_OK);
+    expect("free restored state", abi_free_state(c, &restored), ST_OK);
 
     /* Corrupt bytes: refused with a message, nothing changed. */
     unsigned char *bad = malloc(size);
     memcpy(bad, bytes, size);
     bad[size - 3] ^= 0x10;
-    expect("deserialize a flipped payload bit",
-           fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bad, size, &restored), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("deserialize a truncated state",
-           fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size - 1, &restored), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
+    expect("deserialize a flipped payload bit", abi_deserialize(c, bad, size, &restored), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("deserialize a truncated state", abi_deserialize(c, bytes, size - 1, &restored), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
     memcpy(bad, bytes, size);
     bad[0] = 'X';
-    expect("deserialize wrong magic",
-           fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bad, size, &restored), fmi2Error);
+    expect("deserialize wrong magic", abi_deserialize(c, bad, size, &restored), ST_ERROR);
     free(bad);
     free(bytes);
-    fmi2FreeInstance(c);
+    abi_free(c);
 }
 
 /* Bad input: NULLs, wrong states, bad values; each refused with a message. */
 static void case_bad_input(void) {
     printf("case bad input\n");
-    check(fmi2Instantiate("bad", fmi2CoSimulation, "{not-the-guid}", "", &callbacks, fmi2False,
-                          fmi2False) == NULL,
-          "a wrong GUID was accepted");
-    check(fmi2Instantiate("bad", fmi2ModelExchange, fmu_guid, "", &callbacks, fmi2False,
-                          fmi2False) == NULL,
-          "Model Exchange was accepted");
-    check(fmi2Instantiate("", fmi2CoSimulation, fmu_guid, "", &callbacks, fmi2False, fmi2False) ==
-              NULL,
-          "an empty instance name was accepted");
+    check(abi_instantiate("bad", "{not-the-token}") == NULL, "a wrong GUID was accepted");
+    check(abi_instantiate_other_type("bad", fmu_guid) == NULL, "Model Exchange was accepted");
+    check(abi_instantiate("", fmu_guid) == NULL, "an empty instance name was accepted");
+#if FMI_VERSION == 2
     check(fmi2Instantiate("bad", fmi2CoSimulation, fmu_guid, "", NULL, fmi2False, fmi2False) == NULL,
           "NULL callbacks were accepted");
+#else
+    check(fmi3InstantiateCoSimulation("bad", fmu_guid, NULL, fmi3False, fmi3False, fmi3True,
+                                      fmi3False, NULL, 0, "bad", logger, NULL) == NULL,
+          "eventModeUsed was accepted");
+    check(fmi3InstantiateScheduledExecution("bad", fmu_guid, NULL, fmi3False, fmi3False, "bad",
+                                            logger, NULL, NULL, NULL) == NULL,
+          "Scheduled Execution was accepted");
+#endif
 
-    const fmi2ValueReference u = VR_U_D;
+    const vr_t u = VR_U_D;
     double x = 0.0;
-    expect("doStep on NULL", fmi2DoStep(NULL, 0.0, H, fmi2True), fmi2Error);
-    expect("getReal on NULL", fmi2GetReal(NULL, &u, 1, &x), fmi2Error);
-    fmi2FreeInstance(NULL);
+    expect("doStep on NULL", abi_do_step(NULL, 0.0, H), ST_ERROR);
+    expect("getReal on NULL", abi_get_reals(NULL, &u, 1, &x), ST_ERROR);
+    abi_free(NULL);
 
-    fmi2Component c = instantiate("bad");
+    instance c = instantiate("bad");
     if (!c) return;
-    expect("doStep before initialization", fmi2DoStep(c, 0.0, H, fmi2True), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("exit initialization before enter", fmi2ExitInitializationMode(c), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
+    expect("doStep before initialization", abi_do_step(c, 0.0, H), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("exit initialization before enter", abi_exit_initialization(c), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
 
-    const double nan = NAN, negative = -1.0, inf = INFINITY;
-    const fmi2ValueReference k = VR_K, unknown = 99, alpha = VR_ALPHA;
-    const double big_alpha = 10.0;
-    expect("setReal NULL vr", fmi2SetReal(c, NULL, 1, &x), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("setReal NULL value", fmi2SetReal(c, &u, 1, NULL), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("setReal u_d = NaN", fmi2SetReal(c, &u, 1, &nan), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("setReal u_d = Inf", fmi2SetReal(c, &u, 1, &inf), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("setReal k = -1", fmi2SetReal(c, &k, 1, &negative), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("setReal alpha = 10", fmi2SetReal(c, &alpha, 1, &big_alpha), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    expect("setReal unknown vr 99", fmi2SetReal(c, &unknown, 1, &x), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    const fmi2ValueReference curve = VR_ANHYSTERETIC;
-    const fmi2Integer seven = 7;
-    expect("setInteger anhysteretic = 7", fmi2SetInteger(c, &curve, 1, &seven), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    fmi2String str = NULL;
-    expect("getString u_d", fmi2GetString(c, &u, 1, &str), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
+    const double nan = NAN, negative = -1.0, inf = INFINITY, big_alpha = 10.0;
+    const vr_t k = VR_K, unknown = 99, alpha = VR_ALPHA;
+    expect("setReal NULL vr", abi_set_reals(c, NULL, 1, &x), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("setReal NULL value", abi_set_reals(c, &u, 1, NULL), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("setReal u_d = NaN", abi_set_reals(c, &u, 1, &nan), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("setReal u_d = Inf", abi_set_reals(c, &u, 1, &inf), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("setReal k = -1", abi_set_reals(c, &k, 1, &negative), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("setReal alpha = 10", abi_set_reals(c, &alpha, 1, &big_alpha), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("setReal unknown vr 99", abi_set_reals(c, &unknown, 1, &x), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("set anhysteretic = 7", abi_set_enumeration(c, VR_ANHYSTERETIC, 7), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("getString u_d", abi_get_string(c, u), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+#if FMI_VERSION == 3
+    float f = 0.0f;
+    expect("getFloat32 u_d", fmi3GetFloat32(c, &u, 1, &f, 1), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("getFloat64 with nValues != nvr", fmi3GetFloat64(c, &u, 1, &x, 2), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("setTime (Model Exchange)", fmi3SetTime(c, 1.0), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    expect("enterEventMode (no Event Mode)", fmi3EnterEventMode(c), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+#endif
 
-    initialize(c, fmi2False, 0.0);
-    expect("doStep h = 0", fmi2DoStep(c, 0.0, 0.0, fmi2True), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    initialize(c, fmi2False, 0.0);
-    expect("doStep h = NaN", fmi2DoStep(c, 0.0, nan, fmi2True), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    initialize(c, fmi2False, 0.0);
-    expect("doStep from the wrong time", fmi2DoStep(c, 0.5, H, fmi2True), fmi2Error);
-    expect("reset", fmi2Reset(c), fmi2OK);
-    initialize(c, fmi2False, 0.0);
-    expect("setupExperiment after initialization",
-           fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2Error);
-    fmi2FreeInstance(c);
+    initialize(c, 0, 0.0);
+    expect("doStep h = 0", abi_do_step(c, 0.0, 0.0), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    initialize(c, 0, 0.0);
+    expect("doStep h = NaN", abi_do_step(c, 0.0, nan), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    initialize(c, 0, 0.0);
+    expect("doStep from the wrong time", abi_do_step(c, 0.5, H), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    initialize(c, 0, 0.0);
+    expect("enter initialization again", abi_enter_initialization(c, 0, 0.0), ST_ERROR);
+    abi_free(c);
 }
 
+#if FMI_VERSION == 3
+/* What FMI 3.0 adds: variable dependencies, adjoint derivatives. */
+static void case_fmi3(void) {
+    printf("case fmi3\n");
+    instance c = instantiate("fmi3");
+    if (!c) return;
+    /* Before initialization, and after it (queried in Terminated: the
+     * standard does not list them in Step Mode). */
+    for (int phase = 0; phase < 2; phase++) {
+        if (phase == 1) {
+            initialize(c, 0, 0.0);
+            expect("terminate", abi_terminate(c), ST_OK);
+        }
+        const vr_t outputs[2] = {VR_V, VR_M};
+        for (int j = 0; j < 2; j++) {
+            size_t n = 0;
+            if (expect("number of dependencies",
+                       fmi3GetNumberOfVariableDependencies(c, outputs[j], &n), ST_OK) != ST_OK ||
+                n > 16)
+                continue;
+            size_t ei[16], ej[16];
+            fmi3ValueReference vrs[16];
+            fmi3DependencyKind kinds[16];
+            if (expect("dependencies",
+                       fmi3GetVariableDependencies(c, outputs[j], ei, vrs, ej, kinds, n),
+                       ST_OK) != ST_OK)
+                continue;
+            printf("%s vr %u depends on", phase ? "after initialization" : "before",
+                   (unsigned)outputs[j]);
+            for (size_t i = 0; i < n; i++) printf(" %u", (unsigned)vrs[i]);
+            printf("\n");
+        }
+        size_t n = 0;
+        expect("dependencies of an unknown vr",
+               fmi3GetNumberOfVariableDependencies(c, 99, &n), ST_ERROR);
+        expect("reset", abi_reset(c), ST_OK);
+    }
+    initialize(c, 0, 0.0);
+    for (int i = 0; i < 30; i++) {
+        /* Quietly: only the cases both ABIs run print result lines. */
+        const vr_t vr[2] = {VR_U_D, VR_H};
+        const double x[2] = {2e4 * i, 1e4 * i};
+        abi_set_reals(c, vr, 2, x);
+        check(abi_do_step(c, i * H, H) == ST_OK, "fmi3 case step");
+    }
+    const vr_t unknowns[2] = {VR_V, VR_M}, knowns[2] = {VR_U_D, VR_H};
+    const double seed[2] = {1.0, 1.0};
+    double d[2], a[2];
+    expect("directional", fmi3GetDirectionalDerivative(c, unknowns, 2, knowns, 2, seed, 2, d, 2),
+           ST_OK);
+    expect("adjoint", fmi3GetAdjointDerivative(c, unknowns, 2, knowns, 2, seed, 2, a, 2), ST_OK);
+    printf("J*1 = %.17g %.17g, J^T*1 = %.17g %.17g\n", d[0], d[1], a[0], a[1]);
+    /* J = [[dv/du, 0], [0, dM/dH]] (not in series): J*1 and J^T*1 agree. */
+    check(d[0] == a[0] && d[1] == a[1], "the adjoint is not the transpose");
+    abi_free(c);
+}
+#endif
+
 /* The portable-state case: a run whose midpoint state can be written by one
- * platform and read by another. */
+ * platform (or ABI) and read by another. */
 static double PORTABLE[400];
 static int portable_path(void) { return path(MAJOR_AND_MINOR, NTIPS, 20, PORTABLE); }
 
@@ -436,24 +436,22 @@ static unsigned char *read_file(const char *file, size_t *size) {
 
 static int save_state(const char *file) {
     printf("case portable state: save\n");
-    fmi2Component c = instantiate("portable");
+    instance c = instantiate("portable");
     if (!c) return 1;
-    const fmi2ValueReference vr_series = VR_SERIES;
-    const fmi2Boolean on = fmi2True;
-    expect("set series", fmi2SetBoolean(c, &vr_series, 1, &on), fmi2OK);
-    initialize(c, fmi2False, 0.0);
+    expect("set series", abi_set_boolean(c, VR_SERIES, 1), ST_OK);
+    initialize(c, 0, 0.0);
     int n = portable_path();
-    for (int i = 0; i < n / 2; i++) step(c, i * H, VR_U_D, 2.0 * PORTABLE[i], fmi2OK);
-    fmi2FMUstate s = NULL;
-    expect("get state", fmi2GetFMUstate(c, &s), fmi2OK);
+    for (int i = 0; i < n / 2; i++) step(c, i * H, VR_U_D, 2.0 * PORTABLE[i], ST_OK);
+    void *s = NULL;
+    expect("get state", abi_get_state(c, &s), ST_OK);
     size_t size = 0;
     unsigned char *bytes = serialize(c, s, &size);
     int err = write_file(file, bytes, size);
     free(bytes);
-    fmi2FreeFMUstate(c, &s);
+    abi_free_state(c, &s);
     printf("continuation\n");
-    for (int i = n / 2; i < n; i++) step(c, i * H, VR_U_D, 2.0 * PORTABLE[i], fmi2OK);
-    fmi2FreeInstance(c);
+    for (int i = n / 2; i < n; i++) step(c, i * H, VR_U_D, 2.0 * PORTABLE[i], ST_OK);
+    abi_free(c);
     return err;
 }
 
@@ -465,17 +463,17 @@ static int load_state(const char *file) {
         fprintf(stderr, "cannot read %s\n", file);
         return 1;
     }
-    fmi2Component c = instantiate("portable");
+    instance c = instantiate("portable");
     if (!c) return 1;
-    fmi2FMUstate s = NULL;
-    expect("deserialize", fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, &s), fmi2OK);
-    expect("set state", fmi2SetFMUstate(c, s), fmi2OK);
+    void *s = NULL;
+    expect("deserialize", abi_deserialize(c, bytes, size, &s), ST_OK);
+    expect("set state", abi_set_state(c, s), ST_OK);
     free(bytes);
-    fmi2FreeFMUstate(c, &s);
+    abi_free_state(c, &s);
     int n = portable_path();
     printf("continuation\n");
-    for (int i = n / 2; i < n; i++) step(c, i * H, VR_U_D, 2.0 * PORTABLE[i], fmi2OK);
-    fmi2FreeInstance(c);
+    for (int i = n / 2; i < n; i++) step(c, i * H, VR_U_D, 2.0 * PORTABLE[i], ST_OK);
+    abi_free(c);
     return 0;
 }
 
@@ -490,7 +488,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "cannot load %s: %s\n", argv[1], lib_error());
         return 2;
     }
-    if (load(lib)) {
+    if (abi_load(lib)) {
         lib_close(lib);
         return 2;
     }
@@ -504,17 +502,21 @@ int main(int argc, char **argv) {
         fprintf(stderr, "unknown option %s\n", argv[3]);
         err = 2;
     } else {
-        printf("FMI %s, types platform %s\n", fmi2GetVersion(), fmi2GetTypesPlatform());
+        printf("FMI %s\n", abi_version());
         case_loops(1);
         case_loops(2);
         case_inverse();
         case_series();
         case_parameters();
-        case_tolerance(1e-10);
-        case_tolerance(1e-4);
+        case_tolerance(1e-10, 1e-8);
+        case_tolerance(1e-4, 1e-8);
+        case_tolerance(1e-4, 1e-5);
         case_field_limit();
         case_state();
         case_bad_input();
+#if FMI_VERSION == 3
+        case_fmi3();
+#endif
     }
     printf("%d failed checks\n", failures);
     lib_close(lib);

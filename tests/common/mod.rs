@@ -3,6 +3,8 @@
 //! the fuzz targets and the step bench (they include this file).
 #![allow(dead_code)]
 
+pub mod fmi3;
+
 use jiles_atherton::fmi2::exports::*;
 use jiles_atherton::fmi2::types::*;
 use jiles_atherton::fmu::interface::{vr, GUID};

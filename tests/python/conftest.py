@@ -28,14 +28,16 @@ import reference as R
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
 DEFAULT_FMU = REPO / "target" / "fmu" / "JilesAtherton.fmu"
+DEFAULT_FMU3 = REPO / "target" / "fmu" / "JilesAtherton-fmi3.fmu"
 
 MS = R.PAPER["Ms"]
 #: acceptance band of every result comparison
 TOL = 1e-6 * MS
 
 #: value references, as in the model description (checked by the compliance tests)
-VR = dict(u_d=1, H=2, v=3, M=4, Ms=5, a=6, alpha=7, k=8, c=9, v_max=10, anhysteretic=11, series=12)
-REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max")
+VR = dict(u_d=1, H=2, v=3, M=4, Ms=5, a=6, alpha=7, k=8, c=9, v_max=10, anhysteretic=11, series=12,
+          tolerance=13, time=0)
+REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max", "tolerance")
 CURVE_OF = {1: "ising", 2: "langevin"}
 
 STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
@@ -54,6 +56,37 @@ def fmu_path() -> Path:
             pytrace=False,
         )
     return p
+
+
+def fmu3_file() -> Path:
+    return Path(os.environ.get("JA_FMU3", str(DEFAULT_FMU3)))
+
+
+@pytest.fixture(scope="session")
+def fmu3_path() -> Path:
+    p = fmu3_file()
+    if not p.is_file():
+        pytest.fail(
+            f"FMI 3.0 FMU not found: {p} (build it with ./package.sh, or point JA_FMU3 at one)",
+            pytrace=False,
+        )
+    return p
+
+
+@pytest.fixture(scope="session")
+def model_description3(fmu3_path):
+    from fmpy import read_model_description
+
+    return read_model_description(str(fmu3_path))
+
+
+@pytest.fixture(scope="session")
+def unzipdir3(fmu3_path):
+    from fmpy import extract
+
+    d = extract(str(fmu3_path))
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")
@@ -183,6 +216,26 @@ class Slave:
         self.t += float(h)
         return self.outputs()
 
+    # ---- FMU states and derivatives, in the words of either version
+
+    def get_state(self):
+        return self.fmu.getFMUstate()
+
+    def set_state(self, state):
+        self.fmu.setFMUstate(state)
+
+    def free_state(self, state):
+        self.fmu.freeFMUstate(state)
+
+    def serialize(self, state):
+        return self.fmu.serializeFMUstate(state)
+
+    def deserialize(self, blob):
+        return self.fmu.deSerializeFMUstate(blob)
+
+    def directional(self, unknowns, knowns, seed):
+        return self.fmu.getDirectionalDerivative(unknowns, knowns, seed)
+
     def run(self, h, u_d=None, H=None, du_d=None, dH=None):
         """For each sample n: set the inputs (and derivatives) at t_n, doStep(t_n, h),
         read (v, M). Returns arrays v, M of the outputs after each step."""
@@ -212,6 +265,99 @@ class Slave:
         self.close()
 
 
+class Log3(Log):
+    """Collects the FMU's log messages (fmi3LogMessageCallback)."""
+
+    def __call__(self, environment, status, category, message):
+        super().__call__(None, None, status, category, message)
+
+
+class Slave3(Slave):
+    """The same instance through FMI 3.0 (fmpy's FMU3Slave): the same calls in
+    FMI 3.0's words. FMI 3.0 has no input derivatives."""
+
+    def __init__(self, unzipdir, model_description, params=None, u_d=0.0, H=0.0, start_time=0.0,
+                 name="ja", debug_logging=False, tolerance=None):
+        from fmpy.fmi3 import FMU3Slave
+
+        self.log = Log3()
+        self.md = model_description
+        self.fmu = FMU3Slave(guid=model_description.guid, unzipDirectory=unzipdir,
+                             modelIdentifier=model_description.coSimulation.modelIdentifier,
+                             instanceName=name)
+        self.fmu.instantiate(loggingOn=debug_logging, logMessage=self.log)
+        self.t = float(start_time)
+        self.closed = False
+        params = dict(params or {})
+        self.set_params(**params)
+        self.fmu.enterInitializationMode(tolerance=tolerance, startTime=self.t)
+        self.fmu.setFloat64([VR["u_d"], VR["H"]], [float(u_d), float(H)])
+        self.fmu.exitInitializationMode()
+
+    def set_params(self, **params):
+        f = self.fmu
+        for name, value in params.items():
+            if name in REAL_PARAMS:
+                f.setFloat64([VR[name]], [float(value)])
+            elif name == "anhysteretic":
+                f.setInt64([VR[name]], [int(value)])
+            elif name == "series":
+                f.setBoolean([VR[name]], [bool(value)])
+            else:
+                raise KeyError(name)
+
+    def set(self, u_d=None, H=None):
+        if u_d is not None:
+            self.fmu.setFloat64([VR["u_d"]], [float(u_d)])
+        if H is not None:
+            self.fmu.setFloat64([VR["H"]], [float(H)])
+
+    def set_der(self, u_d=None, H=None):
+        raise AssertionError("FMI 3.0 has no input derivatives")
+
+    def outputs(self):
+        v, M = self.fmu.getFloat64([VR["v"], VR["M"]])
+        return v, M
+
+    def get(self, name):
+        return self.fmu.getFloat64([VR[name]])[0]
+
+    def output_derivatives(self):
+        return tuple(self.fmu.getOutputDerivatives([VR["v"], VR["M"]], [1, 1]))
+
+    def get_state(self):
+        return self.fmu.getFMUState()
+
+    def set_state(self, state):
+        self.fmu.setFMUState(state)
+
+    def free_state(self, state):
+        self.fmu.freeFMUState(state)
+
+    def serialize(self, state):
+        return self.fmu.serializeFMUState(state)
+
+    def deserialize(self, blob):
+        return self.fmu.deserializeFMUState(blob)
+
+    def step(self, h):
+        event, terminate, early, last = self.fmu.doStep(
+            currentCommunicationPoint=self.t, communicationStepSize=float(h))
+        assert not (event or terminate or early), (event, terminate, early)
+        self.t += float(h)
+        assert last == self.t, (last, self.t)
+        return self.outputs()
+
+    def close(self):
+        if not self.closed:
+            self.closed = True
+            try:
+                self.fmu.terminate()
+            except Exception:
+                pass
+            self.fmu.freeInstance()
+
+
 @pytest.fixture
 def slave(unzipdir, model_description):
     """Factory: slave(params=..., u_d=..., H=...) -> Slave; all are closed at teardown."""
@@ -225,6 +371,27 @@ def slave(unzipdir, model_description):
     yield make
     for s in made:
         s.close()
+
+
+@pytest.fixture
+def slave3(unzipdir3, model_description3):
+    """Factory like `slave`, through FMI 3.0."""
+    made = []
+
+    def make(**kw):
+        s = Slave3(unzipdir3, model_description3, **kw)
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        s.close()
+
+
+@pytest.fixture(params=["fmi2", "fmi3"])
+def any_slave(request):
+    """`slave` or `slave3`: for the tests that hold for both versions."""
+    return request.getfixturevalue("slave" if request.param == "fmi2" else "slave3")
 
 
 # --------------------------------------------------------------------------

@@ -1,5 +1,6 @@
-"""Static compliance of the FMU: fmpy's validation, fmu-manipulation-toolbox's
-checker, and the interface the project specifies."""
+"""Static compliance of the FMUs (FMI 2.0 and 3.0): fmpy's validation,
+fmu-manipulation-toolbox's checker, and the interface the project specifies,
+the same in both model descriptions."""
 
 from __future__ import annotations
 
@@ -15,25 +16,40 @@ from conftest import VR
 VENV_BIN = Path(sys.executable).parent
 
 
-def test_fmpy_validate(fmu_path):
+@pytest.fixture(params=["2.0", "3.0"])
+def version(request):
+    return request.param
+
+
+@pytest.fixture
+def any_fmu(version, request):
+    return request.getfixturevalue("fmu_path" if version == "2.0" else "fmu3_path")
+
+
+@pytest.fixture
+def any_md(version, request):
+    return request.getfixturevalue("model_description" if version == "2.0" else "model_description3")
+
+
+def test_fmpy_validate(any_fmu):
     from fmpy.validation import validate_fmu
 
-    problems = validate_fmu(str(fmu_path))
+    problems = validate_fmu(str(any_fmu))
     assert problems == [], "fmpy validate found problems:\n" + "\n".join(problems)
 
 
-def test_fmpy_validate_cli(fmu_path):
-    r = subprocess.run([str(VENV_BIN / "fmpy"), "validate", str(fmu_path)],
+def test_fmpy_validate_cli(any_fmu):
+    r = subprocess.run([str(VENV_BIN / "fmpy"), "validate", str(any_fmu)],
                        capture_output=True, text=True, timeout=60)
     out = r.stdout + r.stderr
     assert r.returncode == 0, out
     assert "No problems found" in out, out
 
 
-def test_fmutool_check(fmu_path, workdir):
+def test_fmutool_check(any_fmu, version, workdir):
     """fmutool -input X.fmu -check: every line it prints must be INFO, and it
     must state both the conformity and the semantic verdict."""
-    r = subprocess.run([str(VENV_BIN / "fmutool"), "-input", str(fmu_path), "-check"],
+    r = subprocess.run([str(VENV_BIN / "fmutool"), "-input", str(any_fmu), "-check"],
                        capture_output=True, text=True, timeout=120, cwd=workdir)
     out = r.stdout + r.stderr
     assert r.returncode == 0, out
@@ -43,7 +59,7 @@ def test_fmutool_check(fmu_path, workdir):
            or re.search(r"\b(error|warning|not compliant|fail)", ln, re.I)
            and not re.search(r"No semantic error", ln)]
     assert not bad, "fmutool -check complained:\n" + "\n".join(bad) + "\n--- full output:\n" + out
-    assert "seems to be compliant with FMI-2.0" in out, out
+    assert f"seems to be compliant with FMI-{version}" in out, out
     assert "No semantic error" in out, out
 
 
@@ -65,7 +81,13 @@ EXPECTED = {
     "v_max": (10, "parameter", "tunable", "Real", "A/m", "1000000"),
     "anhysteretic": (11, "parameter", "fixed", "Enumeration", None, "1"),
     "series": (12, "parameter", "fixed", "Boolean", None, "false"),
+    "tolerance": (13, "parameter", "tunable", "Real", "1", "1e-08"),
+    # declared in FMI 3.0 only, which requires an independent variable
+    "time": (0, "independent", "continuous", "Real", "s", None),
 }
+FMI3_ONLY = {"time"}
+#: the FMI 3.0 names of the types
+FMI3_TYPE = {"Real": "Float64", "Enumeration": "Enumeration", "Boolean": "Boolean"}
 
 
 def _unit(var):
@@ -76,21 +98,23 @@ def _unit(var):
     return None
 
 
-def test_variables(model_description):
-    md = model_description
+def test_variables(any_md, version):
+    md = any_md
     vars_ = {v.name: v for v in md.modelVariables}
-    assert set(vars_) == set(EXPECTED), f"variables: {sorted(vars_)}"
-    for name, (vr, caus, var, typ, unit, start) in EXPECTED.items():
+    expected = {n: e for n, e in EXPECTED.items() if version == "3.0" or n not in FMI3_ONLY}
+    assert set(vars_) == set(expected), f"variables: {sorted(vars_)}"
+    for name, (vr, caus, var, typ, unit, start) in expected.items():
         v = vars_[name]
         assert v.valueReference == vr == VR[name], name
         assert v.causality == caus, name
         assert v.variability == var, name
-        assert v.type == typ, name
+        assert v.type == (typ if version == "2.0" else FMI3_TYPE[typ]), name
         if unit is not None:
             assert _unit(v) == unit, f"{name}: unit {_unit(v)!r}"
         if start is None:
             assert v.start is None, f"{name} must not have a start value"
-            assert v.initial == "calculated", name
+            if caus == "output":
+                assert v.initial == "calculated", name
         else:
             assert v.start is not None, name
             if typ == "Real":
@@ -99,8 +123,8 @@ def test_variables(model_description):
                 assert str(v.start).lower() == start, f"{name}: start {v.start}"
 
 
-def test_enumeration_items(model_description):
-    var = next(v for v in model_description.modelVariables if v.name == "anhysteretic")
+def test_enumeration_items(any_md):
+    var = next(v for v in any_md.modelVariables if v.name == "anhysteretic")
     items = {int(i.value): i.name for i in var.declaredType.items}
     assert items == {1: "Ising", 2: "Langevin"}
 
@@ -120,13 +144,45 @@ def test_capabilities(model_description):
     assert not cs.canBeInstantiatedOnlyOncePerProcess
 
 
-def test_model_structure(model_description):
-    md = model_description
+def test_the_two_model_descriptions_describe_one_interface(model_description, model_description3,
+                                                          fmu3_path):
+    """The FMI 3.0 document is a translation of the FMI 2.0 source: same token,
+    variables, ranges, units, items and structure."""
+    a, b = model_description, model_description3
+    assert b.fmiVersion == "3.0" and a.fmiVersion == "2.0"
+    assert b.guid == a.guid, "instantiationToken is not the GUID"
+    va = {v.name: v for v in a.modelVariables}
+    vb = {v.name: v for v in b.modelVariables}
+    assert set(vb) == set(va) | FMI3_ONLY
+    for n in va:
+        x, y = va[n], vb[n]
+        for attr in ("valueReference", "causality", "variability", "start", "min", "max",
+                     "description", "initial"):
+            assert getattr(x, attr) == getattr(y, attr), (n, attr)
+        assert _unit(x) == _unit(y), n
+    # FMI 3.0's capability names, read from the document itself (fmpy 0.3.32
+    # maps them onto FMI 2.0's and misses providesDirectionalDerivatives).
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    with zipfile.ZipFile(fmu3_path) as z:
+        cs = ET.fromstring(z.read("modelDescription.xml")).find("CoSimulation").attrib
+    for flag in ("canGetAndSetFMUState", "canSerializeFMUState", "providesDirectionalDerivatives",
+                 "providesAdjointDerivatives", "providesPerElementDependencies",
+                 "canHandleVariableCommunicationStepSize"):
+        assert cs.get(flag) == "true", flag
+    for flag in ("hasEventMode", "providesIntermediateUpdate", "canBeInstantiatedOnlyOncePerProcess"):
+        assert cs.get(flag) == "false", flag
+    assert cs.get("maxOutputDerivativeOrder") == "1"
+
+
+def test_model_structure(any_md):
+    md = any_md
     outs = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
     assert outs == {"v": ["u_d"], "M": ["H", "u_d"]}, outs
 
 
-def test_default_experiment(model_description):
-    de = model_description.defaultExperiment
+def test_default_experiment(any_md):
+    de = any_md.defaultExperiment
     assert de is not None
     assert float(de.stepSize) == 1e-3

@@ -33,9 +33,9 @@ def _forward_path(path, curve, params=None):
 
 @pytest.mark.parametrize("anh", CURVES)
 @pytest.mark.parametrize("signal", ["major", "minor"])
-def test_forward_loops(slave, anh, signal, record_err):
+def test_forward_loops(any_slave, anh, signal, record_err):
     H = MAJOR if signal == "major" else MINOR
-    s = slave(params=dict(anhysteretic=anh))
+    s = any_slave(params=dict(anhysteretic=anh))
     v, M = s.run(STEP, H=H)
     err = assert_close(M, ref_forward(H, CURVE_OF[anh]), f"M on {signal} loop, {CURVE_OF[anh]}")
     record_err("max_err_M", err)
@@ -45,9 +45,9 @@ def test_forward_loops(slave, anh, signal, record_err):
 
 @pytest.mark.parametrize("anh", CURVES)
 @pytest.mark.parametrize("signal", ["major", "minor"])
-def test_inverse_loops(slave, anh, signal, record_err):
+def test_inverse_loops(any_slave, anh, signal, record_err):
     u = U_MAJOR if signal == "major" else U_MINOR
-    s = slave(params=dict(anhysteretic=anh))
+    s = any_slave(params=dict(anhysteretic=anh))
     v, M = s.run(STEP, u_d=u)
     v_ref, M_ref = ref_inverse(u, CURVE_OF[anh])
     assert np.allclose(M_ref, u, rtol=0, atol=TOL), "reference: all of u must be reachable"
@@ -58,10 +58,10 @@ def test_inverse_loops(slave, anh, signal, record_err):
 
 
 @pytest.mark.parametrize("anh", CURVES)
-def test_series_mode(slave, anh, record_err):
+def test_series_mode(any_slave, anh, record_err):
     """series = true: the actuator is driven by v in the same step, so M == u_d."""
     u = U_MINOR
-    s = slave(params=dict(anhysteretic=anh, series=True))
+    s = any_slave(params=dict(anhysteretic=anh, series=True))
     # input H must be ignored
     H_junk = np.linspace(-1e5, 2e5, len(u))
     v, M = s.run(STEP, u_d=u, H=H_junk)
@@ -75,13 +75,13 @@ def test_series_mode(slave, anh, record_err):
     s.log.assert_clean()
 
 
-def test_parameter_change_mid_run(slave, record_err):
+def test_parameter_change_mid_run(any_slave, record_err):
     """Set k and a at a communication point: from there on the new values act,
     H and M carry over (ForwardModel.set_params keeps H and M)."""
     H = MINOR
     n1 = len(H) // 2
     new = dict(k=8000.0, a=1.2e5)
-    s = slave()
+    s = any_slave()
     _, M1 = s.run(STEP, H=H[:n1])
     s.set_params(**new)
     _, M2 = s.run(STEP, H=H[n1:])
@@ -96,10 +96,10 @@ def test_parameter_change_mid_run(slave, record_err):
     s.log.assert_clean()
 
 
-def test_compensator_parameter_change_mid_run(slave, record_err):
+def test_compensator_parameter_change_mid_run(any_slave, record_err):
     u = U_MINOR
     n1 = len(u) // 3
-    s = slave(params=dict(series=True))
+    s = any_slave(params=dict(series=True))
     v1, M1 = s.run(STEP, u_d=u[:n1])
     s.set_params(k=7000.0, c=0.25)
     v2, M2 = s.run(STEP, u_d=u[n1:])
@@ -118,10 +118,10 @@ def test_compensator_parameter_change_mid_run(slave, record_err):
 # time semantics
 
 
-def test_repeated_set_get_does_not_accumulate(slave):
+def test_repeated_set_get_does_not_accumulate(any_slave):
     """An iterating master sets inputs and reads outputs many times without a
     step: every read evaluates from the committed state."""
-    s = slave()
+    s = any_slave()
     s.run(STEP, H=legs(0.0, 2e5, n=20), u_d=legs(0.0, 3e5, n=20))
     base = s.outputs()
     first = None
@@ -300,60 +300,60 @@ def test_simulate_fmu_series_inverse(fmu_path, record_err):
 # FMU state
 
 
-def test_state_get_set_bit_identical(slave):
+def test_state_get_set_bit_identical(any_slave):
     H = MINOR
     u = np.resize(U_MINOR, len(H))
     n1 = len(H) // 3
-    s = slave()
+    s = any_slave()
     s.run(STEP, H=H[:n1], u_d=u[:n1])
     t0 = s.t
-    st = s.fmu.getFMUstate()
+    st = s.get_state()
     vA, MA = s.run(STEP, H=H[n1:], u_d=u[n1:])
-    s.fmu.setFMUstate(st)
+    s.set_state(st)
     s.t = t0
     vB, MB = s.run(STEP, H=H[n1:], u_d=u[n1:])
     assert np.array_equal(MA, MB) and np.array_equal(vA, vB), "restored state does not reproduce the run bit for bit"
     # the state holds parameters too: change k, restore, rerun
-    s.fmu.setFMUstate(st)
+    s.set_state(st)
     s.t = t0
     s.set_params(k=9000.0)
-    s.fmu.setFMUstate(st)
+    s.set_state(st)
     vC, MC = s.run(STEP, H=H[n1:], u_d=u[n1:])
     assert np.array_equal(MA, MC) and np.array_equal(vA, vC), "parameters are not part of the FMU state"
-    s.fmu.freeFMUstate(st)
+    s.free_state(st)
     s.log.assert_clean()
 
 
-def test_state_serialize_bit_identical(slave):
+def test_state_serialize_bit_identical(any_slave):
     H = MINOR
     u = np.resize(U_MINOR, len(H))
     n1 = len(H) // 2
-    s = slave()
+    s = any_slave()
     s.run(STEP, H=H[:n1], u_d=u[:n1])
     t0 = s.t
-    st = s.fmu.getFMUstate()
-    blob = s.fmu.serializeFMUstate(st)
-    s.fmu.freeFMUstate(st)
+    st = s.get_state()
+    blob = s.serialize(st)
+    s.free_state(st)
     assert isinstance(blob, (bytes, bytearray)) and len(blob) > 0
     vA, MA = s.run(STEP, H=H[n1:], u_d=u[n1:])
     # into the same instance
-    st2 = s.fmu.deSerializeFMUstate(blob)
-    s.fmu.setFMUstate(st2)
-    s.fmu.freeFMUstate(st2)
+    st2 = s.deserialize(blob)
+    s.set_state(st2)
+    s.free_state(st2)
     s.t = t0
     vB, MB = s.run(STEP, H=H[n1:], u_d=u[n1:])
     assert np.array_equal(MA, MB) and np.array_equal(vA, vB)
     # into a fresh instance
-    s2 = slave()
-    st3 = s2.fmu.deSerializeFMUstate(blob)
-    s2.fmu.setFMUstate(st3)
-    s2.fmu.freeFMUstate(st3)
+    s2 = any_slave()
+    st3 = s2.deserialize(blob)
+    s2.set_state(st3)
+    s2.free_state(st3)
     s2.t = t0
     vC, MC = s2.run(STEP, H=H[n1:], u_d=u[n1:])
     assert np.array_equal(MA, MC) and np.array_equal(vA, vC)
     # a corrupted blob is refused, not silently accepted
     with pytest.raises(Exception):
-        s2.fmu.deSerializeFMUstate(bytes(blob[: len(blob) // 2]))
+        s2.deserialize(bytes(blob[: len(blob) // 2]))
     s.log.assert_clean()
 
 
@@ -450,10 +450,10 @@ def test_output_derivative_after_step(slave):
         f"dM/dt after a step with dH/dt = {rate}: got {dM}, expected F*dH/dt = {F * rate}")
 
 
-def test_directional_derivatives(slave, record_err):
+def test_directional_derivatives(any_slave, record_err):
     """dM/dH and dv/du_d at the committed state, in the direction of the last
     motion, against finite differences of the reference."""
-    s = slave()
+    s = any_slave()
     fm = R.ForwardModel(R.PAPER, "ising")
     im = R.InverseModel(R.PAPER, "ising")
     u_path = legs(0.0, 5e5, -1e5, 4e5, 3.5e5, n=6)
@@ -465,8 +465,8 @@ def test_directional_derivatives(slave, record_err):
         s.step(STEP)
         fm.step(H)
         im.step(u)
-        dMdH = s.fmu.getDirectionalDerivative([4], [2], [1.0])[0]
-        dvdu = s.fmu.getDirectionalDerivative([3], [1], [1.0])[0]
+        dMdH = s.directional([4], [2], [1.0])[0]
+        dvdu = s.directional([3], [1], [1.0])[0]
         F = _fd_forward(fm, np.sign(H - prev_H))
         Fi = _fd_forward(im.fm, np.sign(u - prev_u))
         r1 = abs(dMdH - F) / F
@@ -476,6 +476,6 @@ def test_directional_derivatives(slave, record_err):
         assert r2 < 1e-4, f"u_d={u}: dv/du_d {dvdu} vs {1 / Fi}"
         prev_H, prev_u = H, u
     # linearity in the seed
-    assert s.fmu.getDirectionalDerivative([4], [2], [2.0])[0] == pytest.approx(2 * dMdH, rel=1e-12)
+    assert s.directional([4], [2], [2.0])[0] == pytest.approx(2 * dMdH, rel=1e-12)
     record_err("max_rel_err", worst)
     s.log.assert_clean()
