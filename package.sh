@@ -6,8 +6,8 @@
 #
 #   ./package.sh [--params PARAMS.json] [--output FILE.fmu] [--host-only]
 #
-# --output FILE.fmu  also copies the FMI 2.0 FMU there, and the FMI 3.0 one
-#                    next to it as FILE-fmi3.fmu
+# --output FILE.fmu  writes the FMI 2.0 FMU there instead, and the FMI 3.0 one
+#                    next to it as FILE-fmi3.fmu (target/fmu/ is left as it was)
 #   ./package.sh [PARAMS.json]            (same as --params)
 #
 # Platforms (binaries/<folder>/ of the FMU), each a cdylib built alone so that
@@ -84,11 +84,18 @@ fi
 # The report figures made by scripts/main.sh, when the checkout has them.
 FIGURES=()
 [[ -d docs/figures ]] && FIGURES=(--figures docs/figures)
+FMU2="$OUT/JilesAtherton.fmu"
+FMU3="$OUT/JilesAtherton-fmi3.fmu"
+if [[ -n "$OUTPUT" ]]; then
+  mkdir -p "$(dirname "$OUTPUT")"
+  FMU2="$OUTPUT"
+  FMU3="${OUTPUT%.fmu}-fmi3.fmu"
+fi
 for version in 2 3; do
   if [[ $version == 2 ]]; then
-    binaries=("${BINARIES[@]}") fmu="$OUT/JilesAtherton.fmu"
+    binaries=("${BINARIES[@]}") fmu="$FMU2"
   else
-    binaries=("${BINARIES3[@]}") fmu="$OUT/JilesAtherton-fmi3.fmu"
+    binaries=("${BINARIES3[@]}") fmu="$FMU3"
   fi
   "$PACKAGER" fmu \
     --xml "$STAGE/modelDescription.xml" \
@@ -99,11 +106,4 @@ for version in 2 3; do
     --out "$fmu"
   echo "package.sh: FMI $version.0: $fmu, platforms: $(printf '%s ' "${binaries[@]}" | sed 's/--binary //g; s/=[^ ]*//g')" >&2
 done
-if [[ -n "$OUTPUT" ]]; then
-  mkdir -p "$(dirname "$OUTPUT")"
-  cp "$OUT/JilesAtherton.fmu" "$OUTPUT"
-  cp "$OUT/JilesAtherton-fmi3.fmu" "${OUTPUT%.fmu}-fmi3.fmu"
-  echo "$OUTPUT"
-else
-  echo "$OUT/JilesAtherton.fmu"
-fi
+echo "$FMU2"

@@ -7,11 +7,13 @@
 #      references, the FMI layer through its C ABI, the fitter
 #   3. the abuse checks (tests/abuse/run.sh): bad-input matrix, memory,
 #      concurrency, 10^7-step endurance in release
-#   4. packaging (package.sh), the C harness against the official FMI 2.0
-#      headers under valgrind, and FMPy instantiate/step/free cycles under
-#      valgrind
-#   5. the Python suite (pytest) on the packaged FMU: fmpy validate, fmutool,
-#      results against the independent Python reference, importers
+#   4. packaging (package.sh: both FMUs, every platform), the C harness
+#      against the official FMI 2.0 and 3.0 headers under valgrind, and FMPy
+#      instantiate/step/free cycles under valgrind
+#   5. the Python suite (pytest) on the packaged FMUs: fmpy validate, fmutool,
+#      results against the independent Python reference, FMI 2.0 against 3.0,
+#      importers, every platform's library run on its platform, the README's
+#      snippet and commands
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -36,7 +38,7 @@ tests/abuse/run.sh
 step "package the FMU"
 ./package.sh
 
-step "C harness under valgrind"
+step "C harness under valgrind, both ABIs"
 tests/c/run.sh
 
 step "the FMU in FMPy under valgrind"

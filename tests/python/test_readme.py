@@ -1,0 +1,81 @@
+"""The README as a new user runs it: its FMPy snippet and its ja-fit commands,
+taken from README.md as they are written, run in the repository, and what they
+print or write checked, so that the README cannot drift from the product."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+from conftest import REPO
+
+README = REPO / "README.md"
+
+
+def section(title: str) -> str:
+    text = README.read_text()
+    start = text.index(title)
+    end = text.find("\n## ", start + len(title))
+    return text[start:] if end < 0 else text[start:end]
+
+
+def test_the_first_example_runs_as_written_and_prints_what_the_readme_promises(fmu_path):
+    sec = section("## Using the FMU from FMPy")
+    code = re.search(r"```python\n(.*?)```", sec, re.S).group(1)
+    r = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
+                       timeout=300)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out
+    assert "Warning" not in out and "warning" not in out, out
+    m = re.fullmatch(r"(\d+) rows, max \|M - u_d\| = ([0-9.]+) A/m \(([0-9.e+-]+) of the amplitude\)\n",
+                     r.stdout)
+    assert m, r.stdout
+    rows, err = int(m.group(1)), float(m.group(2))
+    assert rows == 2001  # 2 s at the 1 ms communication step, both ends included
+    assert err < 0.1  # A/m: within 1e-7 of the amplitude
+    # The line the README says it prints is the line it prints.
+    promised = re.search(r"It prints `([^`]*)`", sec).group(1)
+    assert r.stdout.strip() == promised
+
+
+def test_the_fit_commands_run_as_written(fmu_path, tmp_path):
+    """ja-fit on the measured ferrite loops, then an FMU packaged with the
+    fitted start values: both commands of the README, in the repository.
+    They write ferrite.json, ferrite.png, ferrite.fmu and ferrite-fmi3.fmu
+    there, which are removed again; target/fmu is left alone."""
+    sec = section("## Fitting your own actuator")
+    block = re.search(r"\n\n((?:    .*\n)+)", sec).group(1)
+    commands = [c.strip() for c in re.sub(r"\\\n\s*", " ", block).splitlines() if c.strip()]
+    assert commands[0].startswith("cargo run --release -p ja-fit --")
+    assert commands[1].startswith("./package.sh --params ferrite.json")
+    made = [REPO / n for n in ("ferrite.json", "ferrite.png", "ferrite.fmu", "ferrite-fmi3.fmu")]
+    before = fmu_path.read_bytes()
+    try:
+        for c in commands:
+            r = subprocess.run(["bash", "-c", c], cwd=REPO, capture_output=True, text=True,
+                               timeout=1800)
+            assert r.returncode == 0, f"{c}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}"
+        for f in made:
+            assert f.is_file() and f.stat().st_size > 0, f
+        import json
+
+        fitted = json.loads((REPO / "ferrite.json").read_text())
+        assert fitted["anhysteretic"] == "Ising"
+        assert all(e["nrms"] < 0.03 for e in fitted["errors"]["loops"])
+        from fmpy import read_model_description
+
+        for fmu in made[2:]:
+            md = read_model_description(str(fmu))
+            starts = {v.name: v.start for v in md.modelVariables}
+            for name in ("Ms", "a", "alpha", "k", "c"):
+                assert float(starts[name]) == pytest.approx(fitted[name], rel=1e-15), (fmu, name)
+            with zipfile.ZipFile(fmu) as z:
+                assert any(n.startswith("binaries/") for n in z.namelist())
+        assert fmu_path.read_bytes() == before, "packaging with --output changed target/fmu"
+    finally:
+        for f in made:
+            f.unlink(missing_ok=True)
