@@ -1,14 +1,24 @@
 //! Anhysteretic magnetization curves, normalized: `Man = Ms * f(z)`, `z = He / a`.
 
+use crate::anisotropic::anisotropic;
 use serde::{Deserialize, Serialize};
 
 /// Which anhysteretic function the model uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+///
+/// A curve is a function of `z = He/a` alone: the anisotropic one carries its
+/// shape in dimensionless form, `beta = K_an*cos(2 psi)/(mu0*Ms*a)`, the only
+/// combination of K_an and psi it depends on (docs/anisotropic.md); build it
+/// from the physical parameters with [`crate::Anisotropy::curve`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Curve {
     /// Ising spin relation, `f(z) = tanh(z)` (paper eq. 2).
     Ising,
     /// Langevin function, `f(z) = coth(z) - 1/z` (paper eq. 1).
     Langevin,
+    /// The anisotropic energy average of Ramesh, Jiles and Bi mixed with the
+    /// Langevin function: `f = t*f_an(z; beta) + (1 - t)*L(z)`, `0 <= t <= 1`
+    /// (t = 1 the pure anisotropic form). beta = 0 is the Langevin curve exactly.
+    Anisotropic { beta: f64, t: f64 },
 }
 
 /// Value and slope of a normalized curve at one point.
@@ -27,6 +37,7 @@ impl Curve {
         match self {
             Curve::Ising => ising(z),
             Curve::Langevin => langevin(z),
+            Curve::Anisotropic { beta, t } => mixed(z, beta, t),
         }
     }
 
@@ -35,6 +46,8 @@ impl Curve {
         match self {
             Curve::Ising => 1.0,
             Curve::Langevin => 1.0 / 3.0,
+            // Var(x) is largest at z = 0 for every beta (docs/anisotropic.md).
+            Curve::Anisotropic { .. } => self.eval(0.0).slope,
         }
     }
 
@@ -45,8 +58,70 @@ impl Curve {
         match self {
             Curve::Ising => y.atanh(),
             Curve::Langevin => langevin_inverse(y),
+            Curve::Anisotropic { .. } => monotone_inverse(self, y),
         }
     }
+}
+
+/// The mixed anisotropic curve; the pure Langevin function where it reduces
+/// to it (beta = 0 or t = 0), bit for bit.
+#[inline]
+fn mixed(z: f64, beta: f64, t: f64) -> CurvePoint {
+    if beta == 0.0 || t == 0.0 {
+        return langevin(z);
+    }
+    let an = anisotropic(z, beta);
+    if t == 1.0 {
+        return an;
+    }
+    let iso = langevin(z);
+    CurvePoint {
+        value: t * an.value + (1.0 - t) * iso.value,
+        slope: t * an.slope + (1.0 - t) * iso.slope,
+    }
+}
+
+/// Solves `f(z) = y` for an odd, increasing `f` by Newton's method kept inside
+/// a bracket (bisection where Newton would leave it); returns the iterate
+/// with the smallest miss.
+fn monotone_inverse(curve: Curve, y: f64) -> f64 {
+    if y == 0.0 {
+        return 0.0;
+    }
+    let target = y.abs();
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    while curve.eval(hi).value < target && hi < 1e300 {
+        lo = hi;
+        hi *= 2.0;
+    }
+    let mut z = 0.5 * (lo + hi);
+    let mut best = (f64::INFINITY, z);
+    for _ in 0..200 {
+        let p = curve.eval(z);
+        let miss = p.value - target;
+        if miss.abs() < best.0 {
+            best = (miss.abs(), z);
+        }
+        if miss == 0.0 {
+            break;
+        }
+        if miss > 0.0 {
+            hi = z;
+        } else {
+            lo = z;
+        }
+        let newton = z - miss / p.slope;
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if next == z || hi - lo <= f64::EPSILON * hi {
+            break;
+        }
+        z = next;
+    }
+    best.1.copysign(y)
 }
 
 /// `(e, 1 - e)` with `e = exp(-2|z|)`, each to full relative precision, from

@@ -1,6 +1,9 @@
 //! The hysteresis model: pure, safe Rust with no knowledge of FMI.
 //!
-//! * [`anhysteretic`]: the Ising and Langevin curves.
+//! * [`anhysteretic`]: the Ising, Langevin and anisotropic curves.
+//! * [`anisotropic`]: the anisotropic energy average and its quadrature;
+//!   [`anisotropy`]: its physical parameters K_an, psi, t.
+//! * [`gauss`]: the Gauss-Legendre and Gauss-Laguerre rules it uses.
 //! * [`params`]: the five parameters, validated.
 //! * [`susceptibility`]: `F(H, M; delta)` of MODEL.md, with the pole rule.
 //! * [`integrator`]: the adaptive Dormand-Prince path integrator with switch location.
@@ -8,7 +11,10 @@
 //! * [`roots`]: the bracketed root finder both of them use.
 
 pub mod anhysteretic;
+pub mod anisotropic;
+pub mod anisotropy;
 pub mod forward;
+pub mod gauss;
 pub mod integrator;
 pub mod inverse;
 pub mod params;
@@ -17,6 +23,7 @@ pub mod sampling;
 pub mod susceptibility;
 
 pub use anhysteretic::Curve;
+pub use anisotropy::{Anisotropy, MU0};
 pub use forward::{Forward, ForwardEval};
 pub use integrator::PathError;
 pub use inverse::{Inverse, InverseEval};

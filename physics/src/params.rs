@@ -46,6 +46,12 @@ pub enum ParamName {
     C,
     /// The compensator's field limit.
     FieldLimit,
+    /// Anisotropy energy density of the anisotropic curve.
+    KAn,
+    /// Easy-axis angle of the anisotropic curve.
+    Psi,
+    /// Anisotropic fraction of the mixed curve.
+    T,
 }
 
 impl ParamName {
@@ -57,6 +63,9 @@ impl ParamName {
             ParamName::K => "k",
             ParamName::C => "c",
             ParamName::FieldLimit => "v_max",
+            ParamName::KAn => "K_an",
+            ParamName::Psi => "psi",
+            ParamName::T => "t",
         }
     }
 }
@@ -85,8 +94,8 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 impl Params {
-    /// Checks every range of MODEL.md. `alpha` is checked against the curve
-    /// because the single-valuedness bound differs between Ising and Langevin.
+    /// Checks every range of MODEL.md (and docs/anisotropic.md). `alpha` is
+    /// checked against the curve because the single-valuedness bound depends on it.
     pub fn new(raw: RawParams, curve: Curve) -> Result<Params, ParamError> {
         let err = |name, value, condition| {
             Err(ParamError {
@@ -110,11 +119,22 @@ impl Params {
         if !raw.alpha.is_finite() {
             return err(ParamName::Alpha, raw.alpha, "alpha finite");
         }
+        if let Curve::Anisotropic { beta, t } = curve {
+            if !beta.is_finite() {
+                return err(ParamName::KAn, beta, "beta = K_an*cos(2 psi)/(mu0*Ms*a) finite");
+            }
+            if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
+                return err(ParamName::T, t, "0 <= t <= 1");
+            }
+        }
         // Single-valued anhysteretic: alpha * max slope of Man(He) < 1.
         if raw.alpha * raw.ms * curve.max_slope() / raw.a >= 1.0 {
             let condition = match curve {
                 Curve::Ising => "alpha*Ms/a < 1 (Ising)",
                 Curve::Langevin => "alpha*Ms/(3a) < 1 (Langevin)",
+                Curve::Anisotropic { .. } => {
+                    "alpha*Ms*(t*f_an'(0) + (1-t)/3)/a < 1 (anisotropic)"
+                }
             };
             return err(ParamName::Alpha, raw.alpha, condition);
         }

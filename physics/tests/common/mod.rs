@@ -1,8 +1,11 @@
-//! Test support: the independent uncondensed reference model and field paths.
+//! Test support: the independent uncondensed reference model, the energy
+//! average of the anisotropic curve, and field paths.
 #![allow(dead_code)]
 
+pub mod energy_average;
 pub mod uncondensed;
 
+#[allow(unused_imports)]
 pub use ja_physics::sampling::piecewise;
 
 /// Major loop from the demagnetized state with nested minor loops (A/m).
