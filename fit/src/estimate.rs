@@ -149,10 +149,32 @@ pub const ALPHA_FRACTIONS: [f64; 8] = [0.3, 0.6, 0.8, 0.9, 0.95, 0.98, 0.99, 0.9
 /// Multiples of max|M| tried as Ms.
 pub const MS_FACTORS: [f64; 3] = [1.02, 1.2, 1.5];
 
+/// Anisotropy ratios beta tried as starting points of the anisotropic curve:
+/// hard and easy axes, from nearly isotropic to strongly anisotropic.
+pub const BETAS: [f64; 6] = [-30.0, -8.0, -2.0, 2.0, 8.0, 30.0];
+/// Anisotropic fractions t tried for the mixed curve.
+pub const FRACTIONS: [f64; 2] = [0.3, 0.7];
+
+/// The curves of the family of `coords` the starting points are built on.
+fn candidate_curves(coords: &Coordinates) -> Vec<Curve> {
+    match coords.curve {
+        Curve::Anisotropic { t, .. } => {
+            let fractions: &[f64] = if t < 1.0 { &FRACTIONS } else { &[1.0] };
+            BETAS
+                .iter()
+                .flat_map(|&beta| fractions.iter().map(move |&t| Curve::Anisotropic { beta, t }))
+                .collect()
+        }
+        other => vec![other],
+    }
+}
+
 /// Candidate starting points for the fit of these loops: features of the
 /// loop of largest field amplitude, crossed with a grid of alpha fractions,
-/// Ms factors (unless Ms is fixed) and c values.
-pub fn starting_points(loops: &[Loop], coords: &Coordinates) -> Vec<RawParams> {
+/// Ms factors (unless Ms is fixed) and c values, for each candidate curve
+/// (one for Ising and Langevin; a grid of beta, and of t if mixed, for the
+/// anisotropic family, with fewer c values).
+pub fn starting_points(loops: &[Loop], coords: &Coordinates) -> Vec<(RawParams, Curve)> {
     let Some(big) = loops
         .iter()
         .max_by(|p, q| p.h_scale().total_cmp(&q.h_scale()))
@@ -160,7 +182,6 @@ pub fn starting_points(loops: &[Loop], coords: &Coordinates) -> Vec<RawParams> {
         return Vec::new();
     };
     let f = features(big);
-    let s = coords.curve.max_slope();
     // c: the reversible share of the slope at the tip.
     let c0 = finite_or(f.chi_rev / f.chi_tip, 0.2).clamp(0.02, 0.9);
     let chi_an = finite_or(f.chi_an, f.m_max / f.h_max);
@@ -168,15 +189,24 @@ pub fn starting_points(loops: &[Loop], coords: &Coordinates) -> Vec<RawParams> {
         Some(ms) => vec![ms],
         None => MS_FACTORS.iter().map(|x| x * f.m_max).collect(),
     };
+    let curves = candidate_curves(coords);
+    let c_list: &[f64] = if curves.len() > 1 {
+        &[c0, 0.4]
+    } else {
+        &[c0, 0.1, 0.4, 0.8]
+    };
     let mut out = Vec::new();
-    for &ms in &ms_list {
-        for &frac in &ALPHA_FRACTIONS {
-            // Slope of the anhysteretic at 0 with feedback: (Ms*s/a)/(1-frac).
-            let a = ms * s / (chi_an * (1.0 - frac));
-            let alpha = frac * a / (ms * s);
-            for c in [c0, 0.1, 0.4, 0.8] {
-                let k = k_from_coercivity(&f, ms, a, alpha, c, coords.curve);
-                out.push(RawParams { ms, a, alpha, k, c });
+    for &curve in &curves {
+        let s = curve.max_slope();
+        for &ms in &ms_list {
+            for &frac in &ALPHA_FRACTIONS {
+                // Slope of the anhysteretic at 0 with feedback: (Ms*s/a)/(1-frac).
+                let a = ms * s / (chi_an * (1.0 - frac));
+                let alpha = frac * a / (ms * s);
+                for &c in c_list {
+                    let k = k_from_coercivity(&f, ms, a, alpha, c, curve);
+                    out.push((RawParams { ms, a, alpha, k, c }, curve));
+                }
             }
         }
     }

@@ -15,4 +15,4 @@ pub mod simulate;
 
 pub use data::{load_csv, load_reader, DataError, LoadOptions, Loop, LoopSplit, Response};
 pub use optimize::{evaluate, fit, FitError, FitOptions, FitResult, Progress};
-pub use simulate::{nrms, simulate_loop, Coordinates, FIT_TOLERANCE};
+pub use simulate::{anisotropic_family, nrms, simulate_loop, Coordinates, FIT_TOLERANCE};

@@ -13,6 +13,10 @@ use std::time::Duration;
 enum CurveArg {
     Ising,
     Langevin,
+    /// The anisotropic energy average (K_an, psi).
+    Anisotropic,
+    /// Anisotropic mixed with Langevin (K_an, psi, t).
+    Mixed,
 }
 
 /// Fit Jiles-Atherton parameters (Ms, a, alpha, k, c) to measured hysteresis loops.
@@ -155,6 +159,8 @@ fn run(cli: Cli) -> Result<(), String> {
     let curve = match cli.curve {
         CurveArg::Ising => Curve::Ising,
         CurveArg::Langevin => Curve::Langevin,
+        CurveArg::Anisotropic => ja_fit::anisotropic_family(false),
+        CurveArg::Mixed => ja_fit::anisotropic_family(true),
     };
     let mut fo = FitOptions::new(curve);
     fo.fixed_ms = cli.fix_ms;
@@ -172,6 +178,11 @@ fn run(cli: Cli) -> Result<(), String> {
             l.m.len(),
             100.0 * e
         );
+    }
+    if let Some((k_an, psi, t, beta)) =
+        report::anisotropy_of(result.curve, result.params.ms, result.params.a)
+    {
+        eprintln!("anisotropy: K_an {k_an:.4e} J/m^3, psi {psi:.4} rad, t {t:.4} (beta {beta:.4})");
     }
     eprintln!(
         "overall NRMS {:.3}% ({} simulations, {:.2} s)",
@@ -208,7 +219,7 @@ fn run(cli: Cli) -> Result<(), String> {
             cli.input
                 .file_name()
                 .map_or(input.clone(), |n| n.to_string_lossy().into_owned()),
-            report::curve_name(curve)
+            report::curve_name(result.curve)
         );
         report::plot_png(png, &loops, &result, &title)?;
     }

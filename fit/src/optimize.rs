@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 /// What to fit and how hard to try.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitOptions {
+    /// The curve family (see [`crate::simulate::Coordinates`]).
     pub curve: Curve,
     /// Fixed Ms, A/m; `None` fits it.
     pub fixed_ms: Option<f64>,
@@ -54,6 +55,7 @@ pub struct Progress {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitResult {
     pub params: RawParams,
+    /// The fitted curve (with its beta and t if anisotropic).
     pub curve: Curve,
     /// Ms was fixed, not fitted.
     pub ms_fixed: bool,
@@ -198,8 +200,8 @@ pub fn fit(
 
     // Screening: one evaluation per candidate; keep the best distinct ones.
     let mut scored: Vec<(f64, Vec<f64>)> = Vec::new();
-    for p in starting_points(loops, &coords) {
-        let x = coords.from_raw(&p);
+    for (p, curve) in starting_points(loops, &coords) {
+        let x = coords.from_start(&p, curve);
         evaluations += 1;
         if let Some(r) = target.residuals(&x) {
             let c = cost(&r);
@@ -275,7 +277,7 @@ pub fn fit(
         return Err(FitError::NoStart);
     };
     let params = coords.to_raw(&x);
-    let mut result = evaluate(loops, params, opts.curve).map_err(FitError::Final)?;
+    let mut result = evaluate(loops, params, coords.curve_at(&x)).map_err(FitError::Final)?;
     result.ms_fixed = opts.fixed_ms.is_some();
     result.evaluations = evaluations;
     result.seconds = t0.elapsed().as_secs_f64();

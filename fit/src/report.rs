@@ -2,7 +2,7 @@
 
 use crate::data::Loop;
 use crate::optimize::FitResult;
-use ja_physics::Curve;
+use ja_physics::{Curve, MU0};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -11,11 +11,32 @@ pub fn curve_name(curve: Curve) -> &'static str {
     match curve {
         Curve::Ising => "Ising",
         Curve::Langevin => "Langevin",
+        Curve::Anisotropic { t, .. } if t < 1.0 => "Mixed",
+        Curve::Anisotropic { .. } => "Anisotropic",
+    }
+}
+
+/// The physical anisotropy of a fitted curve: `(K_an, psi, t, beta)`. Only
+/// `K_an*cos(2 psi)` is determined (docs/anisotropic.md), so the angle is
+/// reported on an axis: psi = 0 (easy axis along the field) for beta >= 0,
+/// psi = pi/2 (across it) for beta < 0, with `K_an = |beta|*mu0*Ms*a`.
+pub fn anisotropy_of(curve: Curve, ms: f64, a: f64) -> Option<(f64, f64, f64, f64)> {
+    match curve {
+        Curve::Anisotropic { beta, t } => {
+            let psi = if beta >= 0.0 {
+                0.0
+            } else {
+                std::f64::consts::FRAC_PI_2
+            };
+            Some((beta.abs() * MU0 * ms * a, psi, t, beta))
+        }
+        _ => None,
     }
 }
 
 /// The parameter file: top-level keys `Ms, a, alpha, k, c, anhysteretic` (what
-/// the FMU packager reads), plus `errors` (normalized RMS per loop and
+/// the FMU packager reads), for the anisotropic curve also `K_an, psi, t` and
+/// the dimensionless `beta`, plus `errors` (normalized RMS per loop and
 /// overall) and `fit` (how it was obtained).
 pub fn to_json(result: &FitResult, loops: &[Loop], input: Option<&str>) -> Value {
     let p = &result.params;
@@ -24,7 +45,7 @@ pub fn to_json(result: &FitResult, loops: &[Loop], input: Option<&str>) -> Value
         .zip(&result.nrms)
         .map(|(l, e)| json!({"loop": l.id, "points": l.m.len(), "nrms": e}))
         .collect();
-    json!({
+    let mut out = json!({
         "Ms": p.ms,
         "a": p.a,
         "alpha": p.alpha,
@@ -42,7 +63,17 @@ pub fn to_json(result: &FitResult, loops: &[Loop], input: Option<&str>) -> Value
             "evaluations": result.evaluations,
             "seconds": result.seconds,
         },
-    })
+    });
+    if let (Some((k_an, psi, t, beta)), Some(map)) = (
+        anisotropy_of(result.curve, p.ms, p.a),
+        out.as_object_mut(),
+    ) {
+        map.insert("K_an".into(), json!(k_an));
+        map.insert("psi".into(), json!(psi));
+        map.insert("t".into(), json!(t));
+        map.insert("beta".into(), json!(beta));
+    }
+    out
 }
 
 const FONT: &str = "sans-serif";

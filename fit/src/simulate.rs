@@ -54,16 +54,34 @@ pub fn nrms(data: &Loop, fit: &[f64]) -> f64 {
 ///
 /// * `Ms = exp(x)` (absent when Ms is fixed), `a = exp(x)`, `k = exp(x)`;
 /// * `alpha = f * a / (Ms * s)` with `f = logistic(x)` in (0, 1) the fraction of
-///   the single-valuedness bound (`s` = 1 Ising, 1/3 Langevin);
-/// * `c = logistic(x)` in (0, 1).
+///   the single-valuedness bound (`s` the largest slope of the curve: 1 Ising,
+///   1/3 Langevin, `t*f_an'(0) + (1-t)/3` anisotropic);
+/// * `c = logistic(x)` in (0, 1);
+/// * for the anisotropic curve, `beta = sinh(x)` (linear near the isotropic
+///   beta = 0, logarithmic for strong anisotropy), and for the mixed one also
+///   `t = logistic(x)`.
 ///
 /// Every `x` maps to a valid parameter set, so the bounds hold without a
 /// constrained optimizer, and relative changes of the positive parameters are
 /// on one scale.
+///
+/// `curve` names the family: `Ising`, `Langevin`, or `Anisotropic` with
+/// `t = 1` (pure, t not fitted) or `t < 1` (mixed, t fitted); the `beta` and
+/// `t` values it carries are only the defaults of [`Coordinates::from_raw`]
+/// (see [`anisotropic_family`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coordinates {
     pub curve: Curve,
     pub fixed_ms: Option<f64>,
+}
+
+/// The anisotropic family for [`Coordinates`] and `FitOptions`: pure
+/// (`mixed = false`, t = 1) or mixed with the Langevin curve (t fitted).
+pub fn anisotropic_family(mixed: bool) -> Curve {
+    Curve::Anisotropic {
+        beta: 0.0,
+        t: if mixed { 0.5 } else { 1.0 },
+    }
 }
 
 /// Keeps logistic values off 0 and 1 so the parameters stay strictly valid.
@@ -83,13 +101,48 @@ fn exp_clamped(x: f64) -> f64 {
     x.clamp(-60.0, 60.0).exp()
 }
 
+/// Largest |beta| the search evaluates: beyond it the curve is its Ising
+/// (beta -> +inf) or linear (beta -> -inf) limit to far below any fit error.
+const BETA_MAX: f64 = 1e6;
+
 impl Coordinates {
-    /// Number of fitted coordinates: 5, or 4 with Ms fixed.
-    pub fn dim(&self) -> usize {
+    /// Coordinates of the five parameters: 5, or 4 with Ms fixed.
+    fn base_dim(&self) -> usize {
         if self.fixed_ms.is_some() {
             4
         } else {
             5
+        }
+    }
+
+    /// Whether the anisotropic fraction t is fitted.
+    fn mixed(&self) -> bool {
+        matches!(self.curve, Curve::Anisotropic { t, .. } if t < 1.0)
+    }
+
+    /// Number of fitted coordinates: the five parameters (4 with Ms fixed),
+    /// plus beta for the anisotropic curve and t for the mixed one.
+    pub fn dim(&self) -> usize {
+        match self.curve {
+            Curve::Anisotropic { .. } => self.base_dim() + 1 + usize::from(self.mixed()),
+            _ => self.base_dim(),
+        }
+    }
+
+    /// The curve of a coordinate vector (the family itself if isotropic).
+    pub fn curve_at(&self, x: &[f64]) -> Curve {
+        match self.curve {
+            Curve::Anisotropic { .. } => {
+                let i = self.base_dim();
+                let beta = x.get(i).map_or(0.0, |v| v.sinh().clamp(-BETA_MAX, BETA_MAX));
+                let t = if self.mixed() {
+                    x.get(i + 1).map_or(0.5, |&v| logistic(v))
+                } else {
+                    1.0
+                };
+                Curve::Anisotropic { beta, t }
+            }
+            other => other,
         }
     }
 
@@ -106,28 +159,40 @@ impl Coordinates {
         RawParams {
             ms,
             a,
-            alpha: frac * a / (ms * self.curve.max_slope()),
+            alpha: frac * a / (ms * self.curve_at(x).max_slope()),
             k,
             c,
         }
     }
 
-    /// Coordinates of a parameter set (alpha <= 0 and c = 0 map near the edge).
+    /// Coordinates of a parameter set with the family's default curve (alpha
+    /// <= 0 and c = 0 map near the edge).
     pub fn from_raw(&self, p: &RawParams) -> Vec<f64> {
+        self.from_start(p, self.curve)
+    }
+
+    /// Coordinates of a parameter set together with a curve of the family.
+    pub fn from_start(&self, p: &RawParams, curve: Curve) -> Vec<f64> {
         let ms = self.fixed_ms.unwrap_or(p.ms);
-        let frac = p.alpha * ms * self.curve.max_slope() / p.a;
-        let mut x = Vec::with_capacity(5);
+        let frac = p.alpha * ms * curve.max_slope() / p.a;
+        let mut x = Vec::with_capacity(self.dim());
         if self.fixed_ms.is_none() {
             x.push(ms.ln());
         }
         x.extend([p.a.ln(), logit(frac), p.k.ln(), logit(p.c)]);
+        if let (Curve::Anisotropic { .. }, Curve::Anisotropic { beta, t }) = (self.curve, curve) {
+            x.push(beta.asinh());
+            if self.mixed() {
+                x.push(logit(t));
+            }
+        }
         x
     }
 
     /// The model of a coordinate vector; `None` if it is not valid (cannot
     /// happen for finite coordinates, but rounding is not trusted).
     pub fn model(&self, x: &[f64]) -> Option<Model> {
-        Model::new(self.to_raw(x), self.curve).ok()
+        Model::new(self.to_raw(x), self.curve_at(x)).ok()
     }
 }
 

@@ -71,6 +71,10 @@ pub fn load(json: &str) -> Result<Starts, String> {
         let item = match c {
             Curve::Ising => "1",
             Curve::Langevin => "2",
+            // Not produced by the parse above: the FMU does not offer it.
+            Curve::Anisotropic { .. } => {
+                return Err("the anisotropic curve is not offered by this FMU".into())
+            }
         };
         starts.push(("anhysteretic", item.to_string()));
     }

@@ -113,10 +113,13 @@ fn curve_of(item: i32) -> Option<Curve> {
     }
 }
 
-fn item_of(curve: Curve) -> i32 {
+/// The enumeration item of a curve; the anisotropic curve has none (this FMU
+/// does not offer it), so it never reaches a model here.
+fn item_of(curve: Curve) -> Option<i32> {
     match curve {
-        Curve::Ising => items::ANHYSTERETIC_ISING,
-        Curve::Langevin => items::ANHYSTERETIC_LANGEVIN,
+        Curve::Ising => Some(items::ANHYSTERETIC_ISING),
+        Curve::Langevin => Some(items::ANHYSTERETIC_LANGEVIN),
+        Curve::Anisotropic { .. } => None,
     }
 }
 
@@ -376,7 +379,8 @@ impl Simulation {
 
     pub fn get_integer(&self, r: u32) -> Result<i32, String> {
         match r {
-            vr::ANHYSTERETIC => Ok(item_of(self.model.curve)),
+            vr::ANHYSTERETIC => item_of(self.model.curve)
+                .ok_or_else(|| "the anisotropic curve is not offered by this FMU".to_string()),
             _ => Err(unknown(r, "Integer or Enumeration")),
         }
     }
@@ -650,6 +654,7 @@ impl Simulation {
     /// guaranteed, since deserialization bypasses the constructors.
     pub fn validate(&self) -> Result<(), String> {
         let check_model = |m: &Model, what: &str| {
+            item_of(m.curve).ok_or_else(|| format!("{what}: unknown anhysteretic curve"))?;
             Model::new(m.params.raw(), m.curve)
                 .map(|_| ())
                 .map_err(|e| format!("{what}: {e}"))
