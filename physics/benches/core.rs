@@ -2,10 +2,15 @@
 //! input (a 1 Hz triangle sampled at 1 kHz, paper parameters), against the
 //! floor: one evaluation of F per sample on the same path.
 //!
+//! The anisotropic curve runs on the same parameters with the anisotropy of
+//! `ANISOTROPIC` (easy and hard axis, pure and mixed); the last table gives
+//! its cost per sample over the Langevin curve's.
+//!
 //! Run: `cargo bench -p ja-physics --bench core`. Prints numbers; asserts nothing.
 
 use ja_physics::{
-    Curve, Direction, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER,
+    Anisotropy, Curve, Direction, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT,
+    DEFAULT_TOLERANCE, PAPER,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -41,6 +46,34 @@ fn best_ns(samples: usize, runs: usize, mut f: impl FnMut() -> f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Anisotropies on the paper's Ms and a (mu0*Ms*a = 1.44e5 J/m^3): |beta| = 3.
+const ANISOTROPIC: [(&str, Anisotropy); 3] = [
+    (
+        "aniso-easy",
+        Anisotropy {
+            k_an: 4.33e5,
+            psi: 0.0,
+            t: 1.0,
+        },
+    ),
+    (
+        "aniso-hard",
+        Anisotropy {
+            k_an: 4.33e5,
+            psi: std::f64::consts::FRAC_PI_2,
+            t: 1.0,
+        },
+    ),
+    (
+        "mixed-0.5",
+        Anisotropy {
+            k_an: 4.33e5,
+            psi: 0.0,
+            t: 0.5,
+        },
+    ),
+];
+
 fn main() {
     let runs = 15;
     println!(
@@ -49,10 +82,21 @@ fn main() {
         PERIODS
     );
     println!(
-        "{:<9} {:<8} {:>8} {:>12} {:>12} {:>8}",
+        "{:<10} {:<8} {:>8} {:>12} {:>12} {:>8}",
         "curve", "operator", "tol", "ns/sample", "floor ns", "ratio"
     );
-    for curve in [Curve::Ising, Curve::Langevin] {
+    let mut curves = vec![
+        ("Ising".to_string(), Curve::Ising),
+        ("Langevin".to_string(), Curve::Langevin),
+    ];
+    for (name, an) in ANISOTROPIC {
+        let curve = an.curve(PAPER.ms, PAPER.a).expect("valid anisotropy");
+        curves.push((name.to_string(), curve));
+    }
+    // (curve, operator, tol) -> ns per sample, for the ratio to Langevin.
+    let mut costs: Vec<(String, &str, f64, f64)> = Vec::new();
+    for (name, curve) in &curves {
+        let curve = *curve;
         let model = Model::new(PAPER, curve).expect("paper parameters are valid");
         let fields = triangle(3e5);
         let demands = triangle(6e5);
@@ -80,14 +124,15 @@ fn main() {
                     .sum()
             });
             println!(
-                "{:<9} {:<8} {:>8.0e} {:>12.1} {:>12.1} {:>8.2}",
-                format!("{curve:?}"),
+                "{:<10} {:<8} {:>8.0e} {:>12.1} {:>12.1} {:>8.2}",
+                name,
                 "forward",
                 tol,
                 forward,
                 floor,
                 forward / floor
             );
+            costs.push((name.clone(), "forward", tol, forward));
 
             let mut inv = Inverse::new(model, tol, DEFAULT_FIELD_LIMIT).expect("valid limit");
             let states: Vec<(f64, f64, Direction)> = demands
@@ -113,14 +158,25 @@ fn main() {
                     .sum()
             });
             println!(
-                "{:<9} {:<8} {:>8.0e} {:>12.1} {:>12.1} {:>8.2}",
-                format!("{curve:?}"),
+                "{:<10} {:<8} {:>8.0e} {:>12.1} {:>12.1} {:>8.2}",
+                name,
                 "inverse",
                 tol,
                 inverse,
                 floor,
                 inverse / floor
             );
+            costs.push((name.clone(), "inverse", tol, inverse));
+        }
+    }
+    println!("\ncost per sample over the Langevin curve's (goal for the anisotropic: <= 5)");
+    for (name, op, tol, ns) in &costs {
+        let langevin = costs
+            .iter()
+            .find(|c| c.0 == "Langevin" && c.1 == *op && c.2 == *tol)
+            .map_or(f64::NAN, |c| c.3);
+        if name != "Langevin" {
+            println!("{name:<10} {op:<8} {tol:>8.0e} {:>8.2}", ns / langevin);
         }
     }
 }

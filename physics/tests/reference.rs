@@ -19,6 +19,12 @@ fn reference(raw: RawParams, curve: Curve, dh: f64) -> Reference {
     let curve = match curve {
         Curve::Ising => RefCurve::Ising,
         Curve::Langevin => RefCurve::Langevin,
+        // beta = kappa*cos(2 psi): on the easy axis kappa = beta.
+        Curve::Anisotropic { beta, t } => RefCurve::Anisotropic {
+            kappa: beta,
+            psi: 0.0,
+            t,
+        },
     };
     Reference::new(
         RefParams {

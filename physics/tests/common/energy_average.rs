@@ -79,6 +79,29 @@ const WG: [f64; 4] = [
     0.417959183673469387755102040816327,
 ];
 
+/// The mean of cos(theta) alone, by the 15-point Kronrod rule on 24 equal
+/// panels of [0, pi]: a fast form for the loop reference, accurate for
+/// moderate fields and anisotropy (checked against [`energy_average`] by the
+/// tests that use it).
+pub fn energy_average_fixed(z: f64, kappa: f64, psi: f64) -> f64 {
+    use std::f64::consts::PI;
+    let u = |th: f64| 2.0 * (0.5 * th).sin().powi(2);
+    let energy = |th: f64| {
+        -z.abs() * u(th) - 0.5 * kappa * ((psi - th).sin().powi(2) + (psi + th).sin().powi(2))
+    };
+    let top = (0..=400)
+        .map(|i| energy(PI * i as f64 / 400.0))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let weight = |th: f64| (energy(th) - top).exp() * th.sin();
+    let (mut norm, mut first) = (0.0, 0.0);
+    for i in 0..24 {
+        let (lo, hi) = (PI * i as f64 / 24.0, PI * (i + 1) as f64 / 24.0);
+        norm += kronrod(&weight, lo, hi).0;
+        first += kronrod(&|th: f64| weight(th) * th.cos(), lo, hi).0;
+    }
+    (first / norm).copysign(z)
+}
+
 fn kronrod(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
     let c = 0.5 * (a + b);
     let h = 0.5 * (b - a);

@@ -5,12 +5,18 @@
 //! point from `M = c*Man(H + alpha*M) + (1-c)*Mirr` (eqs. 4, 5). Integrated by
 //! classical fixed-step RK4 with the dtilde switch located by bisection of the
 //! step length. It shares nothing with the crate except the parameter values
-//! and the Langevin/tanh functions written out again here.
+//! and the Langevin/tanh functions written out again here; the anisotropic
+//! curve is the energy average over the angle of energy_average.rs.
+
+use super::energy_average::energy_average_fixed;
 
 #[derive(Clone, Copy, Debug)]
 pub enum RefCurve {
     Ising,
     Langevin,
+    /// `t*<cos theta> + (1-t)*L(z)` with `kappa = K_an/(mu0 Ms a)` and the
+    /// easy-axis angle psi, as published (Ramesh, Jiles and Bi).
+    Anisotropic { kappa: f64, psi: f64, t: f64 },
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -39,6 +45,9 @@ impl RefParams {
             * match self.curve {
                 RefCurve::Ising => z.tanh(),
                 RefCurve::Langevin => langevin(z),
+                RefCurve::Anisotropic { kappa, psi, t } => {
+                    t * energy_average_fixed(z, kappa, psi) + (1.0 - t) * langevin(z)
+                }
             }
     }
 
