@@ -162,7 +162,11 @@ fn candidate_curves(coords: &Coordinates) -> Vec<Curve> {
             let fractions: &[f64] = if t < 1.0 { &FRACTIONS } else { &[1.0] };
             BETAS
                 .iter()
-                .flat_map(|&beta| fractions.iter().map(move |&t| Curve::Anisotropic { beta, t }))
+                .flat_map(|&beta| {
+                    fractions
+                        .iter()
+                        .map(move |&t| Curve::Anisotropic { beta, t })
+                })
                 .collect()
         }
         other => vec![other],

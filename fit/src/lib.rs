@@ -14,5 +14,5 @@ pub mod report;
 pub mod simulate;
 
 pub use data::{load_csv, load_reader, DataError, LoadOptions, Loop, LoopSplit, Response};
-pub use optimize::{evaluate, fit, FitError, FitOptions, FitResult, Progress};
+pub use optimize::{default_restarts, evaluate, fit, FitError, FitOptions, FitResult, Progress};
 pub use simulate::{anisotropic_family, nrms, simulate_loop, Coordinates, FIT_TOLERANCE};

@@ -54,9 +54,10 @@ struct Cli {
     /// Fix Ms at this value (A/m) instead of fitting it.
     #[arg(long, value_name = "VALUE")]
     fix_ms: Option<f64>,
-    /// Number of starting points of the least-squares fit.
-    #[arg(long, default_value_t = 4)]
-    restarts: usize,
+    /// Number of starting points of the least-squares fit [default: 4; 10
+    /// for anisotropic and mixed].
+    #[arg(long)]
+    restarts: Option<usize>,
     /// Write the parameters and errors as JSON here [default: standard output].
     #[arg(long)]
     output: Option<PathBuf>,
@@ -164,7 +165,9 @@ fn run(cli: Cli) -> Result<(), String> {
     };
     let mut fo = FitOptions::new(curve);
     fo.fixed_ms = cli.fix_ms;
-    fo.restarts = cli.restarts.max(1);
+    if let Some(n) = cli.restarts {
+        fo.restarts = n.max(1);
+    }
 
     let mut bar = LazyBar { bar: None };
     let result = ja_fit::fit(&loops, &fo, &mut |p| bar.update(p));

@@ -26,12 +26,23 @@ pub struct FitOptions {
     pub max_evaluations: usize,
 }
 
+/// Default number of starting points: 4, or 10 for the anisotropic family,
+/// whose loops depend on beta (and t) in ways the loop features do not tell
+/// apart (the M130-27s steel's mixed minimum is found from the 5th-10th best
+/// screened start).
+pub fn default_restarts(curve: Curve) -> usize {
+    match curve {
+        Curve::Anisotropic { .. } => 10,
+        _ => 4,
+    }
+}
+
 impl FitOptions {
     pub fn new(curve: Curve) -> FitOptions {
         FitOptions {
             curve,
             fixed_ms: None,
-            restarts: 4,
+            restarts: default_restarts(curve),
             tolerance: FIT_TOLERANCE,
             max_evaluations: 400,
         }

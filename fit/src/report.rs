@@ -64,10 +64,9 @@ pub fn to_json(result: &FitResult, loops: &[Loop], input: Option<&str>) -> Value
             "seconds": result.seconds,
         },
     });
-    if let (Some((k_an, psi, t, beta)), Some(map)) = (
-        anisotropy_of(result.curve, p.ms, p.a),
-        out.as_object_mut(),
-    ) {
+    if let (Some((k_an, psi, t, beta)), Some(map)) =
+        (anisotropy_of(result.curve, p.ms, p.a), out.as_object_mut())
+    {
         map.insert("K_an".into(), json!(k_an));
         map.insert("psi".into(), json!(psi));
         map.insert("t".into(), json!(t));

@@ -134,7 +134,9 @@ impl Coordinates {
         match self.curve {
             Curve::Anisotropic { .. } => {
                 let i = self.base_dim();
-                let beta = x.get(i).map_or(0.0, |v| v.sinh().clamp(-BETA_MAX, BETA_MAX));
+                let beta = x
+                    .get(i)
+                    .map_or(0.0, |v| v.sinh().clamp(-BETA_MAX, BETA_MAX));
                 let t = if self.mixed() {
                     x.get(i + 1).map_or(0.5, |&v| logistic(v))
                 } else {

@@ -9,8 +9,8 @@
 //! Run: `cargo bench -p ja-physics --bench core`. Prints numbers; asserts nothing.
 
 use ja_physics::{
-    Anisotropy, Curve, Direction, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT,
-    DEFAULT_TOLERANCE, PAPER,
+    Anisotropy, Curve, Direction, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE,
+    PAPER,
 };
 use std::hint::black_box;
 use std::time::Instant;

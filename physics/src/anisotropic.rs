@@ -66,7 +66,10 @@ impl Part {
         Part { w, mean, var }
     }
     fn scaled(self, k: f64) -> Part {
-        Part { w: k * self.w, ..self }
+        Part {
+            w: k * self.w,
+            ..self
+        }
     }
     fn mean_var(self) -> (f64, f64) {
         (self.mean, self.var)
@@ -118,10 +121,7 @@ fn hard_axis(z: f64, b: f64) -> (f64, f64) {
             let upper = ray(q, -b, 1.0, 1.0).scaled((-drop_hi).exp());
             let q_lo = 2.0 * b * (1.0 + vertex);
             let lower = ray(q_lo, -b, -1.0, -1.0).scaled((-drop_lo).exp());
-            return whole
-                .combine(upper, -1.0)
-                .combine(lower, -1.0)
-                .mean_var();
+            return whole.combine(upper, -1.0).combine(lower, -1.0).mean_var();
         }
     } else {
         let slope_at_end = z - 2.0 * b;

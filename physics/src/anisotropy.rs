@@ -74,14 +74,30 @@ mod tests {
     fn each_range_is_refused_with_its_name() {
         let cases = [
             (Anisotropy { k_an: -1.0, ..GOOD }, 1.0, 1.0, ParamName::KAn),
-            (Anisotropy { k_an: f64::NAN, ..GOOD }, 1.0, 1.0, ParamName::KAn),
+            (
+                Anisotropy {
+                    k_an: f64::NAN,
+                    ..GOOD
+                },
+                1.0,
+                1.0,
+                ParamName::KAn,
+            ),
             (Anisotropy { psi: -0.1, ..GOOD }, 1.0, 1.0, ParamName::Psi),
             (Anisotropy { psi: 1.6, ..GOOD }, 1.0, 1.0, ParamName::Psi),
             (Anisotropy { t: 1.01, ..GOOD }, 1.0, 1.0, ParamName::T),
             (Anisotropy { t: -0.0001, ..GOOD }, 1.0, 1.0, ParamName::T),
             (GOOD, 0.0, 1.0, ParamName::Ms),
             (GOOD, 1.0, f64::INFINITY, ParamName::A),
-            (Anisotropy { k_an: 1e300, ..GOOD }, 1e-10, 1e-10, ParamName::KAn),
+            (
+                Anisotropy {
+                    k_an: 1e300,
+                    ..GOOD
+                },
+                1e-10,
+                1e-10,
+                ParamName::KAn,
+            ),
         ];
         for (an, ms, a, name) in cases {
             let e = an.curve(ms, a).unwrap_err();
@@ -103,7 +119,13 @@ mod tests {
         }
         .curve(ms, a)
         .unwrap();
-        assert_eq!(along, Curve::Anisotropic { beta: ratio, t: 0.7 });
+        assert_eq!(
+            along,
+            Curve::Anisotropic {
+                beta: ratio,
+                t: 0.7
+            }
+        );
         match across {
             Curve::Anisotropic { beta, .. } => assert!((beta + ratio).abs() < 1e-15 * ratio),
             other => panic!("{other:?}"),

@@ -121,7 +121,11 @@ impl Params {
         }
         if let Curve::Anisotropic { beta, t } = curve {
             if !beta.is_finite() {
-                return err(ParamName::KAn, beta, "beta = K_an*cos(2 psi)/(mu0*Ms*a) finite");
+                return err(
+                    ParamName::KAn,
+                    beta,
+                    "beta = K_an*cos(2 psi)/(mu0*Ms*a) finite",
+                );
             }
             if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
                 return err(ParamName::T, t, "0 <= t <= 1");
@@ -132,9 +136,7 @@ impl Params {
             let condition = match curve {
                 Curve::Ising => "alpha*Ms/a < 1 (Ising)",
                 Curve::Langevin => "alpha*Ms/(3a) < 1 (Langevin)",
-                Curve::Anisotropic { .. } => {
-                    "alpha*Ms*(t*f_an'(0) + (1-t)/3)/a < 1 (anisotropic)"
-                }
+                Curve::Anisotropic { .. } => "alpha*Ms*(t*f_an'(0) + (1-t)/3)/a < 1 (anisotropic)",
             };
             return err(ParamName::Alpha, raw.alpha, condition);
         }

@@ -14,7 +14,7 @@ use ja_physics::{Anisotropy, Curve, MU0};
 fn kappa_psi(beta: f64, i: usize) -> (f64, f64) {
     // Beyond |beta| = 300 the reference's own exponent, of size kappa, carries
     // rounding of kappa*eps unless the angle is exactly on an axis.
-    let psi: f64 = if i % 2 == 0 || beta.abs() > 300.0 {
+    let psi: f64 = if i.is_multiple_of(2) || beta.abs() > 300.0 {
         if beta > 0.0 {
             0.0
         } else {
@@ -29,8 +29,8 @@ fn kappa_psi(beta: f64, i: usize) -> (f64, f64) {
 }
 
 const FIELDS: [f64; 24] = [
-    0.0, 1e-9, 1e-4, 0.01, 0.1, 0.5, 0.99, 1.01, 2.0, 3.0, 5.0, 8.0, 12.0, 17.0, 18.3, 19.0,
-    25.0, 40.0, 60.0, 100.0, 250.0, 1e3, 1e4, 1e5,
+    0.0, 1e-9, 1e-4, 0.01, 0.1, 0.5, 0.99, 1.01, 2.0, 3.0, 5.0, 8.0, 12.0, 17.0, 18.3, 19.0, 25.0,
+    40.0, 60.0, 100.0, 250.0, 1e3, 1e4, 1e5,
 ];
 
 const BETAS: [f64; 15] = [
@@ -85,7 +85,11 @@ fn no_anisotropy_is_the_langevin_curve_bit_for_bit() {
             let zero = Anisotropy { k_an: 0.0, psi, t }.curve(ms, a).unwrap();
             for i in -300..=300 {
                 let z = i as f64 * 0.137;
-                assert_eq!(zero.eval(z), Curve::Langevin.eval(z), "t={t} psi={psi} z={z}");
+                assert_eq!(
+                    zero.eval(z),
+                    Curve::Langevin.eval(z),
+                    "t={t} psi={psi} z={z}"
+                );
             }
             assert_eq!(zero.max_slope(), 1.0 / 3.0);
         }
@@ -174,7 +178,10 @@ fn slopes_match_central_differences() {
                 let fd = (curve.eval(z + h).value - curve.eval(z - h).value) / (2.0 * h);
                 let s = curve.eval(z).slope;
                 let tol = 1e-7 * s + 8.0 * f64::EPSILON / h;
-                assert!((fd - s).abs() <= tol, "beta={beta} t={t} z={z}: {fd} vs {s}");
+                assert!(
+                    (fd - s).abs() <= tol,
+                    "beta={beta} t={t} z={z}: {fd} vs {s}"
+                );
             }
         }
     }
@@ -188,7 +195,10 @@ fn odd_bounded_and_finite_for_any_field_and_anisotropy() {
             let up = curve.eval(z);
             let down = curve.eval(-z);
             assert!(up.value.is_finite() && up.slope.is_finite(), "{beta} {z}");
-            assert!(up.value.abs() <= 1.0 && up.slope >= 0.0, "{beta} {z}: {up:?}");
+            assert!(
+                up.value.abs() <= 1.0 && up.slope >= 0.0,
+                "{beta} {z}: {up:?}"
+            );
             assert_eq!(down.value, -up.value);
             assert_eq!(down.slope, up.slope);
         }
@@ -198,13 +208,16 @@ fn odd_bounded_and_finite_for_any_field_and_anisotropy() {
 #[test]
 fn slope_is_largest_at_zero_field() {
     // The single-valuedness bound uses f'(0); check it bounds f' everywhere.
-    for i in 0..60 {
-        let beta = if i % 2 == 0 { 1.0 } else { -1.0 } * 10f64.powf(-2.0 + 0.1 * i as f64);
+    for i in 0..60usize {
+        let beta = if i.is_multiple_of(2) { 1.0 } else { -1.0 } * 10f64.powf(-2.0 + 0.1 * i as f64);
         let curve = Curve::Anisotropic { beta, t: 1.0 };
         let top = curve.max_slope();
         for j in 1..400 {
             let z = 0.05 * j as f64;
-            assert!(curve.eval(z).slope <= top * (1.0 + 1e-13), "beta={beta} z={z}");
+            assert!(
+                curve.eval(z).slope <= top * (1.0 + 1e-13),
+                "beta={beta} z={z}"
+            );
         }
     }
 }
@@ -216,7 +229,10 @@ fn inverse_undoes_the_curve() {
         for z in [-30.0, -3.0, -0.2, 1e-7, 0.9, 4.0, 12.0] {
             let y = curve.eval(z).value;
             let back = curve.inverse(y);
-            assert!((curve.eval(back).value - y).abs() < 4e-16, "{beta} {z} {back}");
+            assert!(
+                (curve.eval(back).value - y).abs() < 4e-16,
+                "{beta} {z} {back}"
+            );
         }
     }
 }
@@ -225,7 +241,11 @@ fn inverse_undoes_the_curve() {
 fn beta_from_physical_parameters_reproduces_the_published_form() {
     // Ms, a, K_an, psi as a user gives them; the reference uses them directly.
     let (ms, a) = (1.05e6, 22.0);
-    for (k_an, psi) in [(150.0, 0.3), (80.0, 1.4), (300.0, std::f64::consts::FRAC_PI_2)] {
+    for (k_an, psi) in [
+        (150.0, 0.3),
+        (80.0, 1.4),
+        (300.0, std::f64::consts::FRAC_PI_2),
+    ] {
         let curve = Anisotropy { k_an, psi, t: 1.0 }.curve(ms, a).unwrap();
         let kappa = k_an / (MU0 * ms * a);
         for he in [3.0, 40.0, 400.0] {

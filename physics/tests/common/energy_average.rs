@@ -17,9 +17,8 @@ pub fn energy_average(z: f64, kappa: f64, psi: f64) -> (f64, f64) {
     let u = |th: f64| 2.0 * (0.5 * th).sin().powi(2);
     // E less its value z at theta = 0, written with u so that a large z
     // leaves no rounding of size z*eps in the exponent.
-    let energy = |th: f64| {
-        -z * u(th) - 0.5 * kappa * ((psi - th).sin().powi(2) + (psi + th).sin().powi(2))
-    };
+    let energy =
+        |th: f64| -z * u(th) - 0.5 * kappa * ((psi - th).sin().powi(2) + (psi + th).sin().powi(2));
     // Exponents relative to the largest on a fine grid, so nothing overflows.
     let top = (0..=4000)
         .map(|i| energy(PI * i as f64 / 4000.0))
@@ -50,8 +49,10 @@ pub fn energy_average(z: f64, kappa: f64, psi: f64) -> (f64, f64) {
     (mean, var)
 }
 
+// (Digits as published, beyond double precision.)
 // Kronrod 15-point nodes (positive half) and weights, with the embedded
 // 7-point Gauss weights: the classical QUADPACK table (Piessens et al. 1983).
+#[allow(clippy::excessive_precision)]
 const XK: [f64; 8] = [
     0.991455371120812639206854697526329,
     0.949107912342758524526189684047851,
@@ -62,6 +63,7 @@ const XK: [f64; 8] = [
     0.207784955007898467600689403773245,
     0.000000000000000000000000000000000,
 ];
+#[allow(clippy::excessive_precision)]
 const WK: [f64; 8] = [
     0.022935322010529224963732008058970,
     0.063092092629978553290700663189204,
@@ -72,6 +74,7 @@ const WK: [f64; 8] = [
     0.204432940075298892414161999234649,
     0.209482141084727828012999174891714,
 ];
+#[allow(clippy::excessive_precision)]
 const WG: [f64; 4] = [
     0.129484966168869693270611432679082,
     0.279705391489276667901467771423780,
@@ -161,7 +164,11 @@ pub fn kronrod_table_is_exact() -> bool {
     (0..=22).all(|k: i32| {
         let f = |x: f64| x.powi(k);
         let (v, e) = kronrod(&f, -1.0, 1.0);
-        let exact = if k % 2 == 1 { 0.0 } else { 2.0 / (k as f64 + 1.0) };
+        let exact = if k % 2 == 1 {
+            0.0
+        } else {
+            2.0 / (k as f64 + 1.0)
+        };
         // The embedded Gauss value (v - e or v + e) is exact up to degree 13.
         (v - exact).abs() < 1e-15 && (k > 13 || e < 1e-15)
     })

@@ -16,7 +16,11 @@ pub enum RefCurve {
     Langevin,
     /// `t*<cos theta> + (1-t)*L(z)` with `kappa = K_an/(mu0 Ms a)` and the
     /// easy-axis angle psi, as published (Ramesh, Jiles and Bi).
-    Anisotropic { kappa: f64, psi: f64, t: f64 },
+    Anisotropic {
+        kappa: f64,
+        psi: f64,
+        t: f64,
+    },
 }
 
 #[derive(Clone, Copy, Debug)]
