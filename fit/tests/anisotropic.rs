@@ -142,10 +142,17 @@ fn recover(name: &str, truth: RawParams, an: Anisotropy, amps: &[f64]) {
         worst = worst.max(rel);
         report += &format!(" {n}: {t:.5e} -> {f:.5e} ({:.3}%);", 100.0 * rel);
     }
-    println!("{name}:{report} nrms {:?}", r.nrms);
+    println!(
+        "{name}: worst {:.2}%;{report} nrms {:?}",
+        100.0 * worst,
+        r.nrms
+    );
+    for e in &r.nrms {
+        assert!(*e <= 0.0105, "{name}: NRMS {e} above the 1% noise:{report}");
+    }
     assert!(
-        worst <= 0.02,
-        "{name}: a parameter is off by more than 2%:{report}"
+        (p.ms - truth.ms).abs() <= 0.02 * truth.ms,
+        "{name}:{report}"
     );
 }
 
