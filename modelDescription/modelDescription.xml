@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{2eea82f0-ae40-54f5-8154-f8ed73b1a1c1}"
+  guid="{4948d3af-0696-590a-a236-2fcc0882e42e}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -26,6 +26,12 @@
       <BaseUnit A="1" m="-1"/>
     </Unit>
     <Unit name="1"/>
+    <Unit name="J/m3">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
     <!-- the unit of the independent variable time, which only the FMI 3.0
          translation declares (build_support/interface.rs, INDEPENDENT) -->
     <Unit name="s">
@@ -47,6 +53,7 @@
       <Enumeration>
         <Item name="Ising" value="1" description="Man = Ms*tanh(He/a)"/>
         <Item name="Langevin" value="2" description="Man = Ms*(coth(He/a) - a/He)"/>
+        <Item name="Anisotropic" value="3" description="Man = t*Man_aniso + (1 - t)*Man_Langevin: the Ramesh-Jiles-Bi energy average with anisotropy K_an at the easy-axis angle psi, mixed with the Langevin curve"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -93,7 +100,7 @@
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="alpha" valueReference="7" causality="parameter" variability="tunable" initial="exact"
-      description="Interdomain coupling; alpha*Ms/a &lt; 1 (Ising) or alpha*Ms/(3a) &lt; 1 (Langevin)">
+      description="Interdomain coupling; alpha*Ms/a &lt; 1 (Ising), alpha*Ms/(3a) &lt; 1 (Langevin), alpha*Ms*(t*s + (1 - t)/3)/a &lt; 1 (Anisotropic, s the curve's slope at zero field)">
       <Real declaredType="Dimensionless" start="0.032"/>
     </ScalarVariable>
     <!-- index 8 -->
@@ -126,6 +133,21 @@
       description="Relative tolerance (of Ms) of the path integrator, 1e-14 to 1e-3; an importer's tolerance can make it tighter, never looser">
       <Real declaredType="Dimensionless" start="1e-08" min="1e-14" max="0.001"/>
     </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="K_an" valueReference="14" causality="parameter" variability="tunable" initial="exact"
+      description="Anisotropy energy density of the Anisotropic curve, K_an &gt;= 0 (0: the Langevin curve)">
+      <Real unit="J/m3" start="0" min="0"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="psi" valueReference="15" causality="parameter" variability="tunable" initial="exact"
+      description="Angle between the easy axis and the field, 0 &lt;= psi &lt;= pi/2 (the curve depends on K_an*cos(2 psi))">
+      <Real unit="rad" start="0" min="0" max="1.5707963267948966"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="t" valueReference="16" causality="parameter" variability="tunable" initial="exact"
+      description="Fraction of the anisotropic phase of the Anisotropic curve, 0 &lt;= t &lt;= 1 (the rest is Langevin)">
+      <Real declaredType="Dimensionless" start="1" min="0" max="1"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -137,8 +159,8 @@
     </Outputs>
     <InitialUnknowns>
       <!-- in initialization mode the parameters are knowns too -->
-      <Unknown index="3" dependencies="1 5 6 7 8 9 10 11 13"/>
-      <Unknown index="4" dependencies="1 2 5 6 7 8 9 10 11 12 13"/>
+      <Unknown index="3" dependencies="1 5 6 7 8 9 10 11 13 14 15 16"/>
+      <Unknown index="4" dependencies="1 2 5 6 7 8 9 10 11 12 13 14 15 16"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

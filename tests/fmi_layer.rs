@@ -281,10 +281,10 @@ fn outputs_cannot_be_set() {
 #[test]
 fn anhysteretic_items_and_their_alpha_bound() {
     let fmu = Fmu::new();
-    assert_eq!(fmu.set_integer(vr::ANHYSTERETIC, 3), fmi2Error);
+    assert_eq!(fmu.set_integer(vr::ANHYSTERETIC, 4), fmi2Error);
     assert!(fmu
         .last_error()
-        .contains("must be 1 (Ising) or 2 (Langevin)"));
+        .contains("must be 1 (Ising), 2 (Langevin) or 3 (Anisotropic)"));
     unsafe { fmi2Reset(fmu.c) };
     // alpha*Ms/a = 2: invalid for Ising, valid for Langevin (2/3 < 1).
     assert_eq!(

@@ -13,6 +13,10 @@ use std::time::Duration;
 enum CurveArg {
     Ising,
     Langevin,
+    /// The anisotropic energy average (K_an, psi).
+    Anisotropic,
+    /// Anisotropic mixed with Langevin (K_an, psi, t).
+    Mixed,
 }
 
 /// Fit Jiles-Atherton parameters (Ms, a, alpha, k, c) to measured hysteresis loops.
@@ -50,9 +54,10 @@ struct Cli {
     /// Fix Ms at this value (A/m) instead of fitting it.
     #[arg(long, value_name = "VALUE")]
     fix_ms: Option<f64>,
-    /// Number of starting points of the least-squares fit.
-    #[arg(long, default_value_t = 4)]
-    restarts: usize,
+    /// Number of starting points of the least-squares fit [default: 4; 10
+    /// for anisotropic and mixed].
+    #[arg(long)]
+    restarts: Option<usize>,
     /// Write the parameters and errors as JSON here [default: standard output].
     #[arg(long)]
     output: Option<PathBuf>,
@@ -155,10 +160,14 @@ fn run(cli: Cli) -> Result<(), String> {
     let curve = match cli.curve {
         CurveArg::Ising => Curve::Ising,
         CurveArg::Langevin => Curve::Langevin,
+        CurveArg::Anisotropic => ja_fit::anisotropic_family(false),
+        CurveArg::Mixed => ja_fit::anisotropic_family(true),
     };
     let mut fo = FitOptions::new(curve);
     fo.fixed_ms = cli.fix_ms;
-    fo.restarts = cli.restarts.max(1);
+    if let Some(n) = cli.restarts {
+        fo.restarts = n.max(1);
+    }
 
     let mut bar = LazyBar { bar: None };
     let result = ja_fit::fit(&loops, &fo, &mut |p| bar.update(p));
@@ -171,6 +180,15 @@ fn run(cli: Cli) -> Result<(), String> {
             l.id,
             l.m.len(),
             100.0 * e
+        );
+    }
+    if let (Some(x), ja_physics::Curve::Anisotropic { beta, .. }) = (
+        report::anisotropy_of(result.curve, result.params.ms, result.params.a),
+        result.curve,
+    ) {
+        eprintln!(
+            "anisotropy: K_an {:.4e} J/m^3, psi {:.4} rad, t {:.4} (beta {beta:.4})",
+            x.k_an, x.psi, x.t
         );
     }
     eprintln!(
@@ -208,7 +226,7 @@ fn run(cli: Cli) -> Result<(), String> {
             cli.input
                 .file_name()
                 .map_or(input.clone(), |n| n.to_string_lossy().into_owned()),
-            curve.name()
+            result.curve.name()
         );
         report::plot_png(png, &loops, &result, &title)?;
     }

@@ -3,12 +3,37 @@
 use crate::data::Loop;
 use crate::optimize::FitResult;
 use ja_physics::parameter_file::{FitErrors, FitRecord, LoopError, ParameterFile};
+use ja_physics::{Anisotropy, Curve, MU0};
 use std::path::Path;
+
+/// The physical anisotropy of a fitted curve. Only `K_an*cos(2 psi)` is
+/// determined (docs/anisotropic.md), so the angle is reported on an axis:
+/// psi = 0 (easy axis along the field) for beta >= 0, psi = pi/2 (across it)
+/// for beta < 0, with `K_an = |beta|*mu0*Ms*a`.
+pub fn anisotropy_of(curve: Curve, ms: f64, a: f64) -> Option<Anisotropy> {
+    match curve {
+        Curve::Anisotropic { beta, t } => {
+            let psi = if beta >= 0.0 {
+                0.0
+            } else {
+                std::f64::consts::FRAC_PI_2
+            };
+            Some(Anisotropy {
+                k_an: beta.abs() * MU0 * ms * a,
+                psi,
+                t,
+            })
+        }
+        _ => None,
+    }
+}
 
 /// The parameter file (what the FMU packager reads), with `errors`
 /// (normalized RMS per loop and overall) and `fit` (how it was obtained).
 pub fn parameter_file(result: &FitResult, loops: &[Loop], input: Option<&str>) -> ParameterFile {
-    let mut file = ParameterFile::new(result.params, Some(result.curve));
+    let p = &result.params;
+    let anisotropy = anisotropy_of(result.curve, p.ms, p.a);
+    let mut file = ParameterFile::new(result.params, Some(result.curve), anisotropy);
     file.errors = Some(FitErrors {
         definition: "RMS of M_fit - M_data over max|M_data|; overall: over all samples and \
                      the largest max|M_data|"

@@ -4,6 +4,7 @@
 //! same name in the model description.
 
 use crate::interface;
+use ja_physics::parameter_file::CurveName;
 use ja_physics::{Curve, ParameterFile};
 
 /// Start values to write, as (variable name, attribute text).
@@ -16,7 +17,7 @@ const CURVE_VARIABLE: &str = "anhysteretic";
 pub fn load(json: &str, xml: &str) -> Result<Starts, String> {
     let file: ParameterFile =
         serde_json::from_str(json).map_err(|e| format!("not a parameter file: {e}"))?;
-    file.model(Curve::Ising).map_err(|e| e.to_string())?;
+    file.model(Curve::Ising)?;
     // `{:?}` of an f64 is its shortest round-trip form.
     let mut starts: Starts = vec![
         ("Ms", format!("{:?}", file.ms)),
@@ -26,7 +27,18 @@ pub fn load(json: &str, xml: &str) -> Result<Starts, String> {
         ("c", format!("{:?}", file.c)),
     ];
     if let Some(curve) = file.anhysteretic {
-        starts.push((CURVE_VARIABLE, item_value(xml, curve.name())?.to_string()));
+        // One item for both: the mixed curve is the anisotropic one with t < 1.
+        let item = match curve {
+            CurveName::Ising => "Ising",
+            CurveName::Langevin => "Langevin",
+            CurveName::Anisotropic | CurveName::Mixed => "Anisotropic",
+        };
+        starts.push((CURVE_VARIABLE, item_value(xml, item)?.to_string()));
+    }
+    if let Some(x) = file.anisotropy()? {
+        starts.push(("K_an", format!("{:?}", x.k_an)));
+        starts.push(("psi", format!("{:?}", x.psi)));
+        starts.push(("t", format!("{:?}", x.t)));
     }
     Ok(starts)
 }

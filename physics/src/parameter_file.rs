@@ -4,13 +4,25 @@
 //! cannot mean one thing to the writer and another to the reader.
 //!
 //! JSON keys: `Ms`, `a`, `alpha`, `k`, `c` (numbers), `anhysteretic`
-//! (optional: `"Ising"` or `"Langevin"`, the names of the FMU's enumeration
-//! items), `errors` and `fit` (optional, written by ja-fit, informative).
-//! Unknown keys are refused, so that a misspelt parameter is not silently
-//! left at its default.
+//! (optional: `"Ising"`, `"Langevin"`, `"Anisotropic"` or `"Mixed"`), for the
+//! last two `K_an` (J/m^3), `psi` (rad) and `t` (`beta`, their dimensionless
+//! combination, informative), and `errors` and `fit` (optional, written by
+//! ja-fit, informative). Unknown keys are refused, so that a misspelt
+//! parameter is not silently left at its default.
 
-use crate::{Curve, Model, ParamError, RawParams};
+use crate::{Anisotropy, Curve, Model, ParamError, RawParams};
 use serde::{Deserialize, Serialize};
+
+/// The curve as the file names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CurveName {
+    Ising,
+    Langevin,
+    /// The anisotropic energy average (t = 1).
+    Anisotropic,
+    /// The anisotropic curve mixed with the Langevin one (t < 1).
+    Mixed,
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -22,7 +34,20 @@ pub struct ParameterFile {
     pub k: f64,
     pub c: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub anhysteretic: Option<Curve>,
+    pub anhysteretic: Option<CurveName>,
+    /// Anisotropy energy density, J/m^3 (anisotropic and mixed curves).
+    #[serde(rename = "K_an", default, skip_serializing_if = "Option::is_none")]
+    pub k_an: Option<f64>,
+    /// Easy-axis angle to the field, rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub psi: Option<f64>,
+    /// Anisotropic fraction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t: Option<f64>,
+    /// `K_an*cos(2 psi)/(mu0*Ms*a)`, informative (the curve is rebuilt from
+    /// K_an, psi and t).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub errors: Option<FitErrors>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -64,17 +89,64 @@ pub struct FitRecord {
 }
 
 impl ParameterFile {
-    /// Just the parameters, with no record of a fit.
-    pub fn new(raw: RawParams, curve: Option<Curve>) -> ParameterFile {
+    /// Just the parameters, with no record of a fit; an anisotropic curve
+    /// with its `anisotropy` (whose K_an and psi only matter through beta).
+    pub fn new(
+        raw: RawParams,
+        curve: Option<Curve>,
+        anisotropy: Option<Anisotropy>,
+    ) -> ParameterFile {
+        let name = curve.map(|c| match c {
+            Curve::Ising => CurveName::Ising,
+            Curve::Langevin => CurveName::Langevin,
+            Curve::Anisotropic { t, .. } if t < 1.0 => CurveName::Mixed,
+            Curve::Anisotropic { .. } => CurveName::Anisotropic,
+        });
+        let beta = match curve {
+            Some(Curve::Anisotropic { beta, .. }) => Some(beta),
+            _ => None,
+        };
         ParameterFile {
             ms: raw.ms,
             a: raw.a,
             alpha: raw.alpha,
             k: raw.k,
             c: raw.c,
-            anhysteretic: curve,
+            anhysteretic: name,
+            k_an: anisotropy.map(|x| x.k_an),
+            psi: anisotropy.map(|x| x.psi),
+            t: anisotropy.map(|x| x.t),
+            beta,
             errors: None,
             fit: None,
+        }
+    }
+
+    /// The anisotropy the file gives: required for the anisotropic and mixed
+    /// curves (`t` defaults to 1 for Anisotropic), refused for the others.
+    pub fn anisotropy(&self) -> Result<Option<Anisotropy>, String> {
+        let given = [self.k_an, self.psi, self.t].iter().any(Option::is_some);
+        match self.anhysteretic {
+            Some(CurveName::Anisotropic) | Some(CurveName::Mixed) => {
+                let need = |x: Option<f64>, key: &str| {
+                    x.ok_or_else(|| format!("\"{key}\" is missing (the curve is anisotropic)"))
+                };
+                let t = match self.anhysteretic {
+                    Some(CurveName::Anisotropic) => self.t.unwrap_or(1.0),
+                    _ => need(self.t, "t")?,
+                };
+                Ok(Some(Anisotropy {
+                    k_an: need(self.k_an, "K_an")?,
+                    psi: need(self.psi, "psi")?,
+                    t,
+                }))
+            }
+            _ if given => Err(
+                "\"K_an\", \"psi\" and \"t\" belong to the Anisotropic and Mixed \
+                               curves only"
+                    .into(),
+            ),
+            _ => Ok(None),
         }
     }
 
@@ -90,7 +162,16 @@ impl ParameterFile {
 
     /// The model the file describes, checked; a file without a curve is
     /// checked against `default_curve`.
-    pub fn model(&self, default_curve: Curve) -> Result<Model, ParamError> {
-        Model::new(self.raw(), self.anhysteretic.unwrap_or(default_curve))
+    pub fn model(&self, default_curve: Curve) -> Result<Model, String> {
+        let curve = match (self.anhysteretic, self.anisotropy()?) {
+            (None, _) => default_curve,
+            (Some(CurveName::Ising), _) => Curve::Ising,
+            (Some(CurveName::Langevin), _) => Curve::Langevin,
+            (Some(_), Some(anisotropy)) => anisotropy
+                .curve(self.ms, self.a)
+                .map_err(|e: ParamError| e.to_string())?,
+            (Some(_), None) => return Err("the anisotropic curve needs K_an, psi and t".into()),
+        };
+        Model::new(self.raw(), curve).map_err(|e| e.to_string())
     }
 }

@@ -12,8 +12,8 @@
 
 use super::interface::{items, start};
 use ja_physics::{
-    check_field_limit, check_tolerance, Curve, Direction, Forward, ForwardEval, Inverse,
-    InverseEval, Model, RawParams,
+    check_field_limit, check_tolerance, Anisotropy, Curve, Direction, Forward, ForwardEval,
+    Inverse, InverseEval, Model, RawParams,
 };
 
 /// The two real inputs, or their time derivatives.
@@ -40,7 +40,14 @@ pub struct Evaluation {
 /// Serialized by [`super::state_format`], field by field.
 #[derive(Debug, Clone)]
 pub struct Simulation {
+    /// The parameters and the curve, checked; the curve follows from
+    /// `choice` and, for the anisotropic one, `anisotropy` with Ms and a.
     pub(super) model: Model,
+    /// The parameter `anhysteretic`.
+    pub(super) choice: CurveChoice,
+    /// The parameters K_an, psi and t (kept as given: the anisotropic curve
+    /// holds only their combination beta).
+    pub(super) anisotropy: Anisotropy,
     pub(super) v_max: f64,
     pub(super) series: bool,
     /// The parameter `tolerance`: the integrator's tolerance unless the
@@ -78,19 +85,49 @@ pub struct Simulation {
     pub(super) settled: bool,
 }
 
-pub(super) fn curve_of(item: i32) -> Option<Curve> {
-    match item {
-        items::ANHYSTERETIC_ISING => Some(Curve::Ising),
-        items::ANHYSTERETIC_LANGEVIN => Some(Curve::Langevin),
-        _ => None,
+/// The items of the parameter `anhysteretic`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CurveChoice {
+    Ising,
+    Langevin,
+    /// The anisotropic curve, mixed with Langevin's by 1 - t.
+    Anisotropic,
+}
+
+impl CurveChoice {
+    pub fn of_item(item: i32) -> Option<CurveChoice> {
+        match item {
+            items::ANHYSTERETIC_ISING => Some(CurveChoice::Ising),
+            items::ANHYSTERETIC_LANGEVIN => Some(CurveChoice::Langevin),
+            items::ANHYSTERETIC_ANISOTROPIC => Some(CurveChoice::Anisotropic),
+            _ => None,
+        }
+    }
+
+    pub fn item(self) -> i32 {
+        match self {
+            CurveChoice::Ising => items::ANHYSTERETIC_ISING,
+            CurveChoice::Langevin => items::ANHYSTERETIC_LANGEVIN,
+            CurveChoice::Anisotropic => items::ANHYSTERETIC_ANISOTROPIC,
+        }
     }
 }
 
-pub(super) fn item_of(curve: Curve) -> i32 {
-    match curve {
-        Curve::Ising => items::ANHYSTERETIC_ISING,
-        Curve::Langevin => items::ANHYSTERETIC_LANGEVIN,
-    }
+/// The model of the raw parameters with the chosen curve, checked. The
+/// anisotropy is checked whatever the curve (its values are parameters of
+/// the FMU), and it shapes the curve for Ms and a.
+pub(super) fn model_of(
+    raw: RawParams,
+    choice: CurveChoice,
+    anisotropy: Anisotropy,
+) -> Result<Model, String> {
+    let anisotropic = anisotropy.curve(raw.ms, raw.a).map_err(|e| e.to_string())?;
+    let curve = match choice {
+        CurveChoice::Ising => Curve::Ising,
+        CurveChoice::Langevin => Curve::Langevin,
+        CurveChoice::Anisotropic => anisotropic,
+    };
+    Model::new(raw, curve).map_err(|e| e.to_string())
 }
 
 impl Simulation {
@@ -103,17 +140,24 @@ impl Simulation {
             k: start::K,
             c: start::C,
         };
-        let curve = curve_of(start::ANHYSTERETIC).ok_or_else(|| {
+        let choice = CurveChoice::of_item(start::ANHYSTERETIC).ok_or_else(|| {
             format!(
                 "start value of anhysteretic {} is no item",
                 start::ANHYSTERETIC
             )
         })?;
-        let model = Model::new(raw, curve).map_err(|e| format!("start values: {e}"))?;
+        let anisotropy = Anisotropy {
+            k_an: start::K_AN,
+            psi: start::PSI,
+            t: start::T,
+        };
+        let model = model_of(raw, choice, anisotropy).map_err(|e| format!("start values: {e}"))?;
         check_field_limit(start::V_MAX).map_err(|e| format!("start values: {e}"))?;
         check_tolerance(start::TOLERANCE).map_err(|e| format!("start values: {e}"))?;
         Ok(Simulation {
             model,
+            choice,
+            anisotropy,
             v_max: start::V_MAX,
             series: start::SERIES,
             tolerance: start::TOLERANCE,
@@ -258,6 +302,13 @@ impl Simulation {
                 .map_err(|e| format!("{what}: {e}"))
         };
         check_model(&self.model, "parameters")?;
+        let expected = model_of(self.model.params.raw(), self.choice, self.anisotropy)
+            .map_err(|e| format!("parameters: {e}"))?;
+        if expected != self.model {
+            return Err(
+                "the curve does not follow from anhysteretic, K_an, psi, t, Ms and a".into(),
+            );
+        }
         check_field_limit(self.v_max).map_err(|e| e.to_string())?;
         check_tolerance(self.tolerance).map_err(|e| e.to_string())?;
         let finite = [

@@ -20,6 +20,7 @@
 //! |---|---|
 //! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error |
 //! | parameters | model (below) |
+//! | anhysteretic, K_an, psi, t | u8 (1, 2, 3), f64, f64, f64 |
 //! | v_max, series, the parameter tolerance | f64, bool, f64 |
 //! | the importer's tolerance | bool present; if 1: f64 |
 //! | u_d, H | f64, f64 |
@@ -31,7 +32,8 @@
 //! | saturated, pole rule in use | bool, bool |
 //! | initialized | bool; if 1: compensator, then actuator (below) |
 //!
-//! model: Ms, a, alpha, k, c (f64 each), anhysteretic (u8: 1 Ising, 2 Langevin).
+//! model: Ms, a, alpha, k, c (f64 each), the curve (u8: 1 Ising, 2 Langevin,
+//! 3 anisotropic; for 3 then beta and t, f64).
 //! compensator: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
 //! 1 down), saturated (bool), path. actuator: model, tolerance, H, M (f64),
 //! direction, path. path: present (bool); if 1: x0, x1, the 5 dense-output
@@ -44,9 +46,10 @@
 
 use super::interface::GUID;
 use super::lifecycle::State;
-use super::simulation::{Inputs, Operators, Simulation};
+use super::simulation::{CurveChoice, Inputs, Operators, Simulation};
 use ja_physics::{
-    Curve, Direction, Forward, ForwardMemory, Inverse, InverseMemory, Model, PathMemory, RawParams,
+    Anisotropy, Curve, Direction, Forward, ForwardMemory, Inverse, InverseMemory, Model,
+    PathMemory, RawParams,
 };
 
 /// Everything an instance needs to continue from a point.
@@ -103,10 +106,15 @@ impl Writer {
         for x in [p.ms(), p.a(), p.alpha(), p.k(), p.c()] {
             self.f64(x);
         }
-        self.u8(match m.curve {
-            Curve::Ising => 1,
-            Curve::Langevin => 2,
-        });
+        match m.curve {
+            Curve::Ising => self.u8(1),
+            Curve::Langevin => self.u8(2),
+            Curve::Anisotropic { beta, t } => {
+                self.u8(3);
+                self.f64(beta);
+                self.f64(t);
+            }
+        }
     }
     fn optional_f64(&mut self, x: Option<f64>) {
         self.bool(x.is_some());
@@ -237,6 +245,10 @@ fn encode(s: &Snapshot) -> Result<Vec<u8>, String> {
     w.u8(code as u8);
     let sim = &s.simulation;
     w.model(&sim.model);
+    w.u8(sim.choice.item() as u8);
+    for x in [sim.anisotropy.k_an, sim.anisotropy.psi, sim.anisotropy.t] {
+        w.f64(x);
+    }
     w.f64(sim.v_max);
     w.bool(sim.series);
     w.f64(sim.tolerance);
@@ -286,6 +298,14 @@ fn decode(payload: &[u8]) -> Result<Snapshot, String> {
     })?;
     let mut sim = Simulation::new()?;
     sim.model = r.model("the parameters")?;
+    let item = r.u8("anhysteretic")?;
+    sim.choice = CurveChoice::of_item(i32::from(item))
+        .ok_or_else(|| format!("anhysteretic {item} is no item (1, 2, 3)"))?;
+    sim.anisotropy = Anisotropy {
+        k_an: r.f64("K_an")?,
+        psi: r.f64("psi")?,
+        t: r.f64("t")?,
+    };
     sim.v_max = r.f64("v_max")?;
     sim.series = r.bool("series")?;
     sim.tolerance = r.f64("the tolerance")?;

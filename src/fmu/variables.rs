@@ -11,8 +11,8 @@ use super::interface::{
     RealIndependent, RealInput, RealOutput, RealParameter,
 };
 use super::lifecycle::{settable, NotSettable, State};
-use super::simulation::{curve_of, item_of, Simulation};
-use ja_physics::{check_field_limit, check_tolerance, Model};
+use super::simulation::{model_of, CurveChoice, Simulation};
+use ja_physics::{check_field_limit, check_tolerance};
 
 /// The message for a value reference that is not a variable of the type a
 /// function accesses (`accessed_as`, in the words of the ABI).
@@ -74,6 +74,9 @@ impl Simulation {
             Real::Parameter(RealParameter::C) => p.c(),
             Real::Parameter(RealParameter::VMax) => self.v_max,
             Real::Parameter(RealParameter::Tolerance) => self.tolerance,
+            Real::Parameter(RealParameter::KAn) => self.anisotropy.k_an,
+            Real::Parameter(RealParameter::Psi) => self.anisotropy.psi,
+            Real::Parameter(RealParameter::T) => self.anisotropy.t,
         })
     }
 
@@ -87,6 +90,7 @@ impl Simulation {
         let mut raw = self.model.params.raw();
         let mut v_max = self.v_max;
         let mut tolerance = self.tolerance;
+        let mut anisotropy = self.anisotropy;
         let mut inputs = self.inputs;
         let mut params_changed = false;
         for (&r, &x) in refs.iter().zip(values) {
@@ -116,6 +120,9 @@ impl Simulation {
                         RealParameter::C => raw.c = x,
                         RealParameter::VMax => v_max = x,
                         RealParameter::Tolerance => tolerance = x,
+                        RealParameter::KAn => anisotropy.k_an = x,
+                        RealParameter::Psi => anisotropy.psi = x,
+                        RealParameter::T => anisotropy.t = x,
                     }
                 }
                 // Refused by the settability check above.
@@ -125,10 +132,11 @@ impl Simulation {
             }
         }
         if params_changed {
-            let model = Model::new(raw, self.model.curve).map_err(|e| e.to_string())?;
+            let model = model_of(raw, self.choice, anisotropy)?;
             check_field_limit(v_max).map_err(|e| e.to_string())?;
             check_tolerance(tolerance).map_err(|e| e.to_string())?;
             self.tolerance = tolerance;
+            self.anisotropy = anisotropy;
             let tol = self.integration_tolerance();
             if let Some(ops) = &mut self.committed {
                 ops.inverse.set_tolerance(tol);
@@ -153,9 +161,7 @@ impl Simulation {
 
     pub fn get_enumeration(&self, r: u32, accessed_as: &str) -> Result<i32, String> {
         match Enumeration::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))? {
-            Enumeration::Parameter(EnumerationParameter::Anhysteretic) => {
-                Ok(item_of(self.model.curve))
-            }
+            Enumeration::Parameter(EnumerationParameter::Anhysteretic) => Ok(self.choice.item()),
         }
     }
 
@@ -166,7 +172,7 @@ impl Simulation {
         state: State,
         accessed_as: &str,
     ) -> Result<(), String> {
-        let mut curve = self.model.curve;
+        let mut choice = self.choice;
         for (&r, &x) in refs.iter().zip(values) {
             let var = Enumeration::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
             check_settable(
@@ -176,20 +182,25 @@ impl Simulation {
             )?;
             match var {
                 Enumeration::Parameter(EnumerationParameter::Anhysteretic) => {
-                    curve = i32::try_from(x).ok().and_then(curve_of).ok_or_else(|| {
-                        format!(
-                            "{} = {x}: must be {} (Ising) or {} (Langevin)",
-                            var.name(),
-                            items::ANHYSTERETIC_ISING,
-                            items::ANHYSTERETIC_LANGEVIN
-                        )
-                    })?;
+                    choice = i32::try_from(x)
+                        .ok()
+                        .and_then(CurveChoice::of_item)
+                        .ok_or_else(|| {
+                            format!(
+                                "{} = {x}: must be {} (Ising), {} (Langevin) or {} (Anisotropic)",
+                                var.name(),
+                                items::ANHYSTERETIC_ISING,
+                                items::ANHYSTERETIC_LANGEVIN,
+                                items::ANHYSTERETIC_ANISOTROPIC
+                            )
+                        })?;
                 }
             }
         }
-        let model = Model::new(self.model.params.raw(), curve)
-            .map_err(|e| format!("anhysteretic = {curve:?}: {e}"))?;
+        let model = model_of(self.model.params.raw(), choice, self.anisotropy)
+            .map_err(|e| format!("anhysteretic = {choice:?}: {e}"))?;
         self.model = model;
+        self.choice = choice;
         self.invalidate();
         Ok(())
     }

@@ -36,8 +36,8 @@ TOL = 1e-6 * MS
 
 #: value references, as in the model description (checked by the compliance tests)
 VR = dict(u_d=1, H=2, v=3, M=4, Ms=5, a=6, alpha=7, k=8, c=9, v_max=10, anhysteretic=11, series=12,
-          tolerance=13, time=0)
-REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max", "tolerance")
+          tolerance=13, K_an=14, psi=15, t=16, time=0)
+REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max", "tolerance", "K_an", "psi", "t")
 CURVE_OF = {1: "ising", 2: "langevin"}
 
 STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]

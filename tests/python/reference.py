@@ -51,6 +51,7 @@ __all__ = [
     "anhysteretic_slope",
     "langevin",
     "langevin_prime",
+    "Anisotropic",
     "ForwardModel",
     "InverseModel",
     "forward",
@@ -101,11 +102,46 @@ class Params:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
+MU0 = 4e-7 * math.pi
+
+
+@dataclass(frozen=True)
+class Anisotropic:
+    """The anisotropic curve of Ramesh, Jiles and Bi (J. Appl. Phys. 81, 1997),
+    mixed with the Langevin curve: Man = t*Man_aniso + (1 - t)*Man_Langevin,
+    with the anisotropy energy density K_an (J/m^3) at the angle psi (rad)
+    between the easy axis and the field. Used as the `curve` argument."""
+
+    K_an: float
+    psi: float
+    t: float
+
+
+#: Gauss-Legendre nodes and weights on [0, pi] for the energy average over the
+#: angle theta: 400 points, far more than the smooth integrand needs.
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(400)
+_THETA = 0.5 * math.pi * (_GL_X + 1.0)
+_W = 0.5 * math.pi * _GL_W
+
+
+def anisotropic_average(z: float, K_an: float, psi: float, Ms: float, a: float) -> float:
+    """Man_aniso/Ms: the average of cos(theta) with the weight
+    exp((E1 + E2)/2) sin(theta), E1,2 = z cos(theta) - K/(mu0 Ms a) sin^2(psi -+ theta),
+    as published (the two orientations of the easy axis averaged), integrated
+    over theta directly; shifted by its maximum so nothing overflows."""
+    kk = K_an / (MU0 * Ms * a)
+    e = z * np.cos(_THETA) - 0.5 * kk * (np.sin(psi - _THETA) ** 2 + np.sin(psi + _THETA) ** 2)
+    w = np.exp(e - e.max()) * np.sin(_THETA) * _W
+    return float(np.dot(w, np.cos(_THETA)) / w.sum())
+
+
 def _curve_of(params, curve):
     if curve is None and not isinstance(params, Params):
         curve = params.get("curve")
+    if isinstance(curve, Anisotropic):
+        return curve
     if curve not in CURVES:
-        raise ValueError(f"curve must be one of {CURVES}, got {curve!r}")
+        raise ValueError(f"curve must be one of {CURVES} or an Anisotropic, got {curve!r}")
     return curve
 
 
@@ -128,6 +164,12 @@ def validate(params, curve) -> None:
         raise ValueError("alpha must satisfy alpha*Ms/a < 1 (Ising)")
     if curve == "langevin" and not p.alpha * p.Ms / (3 * p.a) < 1:
         raise ValueError("alpha must satisfy alpha*Ms/(3a) < 1 (Langevin)")
+    if isinstance(curve, Anisotropic):
+        # the slope at zero field bounds the curve's slope (a difference quotient)
+        h = 1e-4
+        s0 = anhysteretic(h * p.a, p, curve) / (h * p.Ms)
+        if not p.alpha * p.Ms * s0 / p.a < 1:
+            raise ValueError("alpha must satisfy alpha*Ms*Man'(0)/a < 1 (anisotropic)")
 
 
 # --------------------------------------------------------------------------
@@ -153,11 +195,14 @@ def langevin_prime(z: float) -> float:
     return 1.0 / (z * z) - 1.0 / math.sinh(z) ** 2
 
 
-def anhysteretic(He: float, p: Params, curve: str) -> float:
+def anhysteretic(He: float, p: Params, curve) -> float:
     """Man(He) in A/m."""
     z = He / p.a
     if curve == "ising":
         return p.Ms * math.tanh(z)
+    if isinstance(curve, Anisotropic):
+        f = anisotropic_average(z, curve.K_an, curve.psi, p.Ms, p.a)
+        return p.Ms * (curve.t * f + (1.0 - curve.t) * langevin(z))
     return p.Ms * langevin(z)
 
 

@@ -82,6 +82,9 @@ EXPECTED = {
     "anhysteretic": (11, "parameter", "fixed", "Enumeration", None, "1"),
     "series": (12, "parameter", "fixed", "Boolean", None, "false"),
     "tolerance": (13, "parameter", "tunable", "Real", "1", "1e-08"),
+    "K_an": (14, "parameter", "tunable", "Real", "J/m3", "0"),
+    "psi": (15, "parameter", "tunable", "Real", "rad", "0"),
+    "t": (16, "parameter", "tunable", "Real", "1", "1"),
     # declared in FMI 3.0 only, which requires an independent variable
     "time": (0, "independent", "continuous", "Real", "s", None),
 }
@@ -126,7 +129,7 @@ def test_variables(any_md, version):
 def test_enumeration_items(any_md):
     var = next(v for v in any_md.modelVariables if v.name == "anhysteretic")
     items = {int(i.value): i.name for i in var.declaredType.items}
-    assert items == {1: "Ising", 2: "Langevin"}
+    assert items == {1: "Ising", 2: "Langevin", 3: "Anisotropic"}
 
 
 def test_capabilities(model_description):
