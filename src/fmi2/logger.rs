@@ -5,7 +5,7 @@
 //! Text that contained a '%' would otherwise be read as a format.
 
 use super::types::*;
-use crate::fmu::log::{Category, Severity, Sink};
+use crate::fmu::log::{c_string, Category, Severity, Sink};
 use std::ffi::CString;
 
 pub struct Logger {
@@ -42,8 +42,8 @@ impl Sink for Logger {
             Severity::Warning => fmi2Warning,
             Severity::Error => fmi2Error,
         };
-        let text = CString::new(text.replace('\0', "\\0")).unwrap_or_default();
-        let category = CString::new(category.name()).unwrap_or_default();
+        let text = c_string(text);
+        let category = c_string(category.name());
         // SAFETY: the host promised a valid logger for the lifetime of the
         // instance; every pointer passed is a valid NUL-terminated string that
         // outlives the call.

@@ -2,8 +2,7 @@
 //! not variadic: the message is passed as it is.
 
 use super::types::*;
-use crate::fmu::log::{Category, Severity, Sink};
-use std::ffi::CString;
+use crate::fmu::log::{c_string, Category, Severity, Sink};
 
 pub struct Logger {
     callback: fmi3LogMessageCallback,
@@ -33,8 +32,8 @@ impl Sink for Logger {
             Severity::Warning => fmi3Warning,
             Severity::Error => fmi3Error,
         };
-        let text = CString::new(text.replace('\0', "\\0")).unwrap_or_default();
-        let category = CString::new(category.name()).unwrap_or_default();
+        let text = c_string(text);
+        let category = c_string(category.name());
         // SAFETY: the host promised a valid callback for the lifetime of the
         // instance; both strings are NUL-terminated and outlive the call.
         unsafe { callback(self.environment, status, category.as_ptr(), text.as_ptr()) };

@@ -6,6 +6,7 @@
 //! categories (calls, events) only when logging is on.
 
 use super::interface::LOG_CATEGORIES;
+use std::ffi::CString;
 
 /// Categories of `modelDescription.xml` that the code logs under.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,6 +60,12 @@ pub trait Sink {
     fn emit(&self, severity: Severity, category: Category, text: &str);
     /// Whether there is anybody to tell (lets [`Log`] skip formatting).
     fn connected(&self) -> bool;
+}
+
+/// `text` as a C string for a host's logger. A NUL inside would end the
+/// string early and lose the rest of the message, so it is shown as `\0`.
+pub fn c_string(text: &str) -> CString {
+    CString::new(text.replace('\0', "\\0")).unwrap_or_default()
 }
 
 /// A sink for instances whose host gave no logger.
@@ -168,5 +175,11 @@ mod tests {
     fn categories_match_the_model_description() {
         let names: Vec<&str> = Category::ALL.iter().map(|c| c.name()).collect();
         assert_eq!(names, LOG_CATEGORIES);
+    }
+
+    #[test]
+    fn a_nul_in_a_message_does_not_cut_it_short() {
+        let c = c_string("before\0after");
+        assert_eq!(c.to_str(), Ok("before\\0after"));
     }
 }
