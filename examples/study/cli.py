@@ -51,7 +51,7 @@ class Config:
     # global sensitivity
     sobol_params: tuple = NAMES
     sobol_bounds: dict = field(default_factory=dict)  # name -> (lo, hi), relative
-    sobol_n: int = 1024
+    sobol_n: int = 4096
     sobol_signals: tuple = ()
     seed: int = 0
     # envelope
@@ -151,7 +151,7 @@ def parser() -> argparse.ArgumentParser:
                    help="every varied parameter uniformly within +-this %% (default 10)")
     g.add_argument("--range", action="append", default=[], metavar="NAME=MIN:MAX",
                    help="range of one parameter in %% (overrides --sobol-range; repeatable)")
-    g.add_argument("--sobol-n", type=int, default=1024,
+    g.add_argument("--sobol-n", type=int, default=4096,
                    help="Saltelli base sample N (simulations: N*(D+2) per signal)")
     g.add_argument("--sobol-signals", default="triangle:6.5e5",
                    help="signals (as --mismatch-signals), each with its own indices")

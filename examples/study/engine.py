@@ -27,7 +27,7 @@ from typing import Callable
 
 import pandas as pd
 
-from . import simulate
+from .simulate import FmuRunner, install_fmu
 from .params import StudyInputError
 from .store import PartStore
 
@@ -44,7 +44,7 @@ class SerialEngine:
 
     def __init__(self, fmu_data: bytes | None = None):
         if fmu_data is not None:
-            simulate.install_fmu(fmu_data)
+            install_fmu(fmu_data)
         self.threads = 1
 
     def __enter__(self):
@@ -74,7 +74,7 @@ def _plugin_class():
             self.data = data
 
         def setup(self, worker):
-            runner = simulate.FmuRunner(self.data)
+            runner = FmuRunner(self.data)
             fmus = worker.__dict__.setdefault("ja_study_fmus", {})
             fmus[runner.sha] = runner
             counts = worker.__dict__.setdefault("ja_study_extractions", {})

@@ -101,8 +101,9 @@ def envelope(df: pd.DataFrame, cfg, path: str) -> None:
         pcm = ax.pcolormesh(F, A, Z, shading="nearest", norm=LogNorm(vmin=1e-3, vmax=1e2),
                             cmap="viridis")
         if Z.min() < cfg.threshold < Z.max():
-            cs = ax.contour(F, A, Z, levels=[cfg.threshold], colors="white", linewidths=2.2)
-            ax.clabel(cs, fmt=f"{cfg.threshold:g} %", fontsize=9)
+            cs = ax.contour(F, A, np.log10(Z), levels=[np.log10(cfg.threshold)], colors="white",
+                            linewidths=2.2)
+            ax.clabel(cs, fmt=lambda _: f"{cfg.threshold:g} %", fontsize=9)
         ax.set_xscale("log")
         ax.set_xlabel("frequency of u_d  [Hz]")
         ax.set_ylabel("amplitude of u_d  [fraction of Ms]")

@@ -128,7 +128,7 @@ def summary(cfg, an: dict, stats: dict, wall: float, engine: str) -> str:
             for _, r in g.iterrows():
                 a = r["max_amplitude_ms"]
                 txt = "none" if np.isnan(a) else (f">={a:.2f}" if r["whole_grid"] else f"{a:.2f}")
-                cells.append(f"{r['freq_hz']:g} Hz: {txt}")
+                cells.append(f"{r['freq_hz']:.3g} Hz: {txt}")
             L.append(f"  {wave:8}: " + ", ".join(cells))
     L.append("")
     L.append(f"Engine: {engine}; wall time {wall:.1f} s")

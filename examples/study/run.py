@@ -40,7 +40,7 @@ def progress_bar(cfg, part: str, total: int, initial: int):
 
 def run_design(cfg, engine, part: str, model, design: pd.DataFrame, on_batch=None):
     """Results of a design (resuming from cfg.out/runs), joined to the design."""
-    store = PartStore(cfg.out, part, model.describe(), design)
+    store = PartStore(cfg.out, part, model.describe(), design, model.inputs)
     done = store.n_done()
     bar = progress_bar(cfg, part, len(design), done)
     t0 = time.perf_counter()
@@ -65,12 +65,13 @@ def sobol_problem(cfg) -> dict:
 
 
 def run_study(cfg, on_batch=None) -> int:
-    os.makedirs(cfg.out, exist_ok=True)
     model = fmu_model(cfg)
     t_start = time.perf_counter()
     with make_engine(cfg.fmu_data, cfg.serial, cfg.workers, cfg.scheduler,
                      cfg.connect_timeout) as engine:
-        print(f"study: {engine.describe()}; nominal parameters: {cfg.params_source} "
+        engine_text = engine.describe()
+        os.makedirs(cfg.out, exist_ok=True)
+        print(f"study: {engine_text}; nominal parameters: {cfg.params_source} "
               f"({', '.join(f'{k}={v:g}' for k, v in cfg.nominal.items())}, {cfg.curve}); "
               f"output in {os.path.abspath(cfg.out)}", file=sys.stderr)
         results, stats = {}, {}
@@ -93,7 +94,7 @@ def run_study(cfg, on_batch=None) -> int:
     wall = time.perf_counter() - t_start
     analyses = analyse(cfg, results)
     write_outputs(cfg, results, analyses)
-    text = report.summary(cfg, analyses, stats, wall, engine.describe())
+    text = report.summary(cfg, analyses, stats, wall, engine_text)
     with open(os.path.join(cfg.out, "summary.txt"), "w") as fh:
         fh.write(text)
     print(text)

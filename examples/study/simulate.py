@@ -290,6 +290,7 @@ class FmuModel:
     nominal: tuple  # ((name, value), ...) in NAMES order
     curve: str = "Ising"
     timing: Timing = field(default_factory=Timing)
+    inputs = DESIGN_COLUMNS
 
     def describe(self) -> dict:
         return dict(model="fmu", fmu_sha256=self.fmu_sha, nominal=dict(self.nominal),

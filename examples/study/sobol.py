@@ -61,6 +61,7 @@ class IshigamiModel:
 
     a: float = 7.0
     b: float = 0.1
+    inputs = ("x1", "x2", "x3")
 
     def describe(self) -> dict:
         return dict(model="ishigami", a=self.a, b=self.b)

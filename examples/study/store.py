@@ -6,7 +6,7 @@ model that maps design rows to outputs. Its results live in
     <out>/runs/<part>-<key>/batch-<start>-<stop>.parquet     samples start .. stop-1
 
 where key is the SHA-256 of the model's description (including the FMU's hash) and of the
-design's columns and bytes: exactly what determines the numbers, so different arguments never
+design columns the model reads: exactly what determines the numbers, so different arguments never
 share a folder and the same arguments always find their earlier batches. Which batches exist
 is read from the file names; a batch is written to a temporary name and renamed when complete,
 so a run that is killed leaves finished batches or nothing. A re-run computes only the sample
@@ -30,17 +30,23 @@ def design_key(description: dict, design: pd.DataFrame) -> str:
     h = hashlib.sha256()
     h.update(json.dumps(description, sort_keys=True, default=str).encode())
     for name in design.columns:
-        col = np.ascontiguousarray(design[name].to_numpy())
+        col = design[name].to_numpy()
         h.update(f"\0{name}\0{col.dtype.str}\0{len(col)}\0".encode())
-        h.update(col.tobytes())
+        if col.dtype.kind in "biuf":  # numbers: their bytes
+            h.update(np.ascontiguousarray(col).tobytes())
+        else:  # labels: their text
+            h.update("\x1f".join(map(str, col)).encode())
     return h.hexdigest()
 
 
 class PartStore:
-    def __init__(self, out: str, part: str, description: dict, design: pd.DataFrame):
+    def __init__(self, out: str, part: str, description: dict, design: pd.DataFrame,
+                 inputs=None):
+        """inputs: the design columns the model reads (default: all); only they and the
+        model's description enter the key, so that labels may change."""
         self.part = part
         self.n = len(design)
-        self.key = design_key(description, design)
+        self.key = design_key(description, design if inputs is None else design[list(inputs)])
         self.dir = os.path.join(out, "runs", f"{part}-{self.key[:16]}")
         os.makedirs(self.dir, exist_ok=True)
         meta = os.path.join(self.dir, "meta.json")

@@ -1,0 +1,195 @@
+"""Simulations per second of the study's chain, serially and on a LocalCluster.
+
+    PYTHONPATH=examples .venv/bin/python -m study.bench [--fmu F] [--sims 300] [--repeat 3]
+
+Measures, on the default study's simulation (1 Hz triangle, 2 periods, 1000 steps per period:
+2000 communication steps of two FMU instances):
+
+1. serial: simulations per second in this process (best of --repeat runs);
+2. the split of one simulation into time inside the FMU's fmi2DoStep and everything else
+   (FMPy's wrappers, ctypes, the Python loop): the calls are timed one by one; the cost of
+   the timing itself and of a ctypes call is measured on fmi2GetReal of one variable (which
+   does next to nothing inside the FMU) and subtracted;
+3. the same simulations on a LocalCluster with 1 and with 2 worker processes, in batches of
+   --batch-size, each batch written to a store as in the study (cluster start-up reported
+   separately); scaling = rate(2 workers) / rate(serial);
+4. the client's cost per batch (writing its Parquet file), which bounds the rate one client
+   can take in;
+5. from these, the projected wall time of the default study on 1, 8 and 100 worker cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+import pandas as pd
+
+from . import designs
+from .cli import config
+from .engine import DaskEngine, SerialEngine, run_part
+from .run import fmu_model
+from .signals import time_axis, waveform
+from .simulate import install_fmu
+from .store import PartStore
+
+
+def bench_design(cfg, n: int) -> pd.DataFrame:
+    """n copies of a mismatched simulation: actuator k, a +10 % (the main job's Fig. 5(b))."""
+    one = designs.mismatch(cfg.nominal, ("k",), 0.0, 0.0, 1, (("triangle", 6.5e5),))
+    row = one[one["param"] == "k+a"].iloc[[0]]
+    return pd.concat([row] * n, ignore_index=True)
+
+
+def serial_rate(cfg, model, design, repeat: int) -> float:
+    SerialEngine(cfg.fmu_data)
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        model(design)
+        best = min(best, time.perf_counter() - t0)
+    return len(design) / best
+
+
+def split(cfg, n: int = 20) -> dict:
+    """Per simulation: seconds inside fmi2DoStep (FMU) and the rest (importer)."""
+    runner = install_fmu(cfg.fmu_data)
+    nominal = cfg.nominal
+    act = dict(nominal, k=nominal["k"] * 1.1, a=nominal["a"] * 1.1)
+    step = cfg.timing.step(1.0)
+    ud = waveform("triangle", time_axis(1.0, cfg.timing), 6.5e5, 1.0)
+    runner.run(nominal, act, cfg.curve, ud, step)  # warm
+    t0 = time.perf_counter()
+    for _ in range(n):
+        runner.run(nominal, act, cfg.curve, ud, step)
+    total = (time.perf_counter() - t0) / n
+    prof: dict = {}
+    for _ in range(n):
+        runner.run(nominal, act, cfg.curve, ud, step, profile=prof)
+    steps = prof["steps"] / n
+    window = prof["fmu_ns"] / prof["steps"] * 1e-9  # per doStep, with the timing and ctypes
+    # the same timed window around a call that does next to nothing in the FMU
+    from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
+    comp = runner._local.pair[0]
+    raw = comp._functions["fmi2GetReal"]
+    vr, out = (fmi2ValueReference * 1)(runner.vr["v"]), (fmi2Real * 1)()
+    clock, acc, m = time.perf_counter_ns, 0, 20000
+    for _ in range(m):
+        t1 = clock()
+        raw(comp.component, vr, 1, out)
+        acc += clock() - t1
+    null = acc / m * 1e-9
+    fmu = steps * max(window - null, 0.0)
+    return dict(total_s=total, steps=steps, dostep_window_s=window, null_call_s=null,
+                fmu_s=fmu, importer_s=total - fmu)
+
+
+def dask_rate(cfg, model, design, workers: int, batch_size: int) -> dict:
+    t0 = time.perf_counter()
+    with DaskEngine(cfg.fmu_data, workers=workers) as engine:
+        startup = time.perf_counter() - t0
+        # warm every worker (first FMU2Slave, imports) with one small batch per worker
+        with tempfile.TemporaryDirectory() as tmp:
+            warm = PartStore(tmp, "warm", model.describe(), design.iloc[:workers], model.inputs)
+            run_part(engine, warm, model, design.iloc[:workers], 1)
+            store = PartStore(tmp, "bench", model.describe(), design, model.inputs)
+            t1 = time.perf_counter()
+            run_part(engine, store, model, design, batch_size)
+            wall = time.perf_counter() - t1
+    return dict(workers=workers, startup_s=startup, wall_s=wall, rate=len(design) / wall)
+
+
+def client_cost(cfg, model, design, batch_size: int) -> float:
+    """Seconds the client spends per batch: writing its result file."""
+    res = model(design.iloc[:batch_size])
+    with tempfile.TemporaryDirectory() as tmp:
+        store = PartStore(tmp, "c", model.describe(), design.iloc[:batch_size], model.inputs)
+        t0 = time.perf_counter()
+        m = 50
+        for _ in range(m):
+            store.write(0, batch_size, res)
+        return (time.perf_counter() - t0) / m
+
+
+def default_sizes(cfg) -> dict:
+    """Simulations per part of the study cfg describes (the default study for defaults)."""
+    return dict(
+        mismatch=len(designs.mismatch(cfg.nominal, cfg.mismatch_params, *cfg.mismatch_range,
+                                      cfg.mismatch_points, cfg.mismatch_signals)),
+        sobol=cfg.sobol_n * (len(cfg.sobol_params) + 2) * len(cfg.sobol_signals),
+        envelope=len(cfg.envelope_waves) * len(cfg.envelope_amplitudes)
+        * len(cfg.envelope_freqs))
+
+
+def projection(sizes: dict, t_sim: float, eff: float, batch: int, client_s: float,
+               cores: int) -> float:
+    """Wall time of the default study on `cores` single-threaded workers: per part, rounds of
+    equal batches (a part's batches over the cores), each batch batch*t_sim/eff seconds; not
+    faster than the client can write the batches."""
+    total = 0.0
+    for n in sizes.values():
+        batches = math.ceil(n / batch)
+        rounds = math.ceil(batches / cores)
+        compute = rounds * min(batch, n) * t_sim / eff
+        total += max(compute, batches * client_s)
+    return total
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description="benchmark of the study's simulations")
+    p.add_argument("--fmu", default="target/fmu/JilesAtherton.fmu")
+    p.add_argument("--sims", type=int, default=320, help="simulations per cluster run")
+    p.add_argument("--batch-size", type=int, default=32)
+    p.add_argument("--repeat", type=int, default=3)
+    a = p.parse_args(argv)
+    cfg = config(["--fmu", a.fmu, "--serial"])
+    model = fmu_model(cfg)
+    design = bench_design(cfg, a.sims)
+
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
+    s = split(cfg)
+    print(f"one simulation ({s['steps'] / 2:.0f} steps of 2 instances): {s['total_s'] * 1e3:.2f} ms; "
+          f"inside the FMU (fmi2DoStep) {s['fmu_s'] * 1e3:.2f} ms "
+          f"({s['fmu_s'] / s['steps'] * 1e9:.0f} ns per doStep), importer (FMPy, ctypes, Python) "
+          f"{s['importer_s'] * 1e3:.2f} ms ({s['importer_s'] / s['total_s']:.0%}); "
+          f"timed doStep window {s['dostep_window_s'] * 1e9:.0f} ns, null call "
+          f"{s['null_call_s'] * 1e9:.0f} ns")
+    r1 = serial_rate(cfg, model, design.iloc[: max(a.sims // 4, 20)], a.repeat)
+    print(f"serial: {r1:.1f} simulations/s ({1e3 / r1:.2f} ms each)")
+    results = {}
+    for w in (1, 2):
+        best = None
+        for _ in range(a.repeat):
+            r = dask_rate(cfg, model, design, w, a.batch_size)
+            best = r if best is None or r["rate"] > best["rate"] else best
+        results[w] = best
+        print(f"LocalCluster, {w} worker(s): {best['rate']:.1f} simulations/s "
+              f"({a.sims} in batches of {a.batch_size}; best of {a.repeat}), "
+              f"start-up {best['startup_s']:.1f} s")
+    scale = results[2]["rate"] / r1
+    eff = results[2]["rate"] / (2 * r1)
+    print(f"scaling, 2 workers vs serial: {scale:.2f}x (efficiency {eff:.0%}); "
+          f"2 vs 1 worker: {results[2]['rate'] / results[1]['rate']:.2f}x")
+    c = client_cost(cfg, model, design, a.batch_size)
+    print(f"client: {c * 1e3:.1f} ms per batch of {a.batch_size} written "
+          f"(caps one client at {a.batch_size / c:.0f} simulations/s)")
+    sizes = default_sizes(cfg)
+    print(f"default study: {sum(sizes.values())} simulations "
+          f"({', '.join(f'{k} {v}' for k, v in sizes.items())})")
+    t_sim = 1 / r1
+    for cores in (1, 8, 100):
+        e = 1.0 if cores == 1 else eff
+        print(f"  projected on {cores:3d} worker cores: "
+              f"{projection(sizes, t_sim, e, a.batch_size, c, cores) / 60:6.1f} min (+ start-up)")
+    print(f"machine load average at the end {os.getloadavg()[0]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,339 @@
+"""The robustness and sensitivity study (examples/study/, docs/study.md).
+
+Small sizes throughout; shorter signals (250 steps per period) where only the engine is
+under test. References that do not come from the engine under test:
+* the serial run, for the LocalCluster, the killed worker and the resumed runs (bit for bit);
+* the analytic Sobol indices of the Ishigami function, through the same sampling, engine,
+  store and analysis;
+* the main job's own Fig. 5(b) numbers (examples/paper_experiment.py).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+EXAMPLES = REPO / "examples"
+sys.path.insert(0, str(EXAMPLES))
+
+from study import cli, designs  # noqa: E402
+from study import sobol as sb  # noqa: E402
+from study.engine import DaskEngine, SerialEngine, run_part, worker_extractions  # noqa: E402
+from study.run import fmu_model, run_design  # noqa: E402
+from study.store import PartStore  # noqa: E402
+
+SMALL = ["--steps-per-period", "250", "--no-progress"]
+
+
+def make_cfg(fmu_path, out, *args):
+    return cli.config(["--fmu", str(fmu_path), "--out", str(out), *SMALL, *args])
+
+
+def small_design(cfg):
+    """A mismatch design of 2 signals x 2 parameters x 3 offsets + the Fig. 5(b) pairs."""
+    return designs.mismatch(cfg.nominal, ("a", "Ms"), -0.2, 0.2, 3,
+                            (("triangle", 6.5e5), ("sine", 3e5)))
+
+
+@pytest.fixture(scope="module")
+def cluster2(fmu_path):
+    """A 2-process LocalCluster engine with the FMU installed, shared by this module."""
+    cfg = make_cfg(fmu_path, "unused")
+    with DaskEngine(cfg.fmu_data, workers=2) as engine:
+        yield engine
+
+
+def assert_same(a: pd.DataFrame, b: pd.DataFrame):
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+# ------------------------------------------------------------------------ determinism
+def serial_reference(cfg, tmp_path, design, name="ref"):
+    model = fmu_model(cfg)
+    store = PartStore(str(tmp_path / name), "p", model.describe(), design, model.inputs)
+    return run_part(SerialEngine(cfg.fmu_data), store, model, design, 4)
+
+
+def test_local_cluster_equals_serial_bit_for_bit(fmu_path, tmp_path, cluster2):
+    cfg = make_cfg(fmu_path, tmp_path)
+    design = small_design(cfg)
+    model = fmu_model(cfg)
+    ref = serial_reference(cfg, tmp_path, design)
+    store = PartStore(str(tmp_path / "dask"), "p", model.describe(), design, model.inputs)
+    got = run_part(cluster2, store, model, design, 3)
+    assert_same(got, ref)
+    assert np.all(np.isfinite(ref.to_numpy(dtype=float)))
+    assert ref["max_err"].max() > 1.0  # the mismatched cases do have errors
+    # the FMU went to each worker process as bytes and was extracted there once
+    ext = cluster2.client.run(worker_extractions)
+    assert len(ext) == 2
+    dirs = set()
+    for per_worker in ext.values():
+        ((count, where),) = per_worker.values()
+        assert count == 1
+        dirs.add(where)
+    assert len(dirs) == 2 and str(fmu_path.parent) not in "".join(dirs)
+
+
+# ------------------------------------------------------------------------ killed worker
+class KillOnce:
+    """Wraps the model: the first attempt at the batch holding sample `victim` kills its own
+    worker process (SIGKILL) in the middle of the batch; later attempts run normally."""
+
+    def __init__(self, model, victim: int, flag: str):
+        self.model, self.victim, self.flag = model, victim, flag
+        self.inputs = model.inputs
+
+    def describe(self):
+        return self.model.describe()
+
+    def __call__(self, design):
+        if self.victim in design.index and not os.path.exists(self.flag):
+            first = self.model(design.iloc[:1])  # part of the batch done
+            Path(self.flag).write_text(str(os.getpid()))
+            os.kill(os.getpid(), signal.SIGKILL)
+            return first
+        return self.model(design)
+
+
+def test_worker_killed_mid_run_study_completes_each_sample_once(fmu_path, tmp_path):
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    cfg = make_cfg(fmu_path, tmp_path)
+    design = small_design(cfg)
+    model = fmu_model(cfg)
+    ref = serial_reference(cfg, tmp_path, design)
+    flag = tmp_path / "killed"
+    victim = len(design) // 2
+    with DaskEngine(cfg.fmu_data, workers=2) as engine:
+        before = set(engine.client.run(os.getpid).values())
+        store = PartStore(str(tmp_path / "dask"), "p", model.describe(), design, model.inputs)
+        got = run_part(engine, store, KillOnce(model, victim, str(flag)), design, 3)
+        killed = int(flag.read_text())
+        assert killed in before
+        # the nanny replaced the dead worker; it got the FMU from the plugin, extracted once
+        deadline = time.monotonic() + 30
+        while len(engine.client.nthreads()) < 2 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        after = set(engine.client.run(os.getpid).values())
+        assert killed not in after and len(after) == 2
+        assert all(c == 1 for per in engine.client.run(worker_extractions).values()
+                   for c, _ in per.values())
+    assert store.pending(3) == [] and store.n_done() == len(design)
+    assert_same(got, ref)  # every sample exactly once (load checks), the same numbers
+
+
+# ------------------------------------------------------------------------ interrupt, resume
+class Interrupt(Exception):
+    pass
+
+
+def test_interrupt_and_resume_in_process(fmu_path, tmp_path):
+    cfg = make_cfg(fmu_path, tmp_path)
+    design = small_design(cfg)
+    model = fmu_model(cfg)
+    ref = serial_reference(cfg, tmp_path, design)
+    seen = []
+
+    def stop_after_three(start, stop):
+        seen.append((start, stop))
+        if len(seen) == 3:
+            raise Interrupt
+
+    out = tmp_path / "run"
+    cfg.out = str(out)
+    with pytest.raises(Interrupt):
+        run_design(cfg, SerialEngine(cfg.fmu_data), "p", model, design, stop_after_three)
+    store = PartStore(str(out), "p", model.describe(), design, model.inputs)
+    assert store.done() == seen  # what was reported done is on disk, nothing else
+    df, stats = run_design(cfg, SerialEngine(cfg.fmu_data), "p", model, design)
+    done3 = sum(b - a for a, b in seen)
+    assert (stats["reused"], stats["computed"]) == (done3, len(design) - done3)
+    assert_same(df[ref.columns], ref)
+    # a third run computes nothing
+    _, stats = run_design(cfg, SerialEngine(cfg.fmu_data), "p", model, design)
+    assert stats["computed"] == 0
+
+
+def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
+    """The real command on a 2-worker LocalCluster, stopped by SIGINT after its first
+    batches; the same command with --serial finishes it: no duplicates, no gaps, and the same
+    numbers as one uninterrupted serial run."""
+    args = ["--fmu", str(fmu_path), *SMALL, "--parts", "mismatch", "--mismatch-params",
+            "Ms,a,k", "--mismatch-points", "7", "--mismatch-signals", "triangle:6.5e5,sine:0.5Ms",
+            "--batch-size", "2"]
+    env = dict(os.environ, PYTHONPATH=str(EXAMPLES))
+    out = tmp_path / "interrupted"
+    proc = subprocess.Popen([sys.executable, "-m", "study", *args, "--workers", "2",
+                             "--out", str(out)], env=env, cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    runs = out / "runs"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        batches = list(runs.glob("*/batch-*.parquet")) if runs.exists() else []
+        if len(batches) >= 3:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the study finished before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "resumes" in err
+    (part_dir,) = runs.iterdir()
+    n_before = len(list(part_dir.glob("batch-*.parquet")))
+    total = 3 * 7 * 2 + 2 * 2
+    assert 3 <= n_before < total // 2
+
+    resumed = subprocess.run([sys.executable, "-m", "study", *args, "--serial", "--out",
+                              str(out)], env=env, cwd=REPO, capture_output=True, text=True,
+                             timeout=120)
+    assert resumed.returncode == 0, resumed.stderr
+    once = subprocess.run([sys.executable, "-m", "study", *args, "--serial", "--out",
+                           str(tmp_path / "once")], env=env, cwd=REPO, capture_output=True,
+                          text=True, timeout=120)
+    assert once.returncode == 0, once.stderr
+    a = pd.read_parquet(out / "mismatch.parquet")
+    b = pd.read_parquet(tmp_path / "once" / "mismatch.parquet")
+    assert list(a["sample"]) == list(range(total))
+    assert_same(a, b)
+    # the resumed run reused exactly the batches the interrupted one had written
+    line = [x for x in resumed.stdout.splitlines() if x.strip().startswith("mismatch")][0]
+    reused = int(line.split("simulations,")[1].split("from")[0])
+    assert reused == 2 * n_before
+
+
+# ------------------------------------------------------------------------ Sobol, Ishigami
+def test_ishigami_indices_through_the_pipeline_match_analytic(tmp_path, cluster2):
+    model = sb.IshigamiModel()
+    prob = sb.ISHIGAMI_PROBLEM
+    X = sb.sample(prob, 4096, seed=1)
+    design = pd.DataFrame(X, columns=prob["names"])
+    store = PartStore(str(tmp_path), "ishigami", model.describe(), design, model.inputs)
+    res = run_part(cluster2, store, model, design, 2048)
+    ind = sb.analyze(prob, res["y"].to_numpy(), seed=1)
+    exact = model.analytic()
+    for name in prob["names"]:
+        for idx in ("S1", "ST"):
+            est, conf, true = ind.loc[name, idx], ind.loc[name, f"{idx}_conf"], exact.loc[name, idx]
+            assert abs(est - true) <= conf, f"{idx}({name}) = {est:.4f} +- {conf:.4f}, exact {true:.4f}"
+            assert conf < 0.05
+    # the analytic values themselves (Saltelli et al.): S1 = 0.3139, 0.4424, 0
+    assert exact["S1"].round(4).tolist() == [0.3139, 0.4424, 0.0]
+    assert exact["ST"].round(4).tolist() == [0.5576, 0.4424, 0.2437]
+
+
+# ------------------------------------------------------------------------ the main job
+def test_fig5b_value_equals_main_job(fmu_path, tmp_path):
+    """The study's k, a +-10 % cases (at full resolution, after other simulations in the same
+    process, so with reused FMU instances) equal the main job's Fig. 5(b) bit for bit."""
+    import paper_experiment as pe
+    from fmu_instance import FmuFile
+
+    fmu = FmuFile(str(fmu_path))
+    try:
+        rows, _ = pe.fig5_compensation(fmu, str(tmp_path))
+    finally:
+        fmu.cleanup()
+    main = {r.case: (r.max_err, r.rms_err) for r in rows}
+    cfg = cli.config(["--fmu", str(fmu_path), "--out", str(tmp_path), "--no-progress",
+                      "--parts", "mismatch", "--mismatch-params", "k", "--mismatch-points", "3",
+                      "--mismatch-signals", "triangle:6.5e5"])
+    d = designs.mismatch(cfg.nominal, cfg.mismatch_params, *cfg.mismatch_range,
+                         cfg.mismatch_points, cfg.mismatch_signals)
+    df, _ = run_design(cfg, SerialEngine(cfg.fmu_data), "mismatch", fmu_model(cfg), d)
+    pair = df[df["param"] == "k+a"].set_index("offset")
+    assert (pair.loc[0.1, "max_err"], pair.loc[0.1, "rms_err"]) == main["(b) actuator k, a +10%"]
+    assert (pair.loc[-0.1, "max_err"], pair.loc[-0.1, "rms_err"]) == main["(b) actuator k, a -10%"]
+    assert 5 < pair.loc[0.1, "max_err"] < 7  # "about 6 %"
+    exact = df[(df["param"] == "k") & (df["offset"] == 0.0)]
+    assert exact["max_err"].iloc[0] < 1e-5  # nominal actuator: exact compensation
+
+
+# ------------------------------------------------------------------------ bad input
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def write(path: Path, text: str) -> str:
+    path.write_text(text)
+    return str(path)
+
+
+def bad_cases(tmp: Path, fmu: Path):
+    good = dict(Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000, c=0.18)
+    notzip = write(tmp / "text.fmu", "not an FMU")
+    empty_zip = tmp / "empty.fmu"
+    with zipfile.ZipFile(empty_zip, "w") as z:
+        z.writestr("readme.txt", "no model description")
+    return [
+        (["--mismatch-params", "Ms,beta"], "unknown parameter name(s) 'beta'"),
+        (["--sobol-params", "kk"], "unknown parameter name(s) 'kk'"),
+        (["--range=q=-1:1"], "unknown parameter name(s) 'q'"),
+        (["--mismatch-range", "10:-10"], "min 10 % > max -10 %"),
+        (["--range", "k=5:-5"], "min 5 % > max -5 %"),
+        (["--mismatch-range=-100:10"], "Ms = 0 violates Ms > 0"),
+        (["--mismatch-range=-10:500"], "violates 0 <= c < 1"),
+        (["--sobol-params", "alpha", "--range", "alpha=-10:600"], "violates alpha*Ms/a < 1"),
+        (["--sobol-n", "0"], "--sobol-n: 0 must be positive"),
+        (["--sobol-n", "-4"], "--sobol-n: -4 must be positive"),
+        (["--batch-size", "0"], "--batch-size: 0 must be positive"),
+        (["--mismatch-signals", "square:0.5Ms"], "expected WAVE:AMPLITUDE"),
+        (["--scheduler", f"tcp://127.0.0.1:{free_port()}", "--connect-timeout", "1"],
+         "not reachable within 1 s"),
+        (["--scheduler", "no address"], "is not an address"),
+        (["--fmu", str(tmp / "missing.fmu")], "missing.fmu: no such file"),
+        (["--fmu", notzip], "not a zip archive"),
+        (["--fmu", str(empty_zip)], "no valid modelDescription.xml"),
+        (["--params", str(tmp / "none.json")], "none.json: no such file"),
+        (["--params", write(tmp / "broken.json", "{Ms: 1")], "not valid JSON"),
+        (["--params", write(tmp / "extra.json", json.dumps({**good, "beta": 1}))],
+         "unknown key(s) 'beta'"),
+        (["--params", write(tmp / "c.json", json.dumps({**good, "c": 1.5}))],
+         "c = 1.5 violates 0 <= c < 1"),
+        (["--params", write(tmp / "miss.json", json.dumps({"Ms": 1e5}))], "missing a, alpha, k, c"),
+    ]
+
+
+BAD_IDS = ["unknown-mismatch-param", "unknown-sobol-param", "unknown-range-param",
+           "mismatch-min-gt-max", "range-min-gt-max", "Ms-not-positive", "c-out-of-range",
+           "alpha-coupling", "N-zero", "N-negative", "batch-zero", "bad-signal",
+           "scheduler-unreachable", "scheduler-malformed", "fmu-missing", "fmu-not-zip",
+           "fmu-no-model-description", "params-missing", "params-bad-json",
+           "params-unknown-key", "params-invalid-value", "params-incomplete"]
+
+
+@pytest.mark.parametrize("case", range(len(BAD_IDS)), ids=BAD_IDS)
+def test_bad_input_refused_before_any_work(case, fmu_path, tmp_path, capsys):
+    args, message = bad_cases(tmp_path, fmu_path)[case]
+    out = tmp_path / "out"
+    argv = ["--fmu", str(fmu_path), "--out", str(out), "--no-progress", *args]
+    code = cli.main(argv)
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith("study: error: ") and message in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()  # nothing was started
+
+
+def test_bad_input_exit_status_of_the_command(fmu_path, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "study", "--fmu", str(fmu_path), "--sobol-n", "0",
+                        "--out", str(tmp_path / "o")], env=dict(os.environ, PYTHONPATH=str(EXAMPLES)),
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert r.stderr.strip() == "study: error: --sobol-n: 0 must be positive"
