@@ -5,13 +5,15 @@
 
 Serial: the batches run one after the other in this process. Dask: an embedded LocalCluster
 with one single-threaded worker process per core, or an existing cluster at `scheduler`.
-Nothing on the workers is assumed besides the Python packages (numpy, pandas, fmpy, dask):
+Nothing is assumed of the cluster's machines besides the Python packages (numpy, pandas,
+fmpy, dask and distributed); no file system is shared:
 
-* the study's code travels with the tasks (cloudpickle by value), so the workers need not
-  have this repository;
-* the FMU's bytes travel in a WorkerPlugin: the scheduler hands it to every worker that
-  joins, replacements of dead workers included, and its setup extracts the FMU once into
-  that worker process's own temporary folder, where every task of that process finds it.
+* the FMU's bytes travel in a worker plugin (distributed's UploadFile), which the scheduler
+  hands to every worker that joins, replacements of dead workers included: each worker keeps
+  the file in its own local directory, and the first task in that worker process extracts
+  it into a private temporary folder, where every later task of the process finds it;
+* on an existing cluster, the study's own code travels too (client.upload_file of a zip of
+  this package); a LocalCluster's worker processes import it from this process's path.
 
 Tasks are whole batches. At most `2 x threads` batches are in flight; each finished batch is
 written to the store (store.py) by this process at once, so an interrupted run loses only the
@@ -21,17 +23,18 @@ the batch results reach this process once per batch, whichever worker computed t
 
 from __future__ import annotations
 
+import io
 import os
+import tempfile
 import time
+import zipfile
 from typing import Callable
 
 import pandas as pd
 
-from .simulate import FmuRunner, install_fmu
+from . import simulate
 from .params import StudyInputError
 from .store import PartStore
-
-PLUGIN_NAME = "ja-study-fmu"
 
 
 def evaluate_batch(model, design: pd.DataFrame) -> pd.DataFrame:
@@ -44,7 +47,7 @@ class SerialEngine:
 
     def __init__(self, fmu_data: bytes | None = None):
         if fmu_data is not None:
-            install_fmu(fmu_data)
+            simulate.install_fmu(fmu_data)
         self.threads = 1
 
     def __enter__(self):
@@ -61,36 +64,24 @@ class SerialEngine:
             on_result(start, stop, evaluate_batch(model, design))
 
 
-def _plugin_class():
-    """The plugin class, defined here so that distributed is imported for Dask runs only."""
-    from distributed import WorkerPlugin
-
-    class FmuWorkerPlugin(WorkerPlugin):
-        """Carries the FMU's bytes to each worker; extracts them once per worker process."""
-
-        name = PLUGIN_NAME
-
-        def __init__(self, data: bytes):
-            self.data = data
-
-        def setup(self, worker):
-            runner = FmuRunner(self.data)
-            fmus = worker.__dict__.setdefault("ja_study_fmus", {})
-            fmus[runner.sha] = runner
-            counts = worker.__dict__.setdefault("ja_study_extractions", {})
-            counts[runner.sha] = counts.get(runner.sha, 0) + 1
-
-        def teardown(self, worker):
-            for runner in worker.__dict__.get("ja_study_fmus", {}).values():
-                runner.cleanup()
-
-    return FmuWorkerPlugin
+def worker_extractions() -> dict:
+    """For client.run: how often each FMU was extracted in that process, and where."""
+    return {sha: (n, simulate._RUNNERS[sha].dir) for sha, n in simulate.EXTRACTIONS.items()}
 
 
-def worker_extractions(dask_worker) -> dict:
-    """For client.run: how often each FMU was extracted in that worker process, and where."""
-    return {sha: (n, dask_worker.ja_study_fmus[sha].dir)
-            for sha, n in getattr(dask_worker, "ja_study_extractions", {}).items()}
+def code_zip(folder: str) -> str:
+    """A zip of this package (its .py files) in folder, for client.upload_file."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    package = os.path.basename(here)
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        for name in sorted(os.listdir(here)):
+            if name.endswith(".py"):
+                z.write(os.path.join(here, name), f"{package}/{name}")
+    path = os.path.join(folder, f"ja_study_code_{simulate.sha256(buf.getvalue())[:12]}.zip")
+    with open(path, "wb") as fh:
+        fh.write(buf.getvalue())
+    return path
 
 
 class DaskEngine:
@@ -98,16 +89,10 @@ class DaskEngine:
 
     def __init__(self, fmu_data: bytes | None = None, workers: int | None = None,
                  scheduler: str | None = None, connect_timeout: float = 10.0):
-        import cloudpickle
-        import dask
         from distributed import Client, LocalCluster
+        from distributed.diagnostics.plugin import UploadFile
 
-        from . import __name__ as package
-
-        cloudpickle.register_pickle_by_value(__import__(package))
         self.cluster = None
-        dask.config.set({"distributed.scheduler.work-stealing": True,
-                         "distributed.worker.daemon": False})
         if scheduler:
             try:
                 self.client = Client(scheduler, timeout=connect_timeout)
@@ -119,11 +104,19 @@ class DaskEngine:
 
             n = workers or os.cpu_count() or 1
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+                                        dashboard_address=":0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         try:
-            if fmu_data is not None:
-                self.client.register_plugin(_plugin_class()(fmu_data), name=PLUGIN_NAME)
+            with tempfile.TemporaryDirectory() as tmp:
+                if scheduler:
+                    self.client.upload_file(code_zip(tmp))
+                if fmu_data is not None:
+                    sha = simulate.sha256(fmu_data)
+                    path = os.path.join(tmp, simulate.fmu_file_name(sha))
+                    with open(path, "wb") as fh:
+                        fh.write(fmu_data)
+                    self.client.register_plugin(UploadFile(path, load=False),
+                                                name=f"ja-study-fmu-{sha[:16]}")
             self.threads = max(1, sum(self.client.nthreads().values()))
         except BaseException:
             self.close()

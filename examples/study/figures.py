@@ -18,31 +18,29 @@ FLOOR = 1e-6  # % (exact parameters give ~1e-7 %): the bottom of the log axes
 def mismatch(df: pd.DataFrame, path: str) -> None:
     signals = list(dict.fromkeys(df["signal"]))
     fig, axes = plt.subplots(2, len(signals), figsize=(4.2 * len(signals), 7.8),
-                             constrained_layout=True, squeeze=False, sharey="row")
+                             constrained_layout=True, squeeze=False)
     for j, signal in enumerate(signals):
         g = df[df["signal"] == signal]
         for i, (metric, label) in enumerate((("max_err", "max"), ("rms_err", "RMS"))):
             ax = axes[i, j]
             for param, h in g[g["param"] != "k+a"].groupby("param", sort=False):
                 h = h.sort_values("offset")
-                ax.plot(h["offset"] * 100, np.maximum(h[metric], FLOOR), lw=1.6,
+                ax.plot(h["offset"] * 100, h[metric], lw=1.6, marker=".", ms=4,
                         color=COLORS.get(param), label=param)
             pair = g[g["param"] == "k+a"]
             ax.plot(pair["offset"] * 100, pair[metric], "kx", ms=8, mew=2,
                     label="k and a together (Fig. 5(b))")
             for thr in (1.0, 5.0):
                 ax.axhline(thr, color="0.5", lw=0.8, ls=":")
-            ax.set_yscale("log")
-            ax.set_ylim(1e-3, 2e2)
-            ax.grid(alpha=0.3, which="both")
+            ax.set_ylim(0, None)
+            ax.grid(alpha=0.3)
             ax.set_xlabel("actuator parameter off by  [% of nominal]")
             if j == 0:
                 ax.set_ylabel(f"{label} tracking error  [% of amplitude]")
             ax.set_title(f"1 Hz {signal}: {label} error", fontsize=10)
-        if j == 0:
-            axes[0, 0].legend(loc="lower left", fontsize=8.5)
+    axes[0, 0].legend(loc="upper center", fontsize=8.5)
     fig.suptitle("Mismatch curves: compensator at the nominal parameters, actuator with one "
-                 "parameter off (the others nominal); dotted: 1 % and 5 %", fontsize=11)
+                 "parameter off\n(the others nominal); dotted: 1 % and 5 %", fontsize=11)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 

@@ -51,7 +51,7 @@ def run_design(cfg, engine, part: str, model, design: pd.DataFrame, on_batch=Non
             bar.close()
     stats = dict(samples=len(design), reused=done, computed=len(design) - done,
                  seconds=time.perf_counter() - t0)
-    return design.join(res), stats
+    return design.rename_axis("sample").join(res), stats
 
 
 def fmu_model(cfg) -> FmuModel:

@@ -12,7 +12,8 @@ on every call: a third of the cost, the same FMI calls.
 
 An FMU is identified by the SHA-256 of its bytes. `install_fmu(data)` extracts it once per
 process into a private temporary folder (no shared file system is assumed) and keeps the
-extracted copy for every later simulation in that process.
+extracted copy for every later simulation in that process; `runner_for(sha)` finds it, or on
+a Dask worker installs it from the copy the engine uploaded to that worker.
 """
 
 from __future__ import annotations
@@ -246,21 +247,30 @@ def install_fmu(data: bytes) -> FmuRunner:
         return runner
 
 
+def fmu_file_name(key: str) -> str:
+    """The FMU's file name in a Dask worker's local directory (engine.py uploads it)."""
+    return f"ja-study-{key[:16]}.fmu"
+
+
 def runner_for(key: str) -> FmuRunner:
-    """The FMU extracted in this process: by the worker plugin on a Dask worker, by
-    install_fmu elsewhere."""
-    runner = None
+    """The FMU with this hash, extracted in this process: installed by install_fmu, or, in a
+    Dask worker, from the file the engine uploaded to the worker's local directory."""
+    runner = _RUNNERS.get(key)
+    if runner is not None:
+        return runner
     try:
         from distributed import get_worker
 
-        runner = getattr(get_worker(), "ja_study_fmus", {}).get(key)
+        path = os.path.join(get_worker().local_directory, fmu_file_name(key))
     except (ImportError, ValueError):  # not in a Dask worker
-        pass
-    runner = runner or _RUNNERS.get(key)
-    if runner is None:
-        raise RuntimeError(f"FMU {key[:12]} is not installed in process {os.getpid()} "
-                           "(the engine installs it on every worker before the first task)")
-    return runner
+        path = None
+    if path is None or not os.path.isfile(path):
+        raise RuntimeError(f"FMU {key[:12]} is not installed in process {os.getpid()}")
+    with open(path, "rb") as fh:
+        data = fh.read()
+    if sha256(data) != key:
+        raise RuntimeError(f"{path}: not the FMU {key[:12]}")
+    return install_fmu(data)
 
 
 def percent_errors(y: np.ndarray, ref: np.ndarray, amplitude: float) -> tuple[float, float]:

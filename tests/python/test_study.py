@@ -88,6 +88,50 @@ def test_local_cluster_equals_serial_bit_for_bit(fmu_path, tmp_path, cluster2):
     assert len(dirs) == 2 and str(fmu_path.parent) not in "".join(dirs)
 
 
+def test_existing_cluster_by_address_without_the_repository(fmu_path, tmp_path):
+    """--scheduler ADDRESS: a scheduler and a worker started as their own processes, in a
+    folder of their own and without this repository on their Python path (so the study's
+    code and the FMU must travel to them), give the serial numbers bit for bit."""
+    port = free_port()
+    bindir = Path(sys.executable).parent
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    where = tmp_path / "cluster"
+    where.mkdir()
+    procs = []
+    try:
+        procs.append(subprocess.Popen(
+            [str(bindir / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+             "--dashboard-address", ":0"], cwd=where, env=env,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        procs.append(subprocess.Popen(
+            [str(bindir / "dask"), "worker", f"tcp://127.0.0.1:{port}", "--nworkers", "1",
+             "--nthreads", "1", "--dashboard-address", ":0", "--local-directory", str(where)],
+            cwd=where, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        cfg = make_cfg(fmu_path, tmp_path)
+        design = small_design(cfg)
+        model = fmu_model(cfg)
+        ref = serial_reference(cfg, tmp_path, design)
+        with DaskEngine(cfg.fmu_data, scheduler=f"tcp://127.0.0.1:{port}",
+                        connect_timeout=30) as engine:
+            deadline = time.monotonic() + 30
+            while not engine.client.nthreads() and time.monotonic() < deadline:
+                time.sleep(0.2)
+            engine.threads = 1
+            store = PartStore(str(tmp_path / "ext"), "p", model.describe(), design, model.inputs)
+            got = run_part(engine, store, model, design, 4)
+            paths = engine.client.run(lambda: list(sys.path))
+        assert_same(got, ref)
+        (path,) = paths.values()
+        assert str(EXAMPLES) not in path and str(REPO) not in path
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
 # ------------------------------------------------------------------------ killed worker
 class KillOnce:
     """Wraps the model: the first attempt at the batch holding sample `victim` kills its own
@@ -110,9 +154,6 @@ class KillOnce:
 
 
 def test_worker_killed_mid_run_study_completes_each_sample_once(fmu_path, tmp_path):
-    import cloudpickle
-
-    cloudpickle.register_pickle_by_value(sys.modules[__name__])
     cfg = make_cfg(fmu_path, tmp_path)
     design = small_design(cfg)
     model = fmu_model(cfg)
@@ -155,7 +196,7 @@ def test_interrupt_and_resume_in_process(fmu_path, tmp_path):
             raise Interrupt
 
     out = tmp_path / "run"
-    cfg.out = str(out)
+    cfg.out, cfg.batch_size = str(out), 3
     with pytest.raises(Interrupt):
         run_design(cfg, SerialEngine(cfg.fmu_data), "p", model, design, stop_after_three)
     store = PartStore(str(out), "p", model.describe(), design, model.inputs)
@@ -202,14 +243,15 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
                               str(out)], env=env, cwd=REPO, capture_output=True, text=True,
                              timeout=120)
     assert resumed.returncode == 0, resumed.stderr
-    once = subprocess.run([sys.executable, "-m", "study", *args, "--serial", "--out",
-                           str(tmp_path / "once")], env=env, cwd=REPO, capture_output=True,
-                          text=True, timeout=120)
-    assert once.returncode == 0, once.stderr
-    a = pd.read_parquet(out / "mismatch.parquet")
-    b = pd.read_parquet(tmp_path / "once" / "mismatch.parquet")
-    assert list(a["sample"]) == list(range(total))
-    assert_same(a, b)
+    cfg = cli.config([*args, "--out", str(tmp_path / "once")])
+    d = designs.mismatch(cfg.nominal, cfg.mismatch_params, *cfg.mismatch_range,
+                         cfg.mismatch_points, cfg.mismatch_signals)
+    once, _ = run_design(cfg, SerialEngine(cfg.fmu_data), "mismatch", fmu_model(cfg), d)
+    a = pd.read_parquet(out / "mismatch.parquet").set_index("sample")
+    assert list(a.index) == list(range(total))
+    cols = ["offset", *fmu_model(cfg).inputs, "max_err", "rms_err", "peak_v", "limited",
+            "saturated"]
+    assert_same(a[cols], once[cols])
     # the resumed run reused exactly the batches the interrupted one had written
     line = [x for x in resumed.stdout.splitlines() if x.strip().startswith("mismatch")][0]
     reused = int(line.split("simulations,")[1].split("from")[0])
