@@ -46,14 +46,16 @@ def bench_design(cfg, n: int) -> pd.DataFrame:
     return pd.concat([row] * n, ignore_index=True)
 
 
-def serial_rate(cfg, model, design, repeat: int) -> float:
+def serial_rate(cfg, model, design, repeat: int) -> tuple[float, float]:
+    """(simulations per second of wall time, CPU seconds per simulation), best of repeat."""
     SerialEngine(cfg.fmu_data)
-    best = math.inf
+    best, cpu = math.inf, math.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         model(design)
         best = min(best, time.perf_counter() - t0)
-    return len(design) / best
+        cpu = min(cpu, time.process_time() - c0)
+    return len(design) / best, cpu / len(design)
 
 
 def split(cfg, n: int = 20) -> dict:
@@ -99,10 +101,14 @@ def dask_rate(cfg, model, design, workers: int, batch_size: int) -> dict:
             warm = PartStore(tmp, "warm", model.describe(), design.iloc[:workers], model.inputs)
             run_part(engine, warm, model, design.iloc[:workers], 1)
             store = PartStore(tmp, "bench", model.describe(), design, model.inputs)
+            cpu0 = engine.client.run(time.process_time)
             t1 = time.perf_counter()
             run_part(engine, store, model, design, batch_size)
             wall = time.perf_counter() - t1
-    return dict(workers=workers, startup_s=startup, wall_s=wall, rate=len(design) / wall)
+            cpu1 = engine.client.run(time.process_time)
+    cpu = sum(cpu1[w] - cpu0[w] for w in cpu1 if w in cpu0)
+    return dict(workers=workers, startup_s=startup, wall_s=wall, rate=len(design) / wall,
+                worker_cpu_per_sim=cpu / len(design))
 
 
 def client_cost(cfg, model, design, batch_size: int) -> float:
@@ -160,8 +166,8 @@ def main(argv=None) -> int:
           f"{s['importer_s'] * 1e3:.2f} ms ({s['importer_s'] / s['total_s']:.0%}); "
           f"timed doStep window {s['dostep_window_s'] * 1e9:.0f} ns, null call "
           f"{s['null_call_s'] * 1e9:.0f} ns")
-    r1 = serial_rate(cfg, model, design.iloc[: max(a.sims // 4, 20)], a.repeat)
-    print(f"serial: {r1:.1f} simulations/s ({1e3 / r1:.2f} ms each)")
+    r1, cpu1 = serial_rate(cfg, model, design.iloc[: max(a.sims // 4, 20)], a.repeat)
+    print(f"serial: {r1:.1f} simulations/s ({1e3 / r1:.2f} ms each, {cpu1 * 1e3:.2f} ms CPU)")
     results = {}
     for w in (1, 2):
         best = None
@@ -171,6 +177,7 @@ def main(argv=None) -> int:
         results[w] = best
         print(f"LocalCluster, {w} worker(s): {best['rate']:.1f} simulations/s "
               f"({a.sims} in batches of {a.batch_size}; best of {a.repeat}), "
+              f"worker CPU {best['worker_cpu_per_sim'] * 1e3:.2f} ms per simulation, "
               f"start-up {best['startup_s']:.1f} s")
     scale = results[2]["rate"] / r1
     eff = results[2]["rate"] / (2 * r1)
@@ -183,10 +190,17 @@ def main(argv=None) -> int:
     print(f"default study: {sum(sizes.values())} simulations "
           f"({', '.join(f'{k} {v}' for k, v in sizes.items())})")
     t_sim = 1 / r1
+    t_cpu = results[2]["worker_cpu_per_sim"]
+    def fmt(t):
+        return f"{t / 60:.1f} min" if t >= 120 else f"{t:.0f} s"
+
     for cores in (1, 8, 100):
         e = 1.0 if cores == 1 else eff
         print(f"  projected on {cores:3d} worker cores: "
-              f"{projection(sizes, t_sim, e, a.batch_size, c, cores) / 60:6.1f} min (+ start-up)")
+              f"{fmt(projection(sizes, t_sim, e, a.batch_size, c, cores)):>8} at the measured "
+              f"serial rate and 2-worker efficiency, "
+              f"{fmt(projection(sizes, t_cpu, 1.0, a.batch_size, c, cores)):>8} on dedicated "
+              f"cores (a worker's CPU time per simulation); + start-up")
     print(f"machine load average at the end {os.getloadavg()[0]:.2f}")
     return 0
 

@@ -117,21 +117,21 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="study", description="Robustness and sensitivity of the inverse compensator: "
         "mismatch curves, Sobol indices and the amplifier's operating envelope, through the "
-        "packaged FMU in FMPy, on Dask.")
+        "packaged FMU in FMPy, on Dask. Ranges that start with a minus sign are given with '=', "
+        "e.g. --mismatch-range=-30:30.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     g = p.add_argument_group("model and output")
     g.add_argument("--fmu", default="target/fmu/JilesAtherton.fmu", help="the packaged FMU")
     g.add_argument("--params", help="nominal parameters from a ja-fit JSON file "
-                   "(default: the paper's Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000, c=0.18, Ising)")
+                   "(if not given: the paper's Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000, c=0.18, Ising)")
     g.add_argument("--out", default="results/study", help="figures, data and the resumable runs")
-    g.add_argument("--parts", default=",".join(PARTS), help="which parts, default: all of "
-                   + ",".join(PARTS))
+    g.add_argument("--parts", default=",".join(PARTS), help="which parts")
     g.add_argument("--steps-per-period", type=int, default=1000,
                    help="communication steps per period of u_d (1000: h = 1 ms at 1 Hz)")
     g.add_argument("--periods", type=float, default=2.0, help="periods of u_d per simulation")
     g = p.add_argument_group("engine")
     g.add_argument("--serial", action="store_true", help="no Dask: run in this process")
-    g.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one "
-                   "per core)")
+    g.add_argument("--workers", type=int, help="LocalCluster worker processes (if not given: "
+                   "one per core)")
     g.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. "
                    "tcp://10.0.0.5:8786, instead of a LocalCluster")
     g.add_argument("--connect-timeout", type=float, default=10.0,
@@ -139,17 +139,17 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--batch-size", type=int, default=32, help="simulations per task")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     g = p.add_argument_group("mismatch curves (one actuator parameter off at a time)")
-    g.add_argument("--mismatch-params", default=",".join(NAMES))
+    g.add_argument("--mismatch-params", default=",".join(NAMES), help="parameters to vary")
     g.add_argument("--mismatch-range", default="-30:30", help="MIN:MAX offset in %% of nominal")
-    g.add_argument("--mismatch-points", type=int, default=25)
+    g.add_argument("--mismatch-points", type=int, default=25, help="offsets from MIN to MAX")
     g.add_argument("--mismatch-signals", default=DEFAULT_SIGNALS,
                    help="list of WAVE:AMPLITUDE, amplitude in A/m or as a fraction of Ms "
-                   "(0.5Ms), 1 Hz; default: the main job's 6.5e5 A/m (0.85 Ms) and 0.5 Ms")
+                   "(0.5Ms), 1 Hz; 6.5e5 A/m is the main job's 0.85 Ms")
     g = p.add_argument_group("global sensitivity (Sobol indices of the RMS tracking error)")
-    g.add_argument("--sobol-params", default=",".join(NAMES))
+    g.add_argument("--sobol-params", default=",".join(NAMES), help="parameters to vary")
     g.add_argument("--sobol-range", type=float, default=10.0,
-                   help="every varied parameter uniformly within +-this %% (default 10)")
-    g.add_argument("--range", action="append", default=[], metavar="NAME=MIN:MAX",
+                   help="every varied parameter uniformly within +-this %%")
+    g.add_argument("--range", action="append", default=None, metavar="NAME=MIN:MAX",
                    help="range of one parameter in %% (overrides --sobol-range; repeatable)")
     g.add_argument("--sobol-n", type=int, default=4096,
                    help="Saltelli base sample N (simulations: N*(D+2) per signal)")
@@ -160,7 +160,7 @@ def parser() -> argparse.ArgumentParser:
     g = p.add_argument_group("operating envelope (exact actuator behind the Fig. 6 amplifier)")
     g.add_argument("--amp-limit", type=float, default=1.3e5, help="magnitude limit, A/m")
     g.add_argument("--amp-slew", type=float, default=2.0e6, help="slew-rate limit, A/m/s")
-    g.add_argument("--envelope-waves", default=",".join(WAVES))
+    g.add_argument("--envelope-waves", default=",".join(WAVES), help="waveforms")
     g.add_argument("--envelope-amplitudes", default="0.05:0.95:19",
                    help="START:STOP:COUNT or list, fraction of Ms")
     g.add_argument("--envelope-freqs", default="0.1:100:16",
@@ -215,7 +215,7 @@ def config(argv=None) -> Config:
     if not (math.isfinite(a.sobol_range) and a.sobol_range >= 0):
         raise StudyInputError(f"--sobol-range: {a.sobol_range:g} must be >= 0")
     bounds = {n: (-a.sobol_range / 100, a.sobol_range / 100) for n in sb_params}
-    for spec in a.range:
+    for spec in a.range or ():
         name, sep, rng = spec.partition("=")
         name = name.strip()
         if not sep:

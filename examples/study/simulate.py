@@ -219,7 +219,7 @@ class FmuRunner:
 
 def _timed_step(slave, profile: dict):
     """fmi2DoStep straight through ctypes, timed; FMPy's status check kept."""
-    from fmpy.fmi2 import FMICallException
+    from fmpy.fmi1 import FMICallException
 
     raw = slave._functions["fmi2DoStep"]
     clock = time.perf_counter_ns
