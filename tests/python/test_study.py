@@ -279,18 +279,26 @@ def test_ishigami_indices_through_the_pipeline_match_analytic(tmp_path, cluster2
 
 
 # ------------------------------------------------------------------------ the main job
-def test_fig5b_value_equals_main_job(fmu_path, tmp_path):
-    """The study's k, a +-10 % cases (at full resolution, after other simulations in the same
-    process, so with reused FMU instances) equal the main job's Fig. 5(b) bit for bit."""
+@pytest.fixture(scope="module")
+def main_job(fmu_path, tmp_path_factory):
+    """The main job's own Fig. 5 and Fig. 6 rows: {case: (max %, RMS %)}."""
     import paper_experiment as pe
     from fmu_instance import FmuFile
 
+    out = str(tmp_path_factory.mktemp("main-job"))
     fmu = FmuFile(str(fmu_path))
     try:
-        rows, _ = pe.fig5_compensation(fmu, str(tmp_path))
+        rows, _ = pe.fig5_compensation(fmu, out)
+        rows += pe.fig6_field_limits(fmu, out)
     finally:
         fmu.cleanup()
-    main = {r.case: (r.max_err, r.rms_err) for r in rows}
+    return {r.case: (r.max_err, r.rms_err) for r in rows}
+
+
+def test_fig5b_value_equals_main_job(fmu_path, tmp_path, main_job):
+    """The study's k, a +-10 % cases (at full resolution, after other simulations in the same
+    process, so with reused FMU instances) equal the main job's Fig. 5(b) bit for bit."""
+    main = main_job
     cfg = cli.config(["--fmu", str(fmu_path), "--out", str(tmp_path), "--no-progress",
                       "--parts", "mismatch", "--mismatch-params", "k", "--mismatch-points", "3",
                       "--mismatch-signals", "triangle:6.5e5"])
@@ -303,6 +311,26 @@ def test_fig5b_value_equals_main_job(fmu_path, tmp_path):
     assert 5 < pair.loc[0.1, "max_err"] < 7  # "about 6 %"
     exact = df[(df["param"] == "k") & (df["offset"] == 0.0)]
     assert exact["max_err"].iloc[0] < 1e-5  # nominal actuator: exact compensation
+
+
+def test_amplifier_cases_equal_main_job_fig6(fmu_path, main_job):
+    """The envelope's simulation (exact actuator behind the amplifier) at the main job's three
+    Fig. 6 cases gives its numbers bit for bit."""
+    cfg = cli.config(["--fmu", str(fmu_path), "--no-progress"])
+    inf = float("inf")
+    rows = [dict(cfg.nominal, wave=w, amp=A, freq=1.0, amp_limit=1.3e5, amp_slew=2.0e6)
+            for w, A in ((0, 6.5e5), (0, 5e5), (1, 5e5))]
+    SerialEngine(cfg.fmu_data)
+    res = fmu_model(cfg)(pd.DataFrame(rows))
+    cases = ["(i) full u_d, A = 6.5e+05", "(ii) smaller u_d, A = 5e+05",
+             "(iii) smaller, smooth u_d, A = 5e+05"]
+    for i, case in enumerate(cases):
+        assert (res["max_err"][i], res["rms_err"][i]) == main_job[case], case
+    # the amplifier limits both triangles, and not the smooth sine (the paper's point)
+    assert res["limited"][0] > 0 and res["limited"][1] > 0 and res["limited"][2] == 0
+    # and without the amplifier the same chain is exact
+    free = fmu_model(cfg)(pd.DataFrame(rows).assign(amp_limit=inf, amp_slew=inf))
+    assert free["max_err"].max() < 1e-5
 
 
 # ------------------------------------------------------------------------ bad input
