@@ -21,8 +21,11 @@ from .params import NAMES, PAPER, StudyInputError, check_box, check_names, load_
 from .signals import WAVES, Timing, parse_signal
 
 PARTS = ("mismatch", "sobol", "envelope")
-#: 6.5e5 A/m is the main job's "85 % of Ms" (its Fig. 5)
-DEFAULT_SIGNALS = "triangle:6.5e5,sine:6.5e5,triangle:0.5Ms,sine:0.5Ms"
+#: default signals: for the paper's parameters the main job's amplitude 6.5e5 A/m (its
+#: "85 % of Ms", Fig. 5), for other nominal parameters 0.85 Ms; and 0.5 Ms
+DEFAULT_SIGNALS = dict(paper="triangle:6.5e5,sine:6.5e5,triangle:0.5Ms,sine:0.5Ms",
+                       other="triangle:0.85Ms,sine:0.85Ms,triangle:0.5Ms,sine:0.5Ms")
+DEFAULT_SOBOL_SIGNALS = dict(paper="triangle:6.5e5", other="triangle:0.85Ms")
 
 
 @dataclass
@@ -142,9 +145,11 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--mismatch-params", default=",".join(NAMES), help="parameters to vary")
     g.add_argument("--mismatch-range", default="-30:30", help="MIN:MAX offset in %% of nominal")
     g.add_argument("--mismatch-points", type=int, default=25, help="offsets from MIN to MAX")
-    g.add_argument("--mismatch-signals", default=DEFAULT_SIGNALS,
-                   help="list of WAVE:AMPLITUDE, amplitude in A/m or as a fraction of Ms "
-                   "(0.5Ms), 1 Hz; 6.5e5 A/m is the main job's 0.85 Ms")
+    g.add_argument("--mismatch-signals",
+                   help="list of WAVE:AMPLITUDE at 1 Hz, amplitude in A/m or as a fraction of "
+                   "Ms (0.5Ms); if not given: " + DEFAULT_SIGNALS["paper"] + " for the paper's "
+                   "parameters (6.5e5 A/m is the main job's 0.85 Ms), "
+                   + DEFAULT_SIGNALS["other"] + " with --params")
     g = p.add_argument_group("global sensitivity (Sobol indices of the RMS tracking error)")
     g.add_argument("--sobol-params", default=",".join(NAMES), help="parameters to vary")
     g.add_argument("--sobol-range", type=float, default=10.0,
@@ -153,8 +158,10 @@ def parser() -> argparse.ArgumentParser:
                    help="range of one parameter in %% (overrides --sobol-range; repeatable)")
     g.add_argument("--sobol-n", type=int, default=4096,
                    help="Saltelli base sample N (simulations: N*(D+2) per signal)")
-    g.add_argument("--sobol-signals", default="triangle:6.5e5",
-                   help="signals (as --mismatch-signals), each with its own indices")
+    g.add_argument("--sobol-signals",
+                   help="signals (as --mismatch-signals), each with its own indices; if not "
+                   f"given: {DEFAULT_SOBOL_SIGNALS['paper']} for the paper's parameters, "
+                   f"{DEFAULT_SOBOL_SIGNALS['other']} with --params")
     g.add_argument("--seed", type=int, default=0, help="seed of the Sobol' sequence scrambling "
                    "and of the bootstrap")
     g = p.add_argument_group("operating envelope (exact actuator behind the Fig. 6 amplifier)")
@@ -203,6 +210,11 @@ def config(argv=None) -> Config:
         source = a.params
     else:
         nominal, curve, source = dict(PAPER), "Ising", "paper"
+    kind = "paper" if source == "paper" else "other"
+    if a.mismatch_signals is None:
+        a.mismatch_signals = DEFAULT_SIGNALS[kind]
+    if a.sobol_signals is None:
+        a.sobol_signals = DEFAULT_SOBOL_SIGNALS[kind]
 
     mm_params = tuple(_list(a.mismatch_params))
     check_names(mm_params, "--mismatch-params")

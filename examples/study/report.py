@@ -89,7 +89,7 @@ def summary(cfg, an: dict, stats: dict, wall: float, engine: str) -> str:
                      (("max", "-10"), ("max", "+10"), ("max", "-30"), ("max", "+30"),
                       ("rms", "+10"))]
             L.append(f"  {r['signal']:27} {r['param']:5} "
-                     + " ".join(f"{c:9.3g}" for c in cells)
+                     + " ".join("        -" if np.isnan(c) else f"{c:9.3g}" for c in cells)
                      + f"  {_tol_text(r, 1.0):>17}  {_tol_text(r, 5.0):>15}")
         fig5 = t[t["param"] == "k+a"]
         for _, r in fig5.iterrows():
