@@ -5,14 +5,16 @@
 Measures, on the default study's simulation (1 Hz triangle, 2 periods, 1000 steps per period:
 2000 communication steps of two FMU instances):
 
-1. serial: simulations per second in this process (best of --repeat runs);
+1. serial: simulations per second in this process;
 2. the split of one simulation into time inside the FMU's fmi2DoStep and everything else
    (FMPy's wrappers, ctypes, the Python loop): the calls are timed one by one; the cost of
    the timing itself and of a ctypes call is measured on fmi2GetReal of one variable (which
    does next to nothing inside the FMU) and subtracted;
 3. the same simulations on a LocalCluster with 1 and with 2 worker processes, in batches of
    --batch-size, each batch written to a store as in the study (cluster start-up reported
-   separately); scaling = rate(2 workers) / rate(serial);
+   separately); scaling = rate(2 workers) / rate(serial). Serial, 1-worker and 2-worker runs
+   alternate for --repeat rounds, so that they see the same load of a shared machine; the
+   best round of each is reported, and all rounds;
 4. the client's cost per batch (writing its Parquet file), which bounds the rate one client
    can take in;
 5. from these, the projected wall time of the default study on 1, 8 and 100 worker cores.
@@ -46,16 +48,11 @@ def bench_design(cfg, n: int) -> pd.DataFrame:
     return pd.concat([row] * n, ignore_index=True)
 
 
-def serial_rate(cfg, model, design, repeat: int) -> tuple[float, float]:
-    """(simulations per second of wall time, CPU seconds per simulation), best of repeat."""
-    SerialEngine(cfg.fmu_data)
-    best, cpu = math.inf, math.inf
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        model(design)
-        best = min(best, time.perf_counter() - t0)
-        cpu = min(cpu, time.process_time() - c0)
-    return len(design) / best, cpu / len(design)
+def serial_round(model, design) -> tuple[float, float]:
+    """(simulations per second of wall time, CPU seconds per simulation) in this process."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    model(design)
+    return len(design) / (time.perf_counter() - t0), (time.process_time() - c0) / len(design)
 
 
 def split(cfg, n: int = 20) -> dict:
@@ -92,23 +89,30 @@ def split(cfg, n: int = 20) -> dict:
                 fmu_s=fmu, importer_s=total - fmu)
 
 
-def dask_rate(cfg, model, design, workers: int, batch_size: int) -> dict:
+def start_cluster(cfg, model, design, workers: int):
+    """A LocalCluster engine, warmed (imports, FMU extraction, first instances) by one small
+    batch per worker; returns (engine, start-up seconds)."""
     t0 = time.perf_counter()
-    with DaskEngine(cfg.fmu_data, workers=workers) as engine:
-        startup = time.perf_counter() - t0
-        # warm every worker (first FMU2Slave, imports) with one small batch per worker
-        with tempfile.TemporaryDirectory() as tmp:
-            warm = PartStore(tmp, "warm", model.describe(), design.iloc[:workers], model.inputs)
-            run_part(engine, warm, model, design.iloc[:workers], 1)
-            store = PartStore(tmp, "bench", model.describe(), design, model.inputs)
-            cpu0 = engine.client.run(time.process_time)
-            t1 = time.perf_counter()
-            run_part(engine, store, model, design, batch_size)
-            wall = time.perf_counter() - t1
-            cpu1 = engine.client.run(time.process_time)
+    engine = DaskEngine(cfg.fmu_data, workers=workers)
+    startup = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as tmp:
+        warm = PartStore(tmp, "warm", model.describe(), design.iloc[:workers], model.inputs)
+        run_part(engine, warm, model, design.iloc[:workers], 1)
+    return engine, startup
+
+
+def cluster_round(engine, model, design, batch_size: int) -> tuple[float, float]:
+    """(simulations per second, worker CPU seconds per simulation): the design in batches,
+    each written to a store as in the study."""
+    with tempfile.TemporaryDirectory() as tmp:
+        store = PartStore(tmp, "bench", model.describe(), design, model.inputs)
+        cpu0 = engine.client.run(time.process_time)
+        t0 = time.perf_counter()
+        run_part(engine, store, model, design, batch_size)
+        wall = time.perf_counter() - t0
+        cpu1 = engine.client.run(time.process_time)
     cpu = sum(cpu1[w] - cpu0[w] for w in cpu1 if w in cpu0)
-    return dict(workers=workers, startup_s=startup, wall_s=wall, rate=len(design) / wall,
-                worker_cpu_per_sim=cpu / len(design))
+    return len(design) / wall, cpu / len(design)
 
 
 def client_cost(cfg, model, design, batch_size: int) -> float:
@@ -152,8 +156,11 @@ def main(argv=None) -> int:
     p.add_argument("--fmu", default="target/fmu/JilesAtherton.fmu")
     p.add_argument("--sims", type=int, default=320, help="simulations per cluster run")
     p.add_argument("--batch-size", type=int, default=32)
-    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--repeat", type=int, default=5, help="interleaved rounds")
     a = p.parse_args(argv)
+    import logging
+
+    logging.getLogger("distributed").setLevel(logging.WARNING)
     cfg = config(["--fmu", a.fmu, "--serial"])
     model = fmu_model(cfg)
     design = bench_design(cfg, a.sims)
@@ -166,23 +173,34 @@ def main(argv=None) -> int:
           f"{s['importer_s'] * 1e3:.2f} ms ({s['importer_s'] / s['total_s']:.0%}); "
           f"timed doStep window {s['dostep_window_s'] * 1e9:.0f} ns, null call "
           f"{s['null_call_s'] * 1e9:.0f} ns")
-    r1, cpu1 = serial_rate(cfg, model, design.iloc[: max(a.sims // 4, 20)], a.repeat)
-    print(f"serial: {r1:.1f} simulations/s ({1e3 / r1:.2f} ms each, {cpu1 * 1e3:.2f} ms CPU)")
-    results = {}
-    for w in (1, 2):
-        best = None
+    SerialEngine(cfg.fmu_data)
+    engines = {w: start_cluster(cfg, model, design, w) for w in (1, 2)}
+    rounds = {0: [], 1: [], 2: []}  # 0: serial
+    try:
+        # interleaved rounds, so that the three see the same machine load
         for _ in range(a.repeat):
-            r = dask_rate(cfg, model, design, w, a.batch_size)
-            best = r if best is None or r["rate"] > best["rate"] else best
-        results[w] = best
-        print(f"LocalCluster, {w} worker(s): {best['rate']:.1f} simulations/s "
-              f"({a.sims} in batches of {a.batch_size}; best of {a.repeat}), "
-              f"worker CPU {best['worker_cpu_per_sim'] * 1e3:.2f} ms per simulation, "
-              f"start-up {best['startup_s']:.1f} s")
-    scale = results[2]["rate"] / r1
-    eff = results[2]["rate"] / (2 * r1)
-    print(f"scaling, 2 workers vs serial: {scale:.2f}x (efficiency {eff:.0%}); "
-          f"2 vs 1 worker: {results[2]['rate'] / results[1]['rate']:.2f}x")
+            rounds[0].append(serial_round(model, design))
+            for w, (engine, _) in engines.items():
+                rounds[w].append(cluster_round(engine, model, design, a.batch_size))
+    finally:
+        for engine, _ in engines.values():
+            engine.close()
+    best = {k: max(v) for k, v in rounds.items()}
+    r1 = best[0][0]
+    print(f"serial: {r1:.1f} simulations/s ({1e3 / r1:.2f} ms each, {best[0][1] * 1e3:.2f} ms "
+          f"CPU); all rounds: {', '.join(f'{x:.1f}' for x, _ in rounds[0])}")
+    for w, (_, startup) in engines.items():
+        print(f"LocalCluster, {w} worker(s): {best[w][0]:.1f} simulations/s ({a.sims} in batches "
+              f"of {a.batch_size}), worker CPU {best[w][1] * 1e3:.2f} ms per simulation, "
+              f"start-up {startup:.1f} s; all rounds: "
+              f"{', '.join(f'{x:.1f}' for x, _ in rounds[w])}")
+    scale = best[2][0] / r1
+    eff = scale / 2
+    per_round = sorted(c[0] / s_[0] for s_, c in zip(rounds[0], rounds[2]))
+    print(f"scaling, 2 workers vs serial: {scale:.2f}x best against best (efficiency {eff:.0%}), "
+          f"{per_round[len(per_round) // 2]:.2f}x median of the rounds; "
+          f"2 vs 1 worker: {best[2][0] / best[1][0]:.2f}x")
+    results = {2: dict(worker_cpu_per_sim=best[2][1])}
     c = client_cost(cfg, model, design, a.batch_size)
     print(f"client: {c * 1e3:.1f} ms per batch of {a.batch_size} written "
           f"(caps one client at {a.batch_size / c:.0f} simulations/s)")
