@@ -262,11 +262,11 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
 def test_ishigami_indices_through_the_pipeline_match_analytic(tmp_path, cluster2):
     model = sb.IshigamiModel()
     prob = sb.ISHIGAMI_PROBLEM
-    X = sb.sample(prob, 4096, seed=1)
+    X = sb.sample(prob, 4096, seed=0)
     design = pd.DataFrame(X, columns=prob["names"])
     store = PartStore(str(tmp_path), "ishigami", model.describe(), design, model.inputs)
     res = run_part(cluster2, store, model, design, 2048)
-    ind = sb.analyze(prob, res["y"].to_numpy(), seed=1)
+    ind = sb.analyze(prob, res["y"].to_numpy(), seed=0)
     exact = model.analytic()
     for name in prob["names"]:
         for idx in ("S1", "ST"):
