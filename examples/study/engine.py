@@ -15,9 +15,9 @@ fmpy, dask and distributed); no file system is shared:
 * on an existing cluster, the study's own code travels too (client.upload_file of a zip of
   this package); a LocalCluster's worker processes import it from this process's path.
 
-Tasks are whole batches. At most `2 x threads` batches are in flight; each finished batch is
-written to the store (store.py) by this process at once, so an interrupted run loses only the
-batches in flight. When a worker dies, the scheduler gives its batches to another worker;
+Tasks are whole batches. At most 2 batches per worker thread (of the cluster as it is at the
+time) are in flight; each finished batch is written to the store (store.py) by this process at
+once, so an interrupted run loses only the batches in flight. When a worker dies, the scheduler gives its batches to another worker;
 the batch results reach this process once per batch, whichever worker computed them.
 """
 
@@ -143,8 +143,10 @@ class DaskEngine:
 
         todo = iter(batches)
         spans, futures = {}, {}
-        window = 2 * self.threads
         ac = as_completed()
+
+        def window() -> int:  # the cluster may grow or shrink while the study runs
+            return 2 * max(1, sum(self.client.nthreads().values()))
 
         def submit_next() -> bool:
             try:
@@ -157,16 +159,19 @@ class DaskEngine:
             ac.add(fut)
             return True
 
-        for _ in range(window):
-            if not submit_next():
-                break
+        def top_up() -> None:
+            n = window()
+            while len(futures) < n and submit_next():
+                pass
+
+        top_up()
         try:
             for fut in ac:
                 result = fut.result()
                 start, stop = spans.pop(fut.key)
                 futures.pop(fut.key).release()
                 on_result(start, stop, result)
-                submit_next()
+                top_up()
         finally:  # interrupted or failed: drop what is still in flight
             ac.clear()
             if futures:

@@ -116,7 +116,6 @@ def test_existing_cluster_by_address_without_the_repository(fmu_path, tmp_path):
             deadline = time.monotonic() + 30
             while not engine.client.nthreads() and time.monotonic() < deadline:
                 time.sleep(0.2)
-            engine.threads = 1
             store = PartStore(str(tmp_path / "ext"), "p", model.describe(), design, model.inputs)
             got = run_part(engine, store, model, design, 4)
             paths = engine.client.run(lambda: list(sys.path))
