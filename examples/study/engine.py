@@ -64,6 +64,14 @@ class SerialEngine:
             on_result(start, stop, evaluate_batch(model, design))
 
 
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 def worker_extractions() -> dict:
     """For client.run: how often each FMU was extracted in that process, and where."""
     return {sha: (n, simulate._RUNNERS[sha].dir) for sha, n in simulate.EXTRACTIONS.items()}
@@ -102,7 +110,7 @@ class DaskEngine:
         else:
             import logging
 
-            n = workers or os.cpu_count() or 1
+            n = workers or cores()
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                         dashboard_address=":0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
