@@ -15,8 +15,9 @@ Measures, on the default study's simulation (1 Hz triangle, 2 periods, 1000 step
    separately); scaling = rate(2 workers) / rate(serial). Serial, 1-worker and 2-worker runs
    alternate for --repeat rounds, so that they see the same load of a shared machine; the
    best round of each is reported, and all rounds;
-4. the client's cost per batch (writing its Parquet file), which bounds the rate one client
-   can take in;
+4. the client's CPU cost per batch (with a LocalCluster its scheduler and nannies, which run
+   in the same process), measured with a model that costs nothing; it bounds the rate one
+   client can take in;
 5. from these, the projected wall time of the default study on 1, 8 and 100 worker cores.
 """
 
@@ -102,29 +103,33 @@ def start_cluster(cfg, model, design, workers: int):
 
 
 def cluster_round(engine, model, design, batch_size: int) -> tuple[float, float]:
-    """(simulations per second, worker CPU seconds per simulation): the design in batches,
-    each written to a store as in the study."""
+    """(simulations per second, worker CPU seconds per simulation, CPU seconds of this
+    process per simulation): the design in batches, each written to a store as in the study."""
     with tempfile.TemporaryDirectory() as tmp:
         store = PartStore(tmp, "bench", model.describe(), design, model.inputs)
         cpu0 = engine.client.run(time.process_time)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run_part(engine, store, model, design, batch_size)
-        wall = time.perf_counter() - t0
+        wall, client = time.perf_counter() - t0, time.process_time() - c0
         cpu1 = engine.client.run(time.process_time)
     cpu = sum(cpu1[w] - cpu0[w] for w in cpu1 if w in cpu0)
-    return len(design) / wall, cpu / len(design)
+    return len(design) / wall, cpu / len(design), client / len(design)
 
 
-def client_cost(cfg, model, design, batch_size: int) -> float:
-    """Seconds the client spends per batch: writing its result file."""
-    res = model(design.iloc[:batch_size])
+def client_cost(engine, batches: int = 200, batch_size: int = 32) -> float:
+    """CPU seconds this process (client, and for a LocalCluster its scheduler and nannies)
+    spends per batch: batches of a model that costs nothing (the Ishigami function) through
+    the engine and the store, as in the study."""
+    from .sobol import ISHIGAMI_PROBLEM, IshigamiModel, sample
+
+    m = IshigamiModel()
+    X = sample(ISHIGAMI_PROBLEM, 1024, 0)[: batches * batch_size]
+    design = pd.DataFrame(X, columns=ISHIGAMI_PROBLEM["names"])
     with tempfile.TemporaryDirectory() as tmp:
-        store = PartStore(tmp, "c", model.describe(), design.iloc[:batch_size], model.inputs)
-        t0 = time.perf_counter()
-        m = 50
-        for _ in range(m):
-            store.write(0, batch_size, res)
-        return (time.perf_counter() - t0) / m
+        store = PartStore(tmp, "c", m.describe(), design, m.inputs)
+        c0 = time.process_time()
+        run_part(engine, store, m, design, batch_size)
+        return (time.process_time() - c0) / batches
 
 
 def default_sizes(cfg) -> dict:
@@ -141,7 +146,7 @@ def projection(sizes: dict, t_sim: float, eff: float, batch: int, client_s: floa
                cores: int) -> float:
     """Wall time of the default study on `cores` single-threaded workers: per part, rounds of
     equal batches (a part's batches over the cores), each batch batch*t_sim/eff seconds; not
-    faster than the client can write the batches."""
+    faster than the client can take the batches in (client_s each)."""
     total = 0.0
     for n in sizes.values():
         batches = math.ceil(n / batch)
@@ -177,15 +182,17 @@ def main(argv=None) -> int:
     engines = {w: start_cluster(cfg, model, design, w) for w in (1, 2)}
     rounds = {0: [], 1: [], 2: []}  # 0: serial
     try:
+        c = client_cost(engines[2][0], batch_size=a.batch_size)
         # interleaved rounds, so that the three see the same machine load
         for _ in range(a.repeat):
             rounds[0].append(serial_round(model, design))
             for w, (engine, _) in engines.items():
                 rounds[w].append(cluster_round(engine, model, design, a.batch_size))
     finally:
+        logging.getLogger("distributed").setLevel(logging.ERROR)
         for engine, _ in engines.values():
             engine.close()
-    best = {k: max(v) for k, v in rounds.items()}
+    best = {k: max(v) for k, v in rounds.items()}  # by rate
     r1 = best[0][0]
     print(f"serial: {r1:.1f} simulations/s ({1e3 / r1:.2f} ms each, {best[0][1] * 1e3:.2f} ms "
           f"CPU); all rounds: {', '.join(f'{x:.1f}' for x, _ in rounds[0])}")
@@ -193,17 +200,24 @@ def main(argv=None) -> int:
         print(f"LocalCluster, {w} worker(s): {best[w][0]:.1f} simulations/s ({a.sims} in batches "
               f"of {a.batch_size}), worker CPU {best[w][1] * 1e3:.2f} ms per simulation, "
               f"start-up {startup:.1f} s; all rounds: "
-              f"{', '.join(f'{x:.1f}' for x, _ in rounds[w])}")
+              f"{', '.join(f'{r[0]:.1f}' for r in rounds[w])}")
     scale = best[2][0] / r1
     eff = scale / 2
+    cpu_serial = min(c for _, c in rounds[0])
+    cpu_worker = min(r[1] for r in rounds[2])
+    cpu_client = min(r[2] for r in rounds[2])
     per_round = sorted(c[0] / s_[0] for s_, c in zip(rounds[0], rounds[2]))
     print(f"scaling, 2 workers vs serial: {scale:.2f}x best against best (efficiency {eff:.0%}), "
           f"{per_round[len(per_round) // 2]:.2f}x median of the rounds; "
           f"2 vs 1 worker: {best[2][0] / best[1][0]:.2f}x")
-    results = {2: dict(worker_cpu_per_sim=best[2][1])}
-    c = client_cost(cfg, model, design, a.batch_size)
-    print(f"client: {c * 1e3:.1f} ms per batch of {a.batch_size} written "
-          f"(caps one client at {a.batch_size / c:.0f} simulations/s)")
+    print(f"CPU time per simulation: serial {cpu_serial * 1e3:.2f} ms, in a worker "
+          f"{cpu_worker * 1e3:.2f} ms ({cpu_worker / cpu_serial - 1:+.0%}), client "
+          f"{cpu_client * 1e3:.2f} ms; on 2 dedicated cores the workers would give "
+          f"{2 * cpu_serial / cpu_worker:.2f}x serial")
+    results = {2: dict(worker_cpu_per_sim=cpu_worker)}
+    print(f"client and scheduler: {c * 1e3:.1f} ms CPU per batch (submit, result, Parquet "
+          f"file; a model that costs nothing): one client takes at most "
+          f"{a.batch_size / c:.0f} simulations/s in batches of {a.batch_size}")
     sizes = default_sizes(cfg)
     print(f"default study: {sum(sizes.values())} simulations "
           f"({', '.join(f'{k} {v}' for k, v in sizes.items())})")
@@ -219,6 +233,9 @@ def main(argv=None) -> int:
               f"serial rate and 2-worker efficiency, "
               f"{fmt(projection(sizes, t_cpu, 1.0, a.batch_size, c, cores)):>8} on dedicated "
               f"cores (a worker's CPU time per simulation); + start-up")
+    big = 4 * a.batch_size
+    print(f"  100 worker cores, batches of {big}: "
+          f"{fmt(projection(sizes, t_cpu, 1.0, big, c, 100))} on dedicated cores")
     print(f"machine load average at the end {os.getloadavg()[0]:.2f}")
     return 0
 

@@ -153,8 +153,13 @@ class DaskEngine:
         spans, futures = {}, {}
         ac = as_completed()
 
-        def window() -> int:  # the cluster may grow or shrink while the study runs
-            return 2 * max(1, sum(self.client.nthreads().values()))
+        size = dict(threads=self.threads, asked=time.monotonic())
+
+        def window() -> int:  # the cluster may grow or shrink: asked again once a second
+            now = time.monotonic()
+            if now - size["asked"] > 1.0:
+                size.update(threads=max(1, sum(self.client.nthreads().values())), asked=now)
+            return 2 * size["threads"]
 
         def submit_next() -> bool:
             try:

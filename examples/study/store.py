@@ -97,9 +97,12 @@ class PartStore:
         idx = result.index.to_numpy()
         if len(result) != stop - start or not np.array_equal(idx, np.arange(start, stop)):
             raise RuntimeError(f"batch {start}-{stop} returned samples {idx[:3]}...")
-        table = result.reset_index(names="sample")
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({"sample": idx, **{c: result[c].to_numpy() for c in result.columns}})
         tmp = os.path.join(self.dir, f".tmp-{start}-{stop}-{os.getpid()}.parquet")
-        table.to_parquet(tmp, index=False)
+        pq.write_table(table, tmp)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, self.path(start, stop))
