@@ -128,7 +128,8 @@ class FmuRunner:
 
         Made once per thread and reused: fmi2Reset takes an instance back to the state right
         after fmi2Instantiate (start values, demagnetized), which is cheaper than FMPy's new
-        FMU2Slave (it loads the library and its function table every time).
+        FMU2Slave (it loads the library and builds its function table every time). The
+        results are the same bit for bit (tests: the main job makes new instances).
         """
         pair = getattr(self._local, "pair", None)
         if pair is None:
