@@ -202,6 +202,8 @@ def config(argv=None) -> Config:
                                                     a.scheduler):
         raise StudyInputError(f"--scheduler: {a.scheduler!r} is not an address like "
                               "tcp://HOST:PORT")
+    if a.seed < 0:
+        raise StudyInputError(f"--seed: {a.seed} must be >= 0")
     if not (a.connect_timeout > 0):
         raise StudyInputError(f"--connect-timeout: {a.connect_timeout:g} must be positive")
 

@@ -33,13 +33,16 @@ def sample(prob: dict, N: int, seed: int) -> np.ndarray:
 
 
 def analyze(prob: dict, Y: np.ndarray, seed: int, resamples: int = 1000) -> pd.DataFrame:
-    """S1, S1_conf, ST, ST_conf per parameter (conf: half-width of the 95 % interval)."""
+    """S1, S1_conf, ST, ST_conf per parameter (conf: half-width of the 95 % interval).
+
+    The bootstrap is seeded with seed + 1: SALib takes a seed of 0 for no seed at all (and
+    then draws from numpy's global generator)."""
     from SALib.analyze import sobol as sobol_analyze
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = sobol_analyze.analyze(prob, np.asarray(Y, dtype=float), calc_second_order=False,
-                                    num_resamples=resamples, conf_level=0.95, seed=seed)
+                                    num_resamples=resamples, conf_level=0.95, seed=seed + 1)
     return pd.DataFrame({k: res[k] for k in ("S1", "S1_conf", "ST", "ST_conf")},
                         index=pd.Index(prob["names"], name="param"))
 

@@ -116,6 +116,7 @@ def test_existing_cluster_by_address_without_the_repository(fmu_path, tmp_path):
             deadline = time.monotonic() + 30
             while not engine.client.nthreads() and time.monotonic() < deadline:
                 time.sleep(0.2)
+            assert engine.client.nthreads(), "the worker did not join the scheduler"
             store = PartStore(str(tmp_path / "ext"), "p", model.describe(), design, model.inputs)
             got = run_part(engine, store, model, design, 4)
             paths = engine.client.run(lambda: list(sys.path))
@@ -213,9 +214,10 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
     """The real command on a 2-worker LocalCluster, stopped by SIGINT after its first
     batches; the same command with --serial finishes it: no duplicates, no gaps, and the same
     numbers as one uninterrupted serial run."""
-    args = ["--fmu", str(fmu_path), *SMALL, "--parts", "mismatch", "--mismatch-params",
-            "Ms,a,k", "--mismatch-points", "7", "--mismatch-signals", "triangle:6.5e5,sine:0.5Ms",
-            "--batch-size", "2"]
+    # full-length signals, so that the run is still going when the signal arrives
+    args = ["--fmu", str(fmu_path), "--no-progress", "--parts", "mismatch", "--mismatch-params",
+            "Ms,a,k", "--mismatch-points", "15", "--mismatch-signals",
+            "triangle:6.5e5,sine:0.5Ms", "--batch-size", "2"]
     env = dict(os.environ, PYTHONPATH=str(EXAMPLES))
     out = tmp_path / "interrupted"
     proc = subprocess.Popen([sys.executable, "-m", "study", *args, "--workers", "2",
@@ -227,7 +229,7 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
         batches = list(runs.glob("*/batch-*.parquet")) if runs.exists() else []
         if len(batches) >= 3:
             break
-        time.sleep(0.05)
+        time.sleep(0.01)
     assert proc.poll() is None, "the study finished before it could be interrupted"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -235,7 +237,7 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
     assert "resumes" in err
     (part_dir,) = runs.iterdir()
     n_before = len(list(part_dir.glob("batch-*.parquet")))
-    total = 3 * 7 * 2 + 2 * 2
+    total = 3 * 15 * 2 + 2 * 2
     assert 3 <= n_before < total // 2
 
     resumed = subprocess.run([sys.executable, "-m", "study", *args, "--serial", "--out",
@@ -266,6 +268,8 @@ def test_ishigami_indices_through_the_pipeline_match_analytic(tmp_path, cluster2
     store = PartStore(str(tmp_path), "ishigami", model.describe(), design, model.inputs)
     res = run_part(cluster2, store, model, design, 2048)
     ind = sb.analyze(prob, res["y"].to_numpy(), seed=0)
+    # the bootstrap is seeded: the same outputs give the same intervals
+    assert_same(sb.analyze(prob, res["y"].to_numpy(), seed=0), ind)
     exact = model.analytic()
     for name in prob["names"]:
         for idx in ("S1", "ST"):
@@ -362,6 +366,7 @@ def bad_cases(tmp: Path, fmu: Path):
         (["--sobol-n", "0"], "--sobol-n: 0 must be positive"),
         (["--sobol-n", "-4"], "--sobol-n: -4 must be positive"),
         (["--batch-size", "0"], "--batch-size: 0 must be positive"),
+        (["--seed=-1"], "--seed: -1 must be >= 0"),
         (["--mismatch-signals", "square:0.5Ms"], "expected WAVE:AMPLITUDE"),
         (["--scheduler", f"tcp://127.0.0.1:{free_port()}", "--connect-timeout", "1"],
          "not reachable within 1 s"),
@@ -381,7 +386,7 @@ def bad_cases(tmp: Path, fmu: Path):
 
 BAD_IDS = ["unknown-mismatch-param", "unknown-sobol-param", "unknown-range-param",
            "mismatch-min-gt-max", "range-min-gt-max", "Ms-not-positive", "c-out-of-range",
-           "alpha-coupling", "N-zero", "N-negative", "batch-zero", "bad-signal",
+           "alpha-coupling", "N-zero", "N-negative", "batch-zero", "seed-negative", "bad-signal",
            "scheduler-unreachable", "scheduler-malformed", "fmu-missing", "fmu-not-zip",
            "fmu-no-model-description", "params-missing", "params-bad-json",
            "params-unknown-key", "params-invalid-value", "params-incomplete"]
