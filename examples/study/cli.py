@@ -272,7 +272,7 @@ def config(argv=None) -> Config:
 
     from .simulate import read_fmu  # reads and checks the file
 
-    fmu_data = read_fmu(a.fmu)
+    fmu_data = read_fmu(a.fmu, here=not a.scheduler)  # a cluster's machines may differ
     return Config(
         fmu=a.fmu, fmu_data=fmu_data, out=a.out, nominal=nominal, curve=curve,
         params_source=source, parts=parts, serial=a.serial, workers=a.workers,

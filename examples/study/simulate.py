@@ -49,18 +49,19 @@ def sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def read_fmu(path: str) -> bytes:
-    """The FMU's bytes, after checking that it is an FMI 2.0 co-simulation FMU of this model."""
+def read_fmu(path: str, here: bool = True) -> bytes:
+    """The FMU's bytes, after checking that it is an FMI 2.0 co-simulation FMU of this model
+    and, if `here` (the simulations run on this machine), that it has a binary for it."""
     if not os.path.isfile(path):
         raise StudyInputError(f"FMU {path}: no such file (build it with ./package.sh)")
     with open(path, "rb") as fh:
         data = fh.read()
-    check_fmu(data, path)
+    check_fmu(data, path, here)
     return data
 
 
-def check_fmu(data: bytes, what: str = "FMU") -> None:
-    from fmpy import read_model_description
+def check_fmu(data: bytes, what: str = "FMU", here: bool = True) -> None:
+    from fmpy import platform, read_model_description, supported_platforms
 
     if not zipfile.is_zipfile(io.BytesIO(data)):
         raise StudyInputError(f"FMU {what}: not a zip archive, so not an FMU")
@@ -77,6 +78,11 @@ def check_fmu(data: bytes, what: str = "FMU") -> None:
     if bad:
         raise StudyInputError(f"FMU {what}: lacks the variables {', '.join(bad)} of the "
                               "Jiles-Atherton model")
+    if here:
+        platforms = supported_platforms(io.BytesIO(data))
+        if platform not in platforms:
+            raise StudyInputError(f"FMU {what}: has no binary for this machine ({platform}; it "
+                                  f"has {', '.join(platforms) or 'none'})")
 
 
 class FmuRunner:

@@ -354,6 +354,11 @@ def bad_cases(tmp: Path, fmu: Path):
     empty_zip = tmp / "empty.fmu"
     with zipfile.ZipFile(empty_zip, "w") as z:
         z.writestr("readme.txt", "no model description")
+    no_binary = tmp / "nobinary.fmu"
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(no_binary, "w") as dst:
+        for item in src.infolist():
+            if not item.filename.startswith("binaries/"):
+                dst.writestr(item, src.read(item))
     return [
         (["--mismatch-params", "Ms,beta"], "unknown parameter name(s) 'beta'"),
         (["--sobol-params", "kk"], "unknown parameter name(s) 'kk'"),
@@ -374,6 +379,7 @@ def bad_cases(tmp: Path, fmu: Path):
         (["--fmu", str(tmp / "missing.fmu")], "missing.fmu: no such file"),
         (["--fmu", notzip], "not a zip archive"),
         (["--fmu", str(empty_zip)], "no valid modelDescription.xml"),
+        (["--fmu", str(no_binary)], "has no binary for this machine"),
         (["--params", str(tmp / "none.json")], "none.json: no such file"),
         (["--params", write(tmp / "broken.json", "{Ms: 1")], "not valid JSON"),
         (["--params", write(tmp / "extra.json", json.dumps({**good, "beta": 1}))],
@@ -388,7 +394,7 @@ BAD_IDS = ["unknown-mismatch-param", "unknown-sobol-param", "unknown-range-param
            "mismatch-min-gt-max", "range-min-gt-max", "Ms-not-positive", "c-out-of-range",
            "alpha-coupling", "N-zero", "N-negative", "batch-zero", "seed-negative", "bad-signal",
            "scheduler-unreachable", "scheduler-malformed", "fmu-missing", "fmu-not-zip",
-           "fmu-no-model-description", "params-missing", "params-bad-json",
+           "fmu-no-model-description", "fmu-no-binary", "params-missing", "params-bad-json",
            "params-unknown-key", "params-invalid-value", "params-incomplete"]
 
 
