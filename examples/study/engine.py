@@ -11,7 +11,7 @@ fmpy, dask and distributed); no file system is shared:
 * the FMU's bytes travel in a worker plugin (distributed's UploadFile), which the scheduler
   hands to every worker that joins, replacements of dead workers included: each worker keeps
   the file in its own local directory, and the first task in that worker process extracts
-  it into a private temporary folder, where every later task of the process finds it;
+  it into a folder there, where every later task of the process finds it;
 * on an existing cluster, the study's own code travels too (client.upload_file of a zip of
   this package); a LocalCluster's worker processes import it from this process's path.
 

@@ -88,11 +88,12 @@ def check_fmu(data: bytes, what: str = "FMU", here: bool = True) -> None:
 class FmuRunner:
     """One extracted FMU in this process: makes instances and runs the compensated chain."""
 
-    def __init__(self, data: bytes):
+    def __init__(self, data: bytes, parent: str | None = None):
+        """parent: the folder for the extracted copy (default: the system's temporary one)."""
         from fmpy import extract, read_model_description
 
         self.sha = sha256(data)
-        self.dir = tempfile.mkdtemp(prefix="ja-study-fmu-")
+        self.dir = tempfile.mkdtemp(prefix="ja-study-fmu-", dir=parent)
         fmu_path = os.path.join(self.dir, "model.fmu")
         with open(fmu_path, "wb") as fh:
             fh.write(data)
@@ -243,13 +244,13 @@ def _timed_step(slave, profile: dict):
     return step
 
 
-def install_fmu(data: bytes) -> FmuRunner:
+def install_fmu(data: bytes, parent: str | None = None) -> FmuRunner:
     """The runner of these FMU bytes in this process; extracts them on first use only."""
     key = sha256(data)
     with _LOCK:
         runner = _RUNNERS.get(key)
         if runner is None:
-            runner = _RUNNERS[key] = FmuRunner(data)
+            runner = _RUNNERS[key] = FmuRunner(data, parent)
             EXTRACTIONS[key] = EXTRACTIONS.get(key, 0) + 1
         return runner
 
@@ -268,16 +269,18 @@ def runner_for(key: str) -> FmuRunner:
     try:
         from distributed import get_worker
 
-        path = os.path.join(get_worker().local_directory, fmu_file_name(key))
+        local = get_worker().local_directory
     except (ImportError, ValueError):  # not in a Dask worker
-        path = None
+        local = None
+    path = local and os.path.join(local, fmu_file_name(key))
     if path is None or not os.path.isfile(path):
         raise RuntimeError(f"FMU {key[:12]} is not installed in process {os.getpid()}")
     with open(path, "rb") as fh:
         data = fh.read()
     if sha256(data) != key:
         raise RuntimeError(f"{path}: not the FMU {key[:12]}")
-    return install_fmu(data)
+    # extracted into the worker's own directory, which Dask removes with the worker
+    return install_fmu(data, parent=local)
 
 
 def percent_errors(y: np.ndarray, ref: np.ndarray, amplitude: float) -> tuple[float, float]:
