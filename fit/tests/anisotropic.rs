@@ -7,16 +7,22 @@
 //! * M130-27s steel, one set for all three loops, mixed curve: every loop
 //!   better than the isotropic fit (5.1/6.6/5.5%), goal <= 3% (reached:
 //!   1.30/2.24/3.00%).
-//! * recovery: the five parameters, beta and t within 2% - not met. From 1%
-//!   noise the fits reach the noise floor (NRMS 0.95-1.0% per loop) with Ms
-//!   within 0.2% but a, beta (and alpha, k, c, t) off by up to 9-17%: the
-//!   loops change less than the noise along that direction, so the data do
-//!   not determine them to 2%; what is asserted is that the fit reaches the
-//!   noise floor (finds the minimum) and recovers Ms. K_an and psi are not
-//!   recovered apart in any case: the curve depends on them only through
-//!   `K_an*cos(2 psi)` (docs/anisotropic.md), so beta is what is compared.
+//! * recovery: the five parameters, beta and t within 2% - met from
+//!   noise-free loops (worst 0.04%), not from noisy ones. From 1% noise the
+//!   fits reach the noise floor (NRMS 0.95-1.0% per loop), fit the data
+//!   better than the true parameters do, and recover Ms within 0.2%, but a
+//!   and beta (and alpha, k, c, t) are off by up to 9-17% (at 0.1% noise
+//!   still 2.7% and 9.6%): the loops change less than the noise along a
+//!   direction in which a and beta move together, so the data do not
+//!   determine them to 2%. Asserted: the noise-free recovery within 2%, and
+//!   for noisy loops the noise floor, a fit at least as good as the truth,
+//!   and Ms. K_an and psi are not recovered apart in any case: the curve
+//!   depends on them only through `K_an*cos(2 psi)` (docs/anisotropic.md),
+//!   so beta is what is compared.
 
-use ja_fit::{anisotropic_family, fit, load_csv, simulate_loop, FitOptions, LoadOptions, Loop};
+use ja_fit::{
+    anisotropic_family, evaluate, fit, load_csv, simulate_loop, FitOptions, LoadOptions, Loop,
+};
 use ja_physics::{Anisotropy, Curve, Model, RawParams, DEFAULT_TOLERANCE};
 use std::path::PathBuf;
 
@@ -87,8 +93,8 @@ impl Noise {
     }
 }
 
-/// Loops of the given amplitudes with Gaussian noise of 1% of max|M|.
-fn measured(model: Model, amps: &[f64], seed: u64) -> Vec<Loop> {
+/// Loops of the given amplitudes with Gaussian noise of `level` times max|M|.
+fn measured(model: Model, amps: &[f64], seed: u64, level: f64) -> Vec<Loop> {
     let mut noise = Noise(seed);
     amps.iter()
         .enumerate()
@@ -101,7 +107,7 @@ fn measured(model: Model, amps: &[f64], seed: u64) -> Vec<Loop> {
             let scale = m.iter().fold(0.0f64, |s, v| s.max(v.abs()));
             let m = m
                 .iter()
-                .map(|v| v + 0.01 * scale * noise.normal())
+                .map(|v| v + level * scale * noise.normal())
                 .collect();
             Loop {
                 id: (i + 1).to_string(),
@@ -112,12 +118,24 @@ fn measured(model: Model, amps: &[f64], seed: u64) -> Vec<Loop> {
         .collect()
 }
 
-fn recover(name: &str, truth: RawParams, an: Anisotropy, amps: &[f64]) {
+/// What a recovery fit found.
+struct Recovery {
+    /// Largest relative error of the five parameters, beta (and t).
+    worst: f64,
+    /// Each parameter's true and fitted value, for messages.
+    report: String,
+    fitted: ja_fit::FitResult,
+    /// The true parameters' errors on the same (noisy) loops.
+    at_truth: ja_fit::FitResult,
+}
+
+fn recover(name: &str, truth: RawParams, an: Anisotropy, amps: &[f64], noise: f64) -> Recovery {
     let curve = an.curve(truth.ms, truth.a).expect("valid anisotropy");
     let model = Model::new(truth, curve).expect("valid parameters");
-    let loops = measured(model, amps, 0x9e3779b97f4a7c15);
+    let loops = measured(model, amps, 0x9e3779b97f4a7c15, noise);
     let family = anisotropic_family(an.t < 1.0);
     let r = fit(&loops, &FitOptions::new(family), &mut |_| {}).expect("fit succeeds");
+    let at_truth = evaluate(&loops, truth, curve).expect("the truth simulates");
     let (Curve::Anisotropic { beta: b0, t: t0 }, Curve::Anisotropic { beta: b1, t: t1 }) =
         (curve, r.curve)
     else {
@@ -143,16 +161,45 @@ fn recover(name: &str, truth: RawParams, an: Anisotropy, amps: &[f64]) {
         report += &format!(" {n}: {t:.5e} -> {f:.5e} ({:.3}%);", 100.0 * rel);
     }
     println!(
-        "{name}: worst {:.2}%;{report} nrms {:?}",
+        "{name}, noise {:.1}%: worst {:.2}%;{report} nrms {:?}, at the truth {:?}",
+        100.0 * noise,
         100.0 * worst,
-        r.nrms
+        r.nrms,
+        at_truth.nrms
     );
-    for e in &r.nrms {
-        assert!(*e <= 0.0105, "{name}: NRMS {e} above the 1% noise:{report}");
+    Recovery {
+        worst,
+        report,
+        fitted: r,
+        at_truth,
+    }
+}
+
+/// From noisy loops: the fit must reach the noise floor and fit the data at
+/// least as well as the true parameters do (so the search found the data's
+/// minimum, and the distance from the truth is what the noise allows), with
+/// Ms within 2%.
+fn recover_from_noisy_loops(name: &str, truth: RawParams, an: Anisotropy, amps: &[f64]) {
+    let r = recover(name, truth, an, amps, 0.01);
+    for e in &r.fitted.nrms {
+        assert!(
+            *e <= 0.0105,
+            "{name}: NRMS {e} above the 1% noise:{}",
+            r.report
+        );
     }
     assert!(
-        (p.ms - truth.ms).abs() <= 0.02 * truth.ms,
-        "{name}:{report}"
+        r.fitted.nrms_overall <= r.at_truth.nrms_overall * (1.0 + 1e-3),
+        "{name}: the fit ({}) is worse than the truth ({}) on the data: the search \
+         stopped short of the minimum:{}",
+        r.fitted.nrms_overall,
+        r.at_truth.nrms_overall,
+        r.report
+    );
+    assert!(
+        (r.fitted.params.ms - truth.ms).abs() <= 0.02 * truth.ms,
+        "{name}:{}",
+        r.report
     );
 }
 
@@ -181,7 +228,7 @@ fn recovers_a_hard_axis_amorphous_like_set() {
         k: 6.0,
         c: 0.5,
     };
-    recover(
+    recover_from_noisy_loops(
         "hard axis",
         with_alpha(raw, an, 0.8),
         an,
@@ -203,10 +250,41 @@ fn recovers_a_mixed_easy_axis_set() {
         k: 25.0,
         c: 0.4,
     };
-    recover(
+    recover_from_noisy_loops(
         "mixed easy axis",
         with_alpha(raw, an, 0.8),
         an,
         &[60.0, 200.0, 1500.0],
+    );
+}
+
+/// Without noise the same search recovers every parameter of the mixed set
+/// within 2%: the search is not what limits the noisy recovery.
+#[test]
+fn recovers_the_mixed_set_from_noise_free_loops() {
+    let an = Anisotropy {
+        k_an: 400.0,
+        psi: 0.2,
+        t: 0.6,
+    };
+    let raw = RawParams {
+        ms: 1.5e6,
+        a: 60.0,
+        alpha: 0.0,
+        k: 25.0,
+        c: 0.4,
+    };
+    let r = recover(
+        "mixed easy axis",
+        with_alpha(raw, an, 0.8),
+        an,
+        &[60.0, 200.0, 1500.0],
+        0.0,
+    );
+    assert!(
+        r.worst <= 0.02,
+        "worst {:.2}%:{}",
+        100.0 * r.worst,
+        r.report
     );
 }
