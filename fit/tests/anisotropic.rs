@@ -214,7 +214,7 @@ fn with_alpha(raw: RawParams, an: Anisotropy, fraction: f64) -> RawParams {
 }
 
 #[test]
-#[ignore = "about 5 minutes: cargo test --release -p ja-fit --test anisotropic -- --ignored"]
+#[ignore = "about 7 minutes: cargo test --release -p ja-fit --test anisotropic -- --ignored"]
 fn recovers_a_hard_axis_amorphous_like_set() {
     let an = Anisotropy {
         k_an: 150.0,
