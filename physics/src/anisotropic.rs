@@ -82,6 +82,8 @@ pub fn anisotropic(z: f64, beta: f64) -> CurvePoint {
     let x = z.abs();
     let (mean, var) = if x.is_infinite() {
         (1.0, 0.0)
+    } else if series_applies(x, beta) {
+        series(x, beta)
     } else if beta < 0.0 {
         hard_axis(x, -beta)
     } else {
@@ -91,6 +93,117 @@ pub fn anisotropic(z: f64, beta: f64) -> CurvePoint {
         value: mean.copysign(z),
         slope: var.max(0.0),
     }
+}
+
+/// The region of [`series`]: |beta| up to `SERIES_MAX_ANISOTROPY` and |z| up
+/// to `SERIES_MAX_FIELD_HARD` (beta < 0) or `SERIES_MAX_FIELD_EASY` (beta > 0).
+/// The field bounds keep `<x>^2/Var(x)`, by which the variance's subtraction
+/// amplifies rounding, below 37 (it grows with z, and faster for beta > 0);
+/// they cover the operators' fields at |beta| = 3 on the bench's loops.
+pub const SERIES_MAX_ANISOTROPY: f64 = 4.0;
+pub const SERIES_MAX_FIELD_HARD: f64 = 7.0;
+pub const SERIES_MAX_FIELD_EASY: f64 = 3.5;
+
+/// Whether [`anisotropic`] evaluates `(|z|, beta)` by the power series.
+pub fn series_applies(z: f64, beta: f64) -> bool {
+    let bound = if beta < 0.0 {
+        SERIES_MAX_FIELD_HARD
+    } else {
+        SERIES_MAX_FIELD_EASY
+    };
+    z.abs() <= bound && beta.abs() <= SERIES_MAX_ANISOTROPY
+}
+
+/// Most terms of the power series in z: `z^(2K)/(2K)!` at z = 7 is 3e-21.
+const SERIES_TERMS: usize = 26;
+
+/// The series stops at the first `z^(2k)/(2k)!` below this: that term is at
+/// most this fraction of D (each `M_(k+1) <= M_0 <= D`), and the rest falls
+/// off geometrically, by `z^2/((2k+1)(2k+2)) < 0.05` per term by then.
+const SERIES_NEGLIGIBLE: f64 = 1e-19;
+
+/// Where the backward recurrence for the moments starts: its start value's
+/// error is damped by `2|beta|/(2k - 1)` per step, below 1e-18 in total by
+/// the time it reaches the moments the series uses.
+const RECURRENCE_START: usize = 40;
+
+/// `1/(2k - 1)` for k = 1..=RECURRENCE_START, the recurrence's divisors.
+const ODD_RECIPROCALS: [f64; RECURRENCE_START] = odd_reciprocals();
+
+const fn odd_reciprocals() -> [f64; RECURRENCE_START] {
+    let mut r = [0.0; RECURRENCE_START];
+    let mut k = 0;
+    while k < RECURRENCE_START {
+        r[k] = 1.0 / (2 * k + 1) as f64;
+        k += 1;
+    }
+    r
+}
+
+/// `1/((2k - 1)*2k)` and `1/(2k + 1)` for k = 1..=SERIES_TERMS: the steps
+/// from `z^(2k-2)/(2k-2)!` to `z^(2k)/(2k)!` and on to `z^(2k+1)/(2k+1)!`.
+const FACTORIAL_STEPS: [(f64, f64); SERIES_TERMS] = factorial_steps();
+
+const fn factorial_steps() -> [(f64, f64); SERIES_TERMS] {
+    let mut r = [(0.0, 0.0); SERIES_TERMS];
+    let mut k = 1;
+    while k <= SERIES_TERMS {
+        r[k - 1] = (1.0 / ((2 * k - 1) * 2 * k) as f64, 1.0 / (2 * k + 1) as f64);
+        k += 1;
+    }
+    r
+}
+
+/// `<x>` and `Var(x)` for small |z| and |beta| from the power series in z,
+/// without any exponential: with the even moments `M_k = integral x^(2k)
+/// e^(beta x^2) dx` over [-1, 1], the weight's integral and its first two
+/// moments are
+///
+/// `D = sum z^(2k)/(2k)! M_k`, `N = sum z^(2k+1)/(2k+1)! M_(k+1)`,
+/// `S = sum z^(2k)/(2k)! M_(k+1)`,
+///
+/// all of positive terms (z >= 0), and `<x> = N/D`, `Var = S/D - <x>^2`.
+/// Integrating `d(x^(2k-1) e^(beta x^2))/dx` gives `(2k-1) M_(k-1) + 2 beta
+/// M_k = 2 e^beta`, so `m_k = M_k/(2 e^beta)` (the common factor cancels in
+/// the ratios) follows from `m_(k-1) = (1 - 2 beta m_k)/(2k - 1)`, run
+/// downwards, where it is stable: it damps its errors for k > |beta|, and for
+/// beta < 0 every term is positive; for beta > 0 the few steps with
+/// k < beta amplify rounding by `2 beta/(2k - 1)` each, which is why |beta|
+/// is kept small. The odd moment is relatively exact as z -> 0 (its first
+/// term is `z M_1`). The variance's subtraction amplifies rounding by
+/// `<x>^2/Var(x)`, at most 37 in the region of [`series_applies`].
+fn series(z: f64, beta: f64) -> (f64, f64) {
+    let mut moments = [0.0f64; SERIES_TERMS + 2];
+    // Start from the beta = 0 value 1/(2K + 1); the error is damped away.
+    // Each step is `m = r + (-2 beta r) m`, one multiply and one add on the
+    // chain that runs through all the steps (its latency is the cost).
+    let mut m = ODD_RECIPROCALS[RECURRENCE_START - 1];
+    let step = |m: f64, r: f64| r + (-2.0 * beta * r) * m;
+    // m_(k-1) = step(m_k, 1/(2k - 1)), from m_K down to the last one kept...
+    let last = moments.len() - 1;
+    for &r in ODD_RECIPROCALS[last..].iter().rev() {
+        m = step(m, r);
+    }
+    moments[last] = m;
+    // ...and on down to m_0, keeping them.
+    for k in (1..=last).rev() {
+        m = step(m, ODD_RECIPROCALS[k - 1]);
+        moments[k - 1] = m;
+    }
+    let w = z * z;
+    let (mut even_term, mut d, mut n, mut s) = (1.0, moments[0], z * moments[1], moments[1]);
+    for (k, &(step, odd_step)) in FACTORIAL_STEPS.iter().enumerate() {
+        even_term *= w * step;
+        if even_term < SERIES_NEGLIGIBLE {
+            break;
+        }
+        let odd_term = even_term * z * odd_step;
+        d += even_term * moments[k + 1];
+        n += odd_term * moments[k + 2];
+        s += even_term * moments[k + 2];
+    }
+    let mean = n / d;
+    (mean, s / d - mean * mean)
 }
 
 /// beta = -b < 0: phi is concave with its vertex at `z/(2b)` (z >= 0).

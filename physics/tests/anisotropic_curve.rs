@@ -255,3 +255,48 @@ fn beta_from_physical_parameters_reproduces_the_published_form() {
         }
     }
 }
+
+#[test]
+fn series_region_matches_the_energy_average() {
+    // The exponential-free series (docs/anisotropic.md, case 0) against the
+    // reference on a grid that covers its region to its edges, for either
+    // sign of beta and at oblique psi, and the curve just outside it.
+    use ja_physics::anisotropic::{
+        series_applies, SERIES_MAX_ANISOTROPY, SERIES_MAX_FIELD_EASY, SERIES_MAX_FIELD_HARD,
+    };
+    let mut betas = vec![1e-7, 1e-3, 0.05];
+    betas.extend((1..=16).map(|i| SERIES_MAX_ANISOTROPY * i as f64 / 16.0));
+    let (mut worst_value, mut worst_slope): (f64, f64) = (0.0, 0.0);
+    let mut i = 0;
+    for &magnitude in &betas {
+        for beta in [magnitude, -magnitude] {
+            let (kappa, psi) = kappa_psi(beta, i);
+            i += 1;
+            let edge = if beta < 0.0 {
+                SERIES_MAX_FIELD_HARD
+            } else {
+                SERIES_MAX_FIELD_EASY
+            };
+            let mut fields: Vec<f64> = vec![1e-200, 1e-9, 1e-4];
+            fields.extend((1..=40).map(|j| edge * j as f64 / 40.0));
+            fields.push(edge * (1.0 + 1e-12));
+            let curve = Curve::Anisotropic { beta, t: 1.0 };
+            for &z in &fields {
+                assert_eq!(series_applies(z, beta), z <= edge);
+                let (mean, var) = energy_average(z, kappa, psi);
+                let p = curve.eval(z);
+                let ev = ((p.value - mean) / mean).abs();
+                let es = ((p.slope - var) / var).abs();
+                assert!(
+                    ev <= 1e-13 && es <= 1e-13,
+                    "beta={beta} z={z}: value {} vs {mean} ({ev:.1e}), slope {} vs {var} ({es:.1e})",
+                    p.value,
+                    p.slope
+                );
+                worst_value = worst_value.max(ev);
+                worst_slope = worst_slope.max(es);
+            }
+        }
+    }
+    println!("series region: max relative error value {worst_value:.2e}, slope {worst_slope:.2e}");
+}
