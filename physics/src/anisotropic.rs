@@ -5,8 +5,11 @@
 //!
 //! The weight is a Gaussian in x (beta < 0, hard axis) or an inverted one
 //! (beta > 0, easy axis), cut to [-1, 1]; with `e^-45` far below double
-//! precision, only where `phi >= max(phi) - 45` matters. Every case is
-//! reduced to one of four evaluations, chosen by where that significant set lies:
+//! precision, only where `phi >= max(phi) - 45` matters. For small |z| and
+//! |beta| (where the operators spend most of their time with moderate
+//! anisotropy) a **power series in z** needs no exponential at all (see
+//! [`series`]); otherwise every case is reduced to one of four evaluations,
+//! chosen by where that significant set lies:
 //!
 //! * **symmetric Gauss-Legendre** when it is all of [-1, 1] (and, for beta > 0,
 //!   the two end peaks while z < 1): nodes in +-x pairs, so the odd moment is a
