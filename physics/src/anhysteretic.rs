@@ -30,7 +30,36 @@ pub struct CurvePoint {
     pub slope: f64,
 }
 
+/// A curve's value and slope as fractions over one denominator:
+/// `f = value/den`, `f' = slope/den^2`, `den > 0`. Lets the susceptibility
+/// combine everything into one division.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveFraction {
+    pub value: f64,
+    pub slope: f64,
+    pub den: f64,
+}
+
 impl Curve {
+    /// `f(z)` and `f'(z)` as [`CurveFraction`]: the same function as
+    /// [`Curve::eval`] without its divisions (rounding may differ in the last
+    /// bits). `den` lies in [0.86, 2].
+    #[inline]
+    pub fn fraction(self, z: f64) -> CurveFraction {
+        match self {
+            Curve::Ising => ising_fraction(z),
+            Curve::Langevin if z.abs() >= LANGEVIN_SERIES_BELOW => langevin_closed_fraction(z),
+            _ => {
+                let p = self.eval(z);
+                CurveFraction {
+                    value: p.value,
+                    slope: p.slope,
+                    den: 1.0,
+                }
+            }
+        }
+    }
+
     /// The curve's name, as the FMU's enumeration items and the parameter
     /// file spell it ("Mixed" is the anisotropic curve with t < 1).
     pub fn name(self) -> &'static str {
@@ -161,6 +190,32 @@ fn ising(z: f64) -> CurvePoint {
     }
 }
 
+#[inline]
+fn ising_fraction(z: f64) -> CurveFraction {
+    let (e, one_minus_e) = decay(z.abs());
+    CurveFraction {
+        value: one_minus_e.copysign(z),
+        slope: 4.0 * e,
+        den: 1.0 + e,
+    }
+}
+
+#[inline]
+fn langevin_closed_fraction(z: f64) -> CurveFraction {
+    // coth x = (1+e)/(1-e) and csch^2 x = 4e/(1-e)^2 over den = 1-e >= 0.86
+    // (a larger denominator, x(1-e), would save the division by x but cost
+    // the precision of Man - M in saturation, where the pinning switch lives).
+    let x = z.abs();
+    let (e, one_minus_e) = decay(x);
+    let inv_x = 1.0 / x;
+    let r = one_minus_e * inv_x;
+    CurveFraction {
+        value: (1.0 + e - r).copysign(z),
+        slope: r * r - 4.0 * e,
+        den: one_minus_e,
+    }
+}
+
 /// Below this |z| the Langevin function is summed from its series: the closed
 /// forms lose about `3*eps/z^2` relative precision to cancellation, which at
 /// |z| = 1 is ~1e-15, the size of the series' own rounding.
@@ -191,21 +246,40 @@ const fn coth_series() -> [f64; SERIES_TERMS] {
     t
 }
 
+/// The series' coefficients of the slope: `(2n - 1) t[n-1]`.
+const SLOPE_SERIES: [f64; SERIES_TERMS] = slope_series();
+
+const fn slope_series() -> [f64; SERIES_TERMS] {
+    let mut s = COTH_SERIES;
+    let mut n = 0;
+    while n < SERIES_TERMS {
+        s[n] *= (2 * n + 1) as f64;
+        n += 1;
+    }
+    s
+}
+
+/// `sum c[i] w^i` by Estrin's scheme: pairs of terms, then pairs of pairs, so
+/// that the chain of dependent operations is ~log2 of the terms long.
+#[inline]
+fn estrin(c: &[f64; SERIES_TERMS], w: f64) -> f64 {
+    let w2 = w * w;
+    let w4 = w2 * w2;
+    let w8 = w4 * w4;
+    let w16 = w8 * w8;
+    let p = |i: usize| c[i] + w * c[i + 1];
+    let q = |i: usize| p(i) + w2 * p(i + 2);
+    let r = |i: usize| q(i) + w4 * q(i + 4);
+    let low = r(0) + w8 * r(8);
+    low + w16 * q(16)
+}
+
 #[inline]
 fn langevin_series(z: f64) -> CurvePoint {
     let w = z * z;
-    let mut value = 0.0;
-    let mut slope = 0.0;
-    let mut n = SERIES_TERMS;
-    while n > 0 {
-        let t = COTH_SERIES[n - 1];
-        value = value * w + t;
-        slope = slope * w + (2 * n - 1) as f64 * t;
-        n -= 1;
-    }
     CurvePoint {
-        value: value * z,
-        slope,
+        value: estrin(&COTH_SERIES, w) * z,
+        slope: estrin(&SLOPE_SERIES, w),
     }
 }
 
@@ -337,6 +411,46 @@ mod tests {
                 let tol = 1e-8 * s.abs() + 4.0 * f64::EPSILON / h;
                 assert!((fd - s).abs() <= tol, "{curve:?} z={z}: {fd} vs {s}");
             }
+        }
+    }
+
+    #[test]
+    fn fractions_are_the_curves() {
+        let curves = [
+            Curve::Ising,
+            Curve::Langevin,
+            Curve::Anisotropic { beta: 3.0, t: 0.5 },
+        ];
+        for curve in curves {
+            for i in -400..=400 {
+                let z = i as f64 * 0.037 + 1e-4;
+                for z in [z, z * 1e3, z * 1e9] {
+                    let p = curve.eval(z);
+                    let q = curve.fraction(z);
+                    assert!((0.86..=2.0).contains(&q.den), "{curve:?} z={z}");
+                    let v = q.value / q.den;
+                    let s = q.slope / (q.den * q.den);
+                    assert!(
+                        (v - p.value).abs() <= 2e-15 * p.value.abs(),
+                        "{curve:?} z={z}"
+                    );
+                    assert!(
+                        (s - p.slope).abs() <= 1e-13 * p.slope.abs() + 1e-300,
+                        "{curve:?} z={z}: {s} vs {}",
+                        p.slope
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn estrin_sums_the_series_as_horner_does() {
+        for i in 0..=100 {
+            let z = i as f64 / 100.0;
+            let w = z * z;
+            let horner = COTH_SERIES.iter().rev().fold(0.0, |acc, t| acc * w + t);
+            assert!((estrin(&COTH_SERIES, w) - horner).abs() <= 4e-16 * horner.abs());
         }
     }
 

@@ -15,18 +15,19 @@ pub(crate) struct FieldOde<'a> {
 impl PathOde for FieldOde<'_> {
     #[inline]
     fn rhs(&self, h: f64, m: f64) -> f64 {
-        self.model.susceptibility(h, m, self.dir).value
+        let f = self.model.fraction(h, m, self.dir);
+        f.num / f.den
     }
     #[inline]
     fn switch(&self, h: f64, m: f64) -> f64 {
-        self.dir.sign() * self.model.offset(h, m)
+        self.model.switch(h, m, self.dir)
     }
     #[inline]
     fn end_point(&self, h: f64, m: f64) -> EndPoint {
-        let (f, offset) = self.model.susceptibility_and_offset(h, m, self.dir);
+        let f = self.model.fraction(h, m, self.dir);
         EndPoint {
-            rhs: f.value,
-            switch: self.dir.sign() * offset,
+            rhs: f.num / f.den,
+            switch: f.switch,
             flagged: f.pole,
         }
     }
@@ -56,6 +57,9 @@ pub struct ForwardEval {
     pub dir: Direction,
     /// The pole rule was applied somewhere on the way.
     pub pole: bool,
+    /// The work of the evaluation, in evaluations of the model's curve (of
+    /// F or of the pinning switch).
+    pub evaluations: u32,
     path: Option<Path>,
 }
 
@@ -93,6 +97,7 @@ impl Forward {
                 m: self.m,
                 dir: self.dir,
                 pole: false,
+                evaluations: 0,
                 path: self.path,
             });
         };
@@ -100,9 +105,12 @@ impl Forward {
             model: &self.model,
             dir,
         };
-        let path = match self.path {
-            Some(p) if p.dir == dir => p,
-            _ => Path::start(&ode, self.h, self.m, dir, 1e-3 * self.model.params.a()),
+        let (path, started) = match self.path {
+            Some(p) if p.dir == dir => (p, 0),
+            _ => (
+                Path::start(&ode, self.h, self.m, dir, 1e-3 * self.model.params.a()),
+                integrator::EVALUATIONS_TO_START,
+            ),
         };
         let adv = integrator::advance(&ode, &path, h, &self.settings())?;
         Ok(ForwardEval {
@@ -110,6 +118,7 @@ impl Forward {
             m: adv.y,
             dir,
             pole: adv.flagged,
+            evaluations: adv.evaluations.saturating_add(started),
             path: Some(adv.path),
         })
     }

@@ -79,6 +79,13 @@ impl std::error::Error for PathError {}
 /// Bound on the work of one move, so that no input can hang the caller.
 pub const MAX_STEPS: usize = 1_000_000;
 
+/// Evaluations of `f` per trial step (stages 2 to 6 and the end point).
+pub const EVALUATIONS_PER_STEP: u32 = 6;
+
+/// Evaluations of `f` that [`Path::start`] makes (its right-hand side and its
+/// switching function).
+pub const EVALUATIONS_TO_START: u32 = 2;
+
 // Dormand-Prince 5(4) tableau.
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -229,6 +236,9 @@ pub struct Advance {
     pub limited_at: Option<f64>,
     /// An accepted step ended at a point the system flagged.
     pub flagged: bool,
+    /// The work of the move: evaluations of `f` and of the switching
+    /// function (each costs about one evaluation of the model's curve).
+    pub evaluations: u32,
 }
 
 /// Accuracy and shape of one integration.
@@ -291,7 +301,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
 
 /// The root in `(0, 1]` of `g(theta)` with `g(0)` and `g(1)` of opposite signs
 /// (or `g(0) == 0`).
-fn root_in_unit(g: impl Fn(f64) -> f64, g0: f64, g1: f64) -> f64 {
+fn root_in_unit(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64) -> f64 {
     if g0 == 0.0 {
         return 0.0;
     }
@@ -319,6 +329,7 @@ pub fn advance<O: PathOde>(
     let mut p = *path;
     let s = p.dir.sign();
     let mut steps = 0usize;
+    let mut evaluations = 0u32;
     // Events found at the very start of a step flip the side without moving;
     // more than two in a row would be an oscillation of rounding, not a switch.
     let mut idle_flips = 0u32;
@@ -330,6 +341,7 @@ pub fn advance<O: PathOde>(
                 y: p.seg.at(target),
                 limited_at: None,
                 flagged,
+                evaluations,
             });
         }
         steps += 1;
@@ -351,6 +363,7 @@ pub fn advance<O: PathOde>(
                 return Err(PathError::StepUnderflow { at: x });
             }
             let t = dp_step(ode, x, y, f0, h);
+            evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
             let err = t.err / set.atol;
             if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
                 let grow = if err == 0.0 {
@@ -374,9 +387,13 @@ pub fn advance<O: PathOde>(
         let g1 = trial.g1;
         let switch_at = if (g1 > 0.0) != p.above && g1 != 0.0 {
             let g0 = ode.switch(x, y);
+            evaluations = evaluations.saturating_add(1);
             let g0 = if (g0 > 0.0) == p.above { g0 } else { 0.0 };
             Some(root_in_unit(
-                |t| ode.switch(x + t * h, seg.at_theta(t)),
+                |t| {
+                    evaluations = evaluations.saturating_add(1);
+                    ode.switch(x + t * h, seg.at_theta(t))
+                },
                 g0,
                 g1,
             ))
@@ -414,6 +431,7 @@ pub fn advance<O: PathOde>(
         if h_event.abs() > min_step {
             // Step exactly to the event so its kink lies on a step boundary.
             let to_event = dp_step(ode, x, y, f0, h_event);
+            evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
             flagged |= to_event.flagged;
             p.seg = to_event.seg;
             idle_flips = 0;
@@ -428,6 +446,7 @@ pub fn advance<O: PathOde>(
                 y: s * lim,
                 limited_at: Some(p.seg.x1),
                 flagged,
+                evaluations,
             });
         }
         p.above = !p.above;

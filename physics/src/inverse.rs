@@ -8,7 +8,7 @@ use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
 use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
 use super::params::{ParamError, ParamName};
 use super::roots;
-use super::susceptibility::{Direction, Model};
+use super::susceptibility::{Direction, Model, SusceptibilityFraction};
 use serde::{Deserialize, Serialize};
 
 /// Where F vanishes (c = 0 on a reversible stretch, or deep saturation) the field
@@ -26,6 +26,16 @@ fn reciprocal_slope(f: f64) -> f64 {
     }
 }
 
+/// `1/F` for `F = num/den` (`den > 0`), capped the same way, in one division.
+#[inline]
+fn reciprocal_of_fraction(f: &SusceptibilityFraction) -> f64 {
+    if f.num * MAX_INVERSE_SLOPE > f.den {
+        f.den / f.num
+    } else {
+        MAX_INVERSE_SLOPE
+    }
+}
+
 struct MagnetizationOde<'a> {
     model: &'a Model,
     dir: Direction,
@@ -34,18 +44,18 @@ struct MagnetizationOde<'a> {
 impl PathOde for MagnetizationOde<'_> {
     #[inline]
     fn rhs(&self, m: f64, h: f64) -> f64 {
-        reciprocal_slope(self.model.susceptibility(h, m, self.dir).value)
+        reciprocal_of_fraction(&self.model.fraction(h, m, self.dir))
     }
     #[inline]
     fn switch(&self, m: f64, h: f64) -> f64 {
-        self.dir.sign() * self.model.offset(h, m)
+        self.model.switch(h, m, self.dir)
     }
     #[inline]
     fn end_point(&self, m: f64, h: f64) -> EndPoint {
-        let (f, offset) = self.model.susceptibility_and_offset(h, m, self.dir);
+        let f = self.model.fraction(h, m, self.dir);
         EndPoint {
-            rhs: reciprocal_slope(f.value),
-            switch: self.dir.sign() * offset,
+            rhs: reciprocal_of_fraction(&f),
+            switch: f.switch,
             flagged: f.pole,
         }
     }
@@ -79,6 +89,9 @@ pub struct InverseEval {
     /// u_d was not reachable within |v| <= v_max: v sits at the limit.
     pub saturated: bool,
     pub pole: bool,
+    /// The work of the evaluation, in evaluations of the model's curve (of
+    /// F or of the pinning switch).
+    pub evaluations: u32,
     path: Option<Path>,
 }
 
@@ -132,6 +145,7 @@ impl Inverse {
             dir,
             saturated,
             pole: false,
+            evaluations: 0,
             path: self.path,
         };
         let Some(dir) = Direction::between(self.m, u_d) else {
@@ -144,15 +158,19 @@ impl Inverse {
             model: &self.model,
             dir,
         };
-        let path = match self.path {
-            Some(p) if p.dir == dir => p,
-            _ => Path::start(&ode, self.m, self.v, dir, 1e-3 * self.model.params.ms()),
+        let (path, started) = match self.path {
+            Some(p) if p.dir == dir => (p, 0),
+            _ => (
+                Path::start(&ode, self.m, self.v, dir, 1e-3 * self.model.params.ms()),
+                integrator::EVALUATIONS_TO_START,
+            ),
         };
         let adv = match integrator::advance(&ode, &path, u_d, &self.settings()) {
             Ok(adv) => adv,
             // dH/dM is singular where F vanishes on an irreversible stretch
             // (c = 0 right after the switch or at the virgin start, H ~ sqrt(M)):
-            // solve through the forward model, which is regular there.
+            // solve through the forward model, which is regular there. (The
+            // work of the failed attempt is not counted.)
             Err(PathError::StepUnderflow { .. } | PathError::TooManySteps { .. }) => {
                 return self.evaluate_through_forward(u_d, dir);
             }
@@ -168,6 +186,7 @@ impl Inverse {
             dir,
             saturated,
             pole: adv.flagged,
+            evaluations: adv.evaluations.saturating_add(started),
             path: Some(adv.path),
         })
     }
@@ -179,7 +198,13 @@ impl Inverse {
         let mut fwd = Forward::new(self.model, self.tol);
         fwd.set_state(self.v, self.m);
         let s = dir.sign();
-        let miss = |v: f64| fwd.evaluate(v).map(|e| s * (e.m - u_d));
+        let work = std::cell::Cell::new(0u32);
+        let miss = |v: f64| {
+            fwd.evaluate(v).map(|e| {
+                work.set(work.get().saturating_add(e.evaluations));
+                s * (e.m - u_d)
+            })
+        };
         let fb = miss(s * self.v_max)?;
         let done = |v: f64, m: f64, saturated| InverseEval {
             v,
@@ -187,6 +212,7 @@ impl Inverse {
             dir,
             saturated,
             pole: false,
+            evaluations: work.get(),
             path: None,
         };
         if fb < 0.0 || s * self.v >= self.v_max {

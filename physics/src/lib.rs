@@ -27,7 +27,7 @@ pub mod roots;
 pub mod sampling;
 pub mod susceptibility;
 
-pub use anhysteretic::Curve;
+pub use anhysteretic::{Curve, CurveFraction};
 pub use anisotropy::{Anisotropy, MU0};
 pub use forward::{Forward, ForwardEval};
 pub use integrator::PathError;
@@ -35,7 +35,7 @@ pub use inverse::{check_field_limit, Inverse, InverseEval};
 pub use memory::{ForwardMemory, InverseMemory, MemoryError, PathMemory};
 pub use parameter_file::ParameterFile;
 pub use params::{ParamError, ParamName, Params, RawParams, PAPER};
-pub use susceptibility::{Direction, Model, Susceptibility, POLE_FLOOR};
+pub use susceptibility::{Direction, Model, Susceptibility, SusceptibilityFraction, POLE_FLOOR};
 
 /// Default relative tolerance (of Ms) of the path integrator: keeps the error on
 /// the paper's loops below 1e-7*Ms (measured by the tests against an independent

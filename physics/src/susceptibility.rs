@@ -38,6 +38,19 @@ impl Direction {
 /// non-negative, and equals the plain formula wherever `alphat*|D| <= 0.99 k`.
 pub const POLE_FLOOR: f64 = 0.01;
 
+/// `F = num/den` at one point, both >= 0 and `den > 0`, with the pinning
+/// switch: `switch = delta*D*curve_den` has the sign of `delta*D` (dtilde = 1
+/// where it is > 0) and vanishes where D does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SusceptibilityFraction {
+    pub num: f64,
+    pub den: f64,
+    pub switch: f64,
+    pub curve_den: f64,
+    /// The pole rule was applied.
+    pub pole: bool,
+}
+
 /// A parameter set together with its anhysteretic curve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Model {
@@ -74,10 +87,23 @@ impl Model {
         self.anhysteretic(h + self.params.alpha() * m).0 - m
     }
 
+    /// A positive multiple of `delta*D` (the switch of [`Model::fraction`]):
+    /// the dtilde switch without a division.
+    #[inline]
+    pub fn switch(&self, h: f64, m: f64, dir: Direction) -> f64 {
+        let p = &self.params;
+        let q = self.curve.fraction((h + p.alpha() * m) * (1.0 / p.a()));
+        dir.sign() * (p.ms() * q.value - m * q.den)
+    }
+
     /// `F(H, M; delta)`.
     #[inline]
     pub fn susceptibility(&self, h: f64, m: f64, dir: Direction) -> Susceptibility {
-        self.susceptibility_and_offset(h, m, dir).0
+        let f = self.fraction(h, m, dir);
+        Susceptibility {
+            value: f.num / f.den,
+            pole: f.pole,
+        }
     }
 
     /// `F(H, M; delta)` and `D = Man - M` from one evaluation of the curve.
@@ -88,27 +114,54 @@ impl Model {
         m: f64,
         dir: Direction,
     ) -> (Susceptibility, f64) {
+        let f = self.fraction(h, m, dir);
+        (
+            Susceptibility {
+                value: f.num / f.den,
+                pole: f.pole,
+            },
+            dir.sign() * f.switch / f.curve_den,
+        )
+    }
+
+    /// `F(H, M; delta)` as a fraction, with the pinning switch.
+    ///
+    /// With the curve as fractions `Man = Ms*v/d`, `Man' = (Ms/a)*w/d^2`
+    /// ([`crate::anhysteretic::CurveFraction`]), `S = delta*(Ms*v - M*d)`
+    /// (= `delta*D*d`), `P = k*d - alphat*S` (the pinning times d) and
+    /// `Q = d^2 - c*alpha*(Ms/a)*w` (the denominator times d^2),
+    /// `F = (S*d^2 + c*(Ms/a)*w*P)/(P*Q)` where dtilde = 1, and `c*(Ms/a)*w/Q`
+    /// where dtilde = 0: one division instead of four. The pole rule floors P
+    /// at `POLE_FLOOR*k*d`.
+    #[inline]
+    pub fn fraction(&self, h: f64, m: f64, dir: Direction) -> SusceptibilityFraction {
         let p = &self.params;
-        let (man, dman) = self.anhysteretic(h + p.alpha() * m);
-        // delta*D > 0 is dtilde = 1. There D/(k*delta - alphat*D) equals
-        // s/(k - alphat*s) with s = delta*D > 0; for s <= 0 the term is 0.
-        let s = dir.sign() * (man - m);
-        let (irreversible, pole) = if s > 0.0 {
-            let alphat = p.alpha() / (1.0 - p.c());
-            let pinning = p.k() - alphat * s;
-            let floor = POLE_FLOOR * p.k();
+        let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
+        let q = self.curve.fraction((h + alpha * m) * (1.0 / a));
+        let d = q.den;
+        let s = dir.sign() * (ms * q.value - m * d);
+        let sigma = ms / a * q.slope;
+        let d2 = d * d;
+        let reversible = d2 - c * alpha * sigma;
+        let (irreversible, pinning, pole) = if s > 0.0 {
+            let alphat = alpha / (1.0 - c);
+            let pinning = k * d - alphat * s;
+            let floor = POLE_FLOOR * k * d;
             if pinning < floor {
-                (s / floor, true)
+                (s * d2, floor, true)
             } else {
-                (s / pinning, false)
+                (s * d2, pinning, false)
             }
         } else {
-            (0.0, false)
+            (0.0, 1.0, false)
         };
-        let c = p.c();
-        // 1 - c*alpha*Man' > 1 - alpha*Ms*max_slope/a > 0 for valid parameters.
-        let value = (irreversible + c * dman) / (1.0 - c * p.alpha() * dman);
-        (Susceptibility { value, pole }, man - m)
+        SusceptibilityFraction {
+            num: irreversible + c * sigma * pinning,
+            den: pinning * reversible,
+            switch: s,
+            curve_den: d,
+            pole,
+        }
     }
 
     /// Upper bound of the anhysteretic differential susceptibility dMan/dH
@@ -117,5 +170,52 @@ impl Model {
         let p = &self.params;
         let s = p.ms() / p.a() * self.curve.max_slope();
         s / (1.0 - p.alpha() * s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PAPER;
+
+    /// MODEL.md's formula term by term, with the pole rule.
+    fn textbook(model: &Model, h: f64, m: f64, dir: Direction) -> f64 {
+        let p = &model.params;
+        let (man, dman) = model.anhysteretic(h + p.alpha() * m);
+        let s = dir.sign() * (man - m);
+        let irreversible = if s > 0.0 {
+            let pinning = p.k() - p.alpha() / (1.0 - p.c()) * s;
+            s / pinning.max(POLE_FLOOR * p.k())
+        } else {
+            0.0
+        };
+        (irreversible + p.c() * dman) / (1.0 - p.c() * p.alpha() * dman)
+    }
+
+    #[test]
+    fn one_division_is_the_formula() {
+        for curve in [Curve::Ising, Curve::Langevin] {
+            let model = Model::new(PAPER, curve).unwrap();
+            for i in -30..=30 {
+                let h = i as f64 * 1e4;
+                for j in -20..=20 {
+                    // Reaches past the pole (|D| > k/alphat ~ 1.3e5 A/m).
+                    let m = model.anhysteretic(h).0 + j as f64 * 1e4;
+                    for dir in [Direction::Up, Direction::Down] {
+                        let f = model.susceptibility(h, m, dir).value;
+                        let t = textbook(&model, h, m, dir);
+                        assert!(
+                            (f - t).abs() <= 1e-13 * t.abs(),
+                            "{curve:?} {h} {m}: {f} {t}"
+                        );
+                        let (_, d) = model.susceptibility_and_offset(h, m, dir);
+                        let offset = model.offset(h, m);
+                        assert!((d - offset).abs() <= 1e-9 * (1.0 + offset.abs()));
+                        let g = model.switch(h, m, dir);
+                        assert!(g == 0.0 || (g > 0.0) == (dir.sign() * offset > 0.0));
+                    }
+                }
+            }
+        }
     }
 }
