@@ -48,7 +48,15 @@ impl Curve {
     pub fn fraction(self, z: f64) -> CurveFraction {
         match self {
             Curve::Ising => ising_fraction(z),
-            Curve::Langevin if z.abs() >= LANGEVIN_SERIES_BELOW => langevin_closed_fraction(z),
+            // The anisotropic curve without anisotropy is the Langevin
+            // function bit for bit, as in `eval`.
+            Curve::Langevin
+            | Curve::Anisotropic { beta: 0.0, .. }
+            | Curve::Anisotropic { t: 0.0, .. }
+                if z.abs() >= LANGEVIN_SERIES_BELOW =>
+            {
+                langevin_closed_fraction(z)
+            }
             _ => {
                 let p = self.eval(z);
                 CurveFraction {
@@ -421,6 +429,15 @@ mod tests {
             Curve::Langevin,
             Curve::Anisotropic { beta: 3.0, t: 0.5 },
         ];
+        for z in [-3.0, -0.5, 0.2, 1.0, 7.0] {
+            let l = Curve::Langevin.fraction(z);
+            for curve in [
+                Curve::Anisotropic { beta: 0.0, t: 0.7 },
+                Curve::Anisotropic { beta: 2.0, t: 0.0 },
+            ] {
+                assert_eq!(curve.fraction(z), l, "{curve:?} {z}");
+            }
+        }
         for curve in curves {
             for i in -400..=400 {
                 let z = i as f64 * 0.037 + 1e-4;
