@@ -292,3 +292,72 @@ fn parameters_change_between_evaluations_and_state_carries_over() {
         assert!(err <= 1e-8, "{curve:?}: {err:e}");
     }
 }
+
+/// The parameters `ja-fit` finds for the measured loops of `shared/data`
+/// (docs/ja-fit.md), with each file's largest loop amplitude (A/m).
+fn fitted_materials() -> [(&'static str, RawParams, Curve, f64); 4] {
+    let set = |ms, a, alpha, k, c| RawParams { ms, a, alpha, k, c };
+    [
+        (
+            "ferrite, Ising",
+            set(2.576034e5, 60.13756, 1.780021e-4, 24.10255, 0.8306948),
+            Curve::Ising,
+            80.0,
+        ),
+        (
+            "ferrite, Langevin",
+            set(3.047322e5, 18.14732, 1.233049e-4, 19.71126, 0.7895683),
+            Curve::Langevin,
+            80.0,
+        ),
+        (
+            "steel, Ising",
+            set(1.572070e6, 847.4764, 5.202899e-4, 62.29263, 0.8804818),
+            Curve::Ising,
+            217.0,
+        ),
+        (
+            "steel, Langevin",
+            set(1.855273e6, 252.4923, 3.897508e-4, 50.55318, 0.8512155),
+            Curve::Langevin,
+            217.0,
+        ),
+    ]
+}
+
+/// Largest |operator - reference| in Ms on a major loop with minor loops of
+/// the material's amplitude.
+fn fitted_material_error(raw: RawParams, curve: Curve, amp: f64, tol: f64) -> f64 {
+    let path = piecewise(&[0.0, amp, -amp, 0.5 * amp, -0.25 * amp, amp], 250);
+    let mut fwd = Forward::new(Model::new(raw, curve).unwrap(), tol);
+    let mut r = reference(raw, curve, amp / 2e4);
+    path.iter()
+        .map(|&h| (fwd.step(h).unwrap() - r.go(h)).abs() / raw.ms)
+        .fold(0.0, f64::max)
+}
+
+/// The fitted materials at a tight tolerance (measured: 2e-11 to 3e-10 Ms).
+#[test]
+fn fitted_materials_agree_with_the_uncondensed_model() {
+    for (name, raw, curve, amp) in fitted_materials() {
+        let err = fitted_material_error(raw, curve, amp, 1e-12);
+        println!("{name}: {err:.2e} Ms at 1e-12");
+        assert!(err <= 1e-9, "{name}: {err:e}");
+    }
+}
+
+/// At the default tolerance the ferrite fits are 1.9e-7 (Ising) and 3.0e-7 Ms
+/// (Langevin) from the exact model, the steel fits 1.8e-8 to 2.4e-8: the
+/// default's 1e-7 Ms holds for the paper's material and the steel, not for
+/// the ferrite (the local error per step is tolerance*Ms, and these loops
+/// accumulate more of it). Tolerance 1e-9, which docs/performance.md
+/// recommends for such materials, keeps all of them within 1e-7 Ms
+/// (measured: 2.5e-9 to 3.5e-8).
+#[test]
+fn fitted_materials_within_1e7_ms_at_tolerance_1e9() {
+    for (name, raw, curve, amp) in fitted_materials() {
+        let err = fitted_material_error(raw, curve, amp, 1e-9);
+        println!("{name}: {err:.2e} Ms at 1e-9");
+        assert!(err <= 1e-7, "{name}: {err:e}");
+    }
+}
