@@ -1,8 +1,11 @@
 //! Adaptive path integrator for one scalar ODE `dy/dx = f(x, y)` along a
 //! monotone path in `x`.
 //!
-//! The scheme is the Dormand-Prince 5(4) pair with Shampine's dense output, and
-//! it integrates *ahead*: the last accepted step is kept as a [`Segment`], and a
+//! The scheme is the Dormand-Prince 5(4) pair with Shampine's dense output,
+//! corrected at the midpoint (one more evaluation: see [`Segment`]), and the
+//! error control covers the inside of a step as well as its end: results are
+//! read anywhere inside steps, so an interpolant worse than the end point
+//! would be the error the user sees. It integrates *ahead*: the last accepted step is kept as a [`Segment`], and a
 //! later target that falls inside it is read off the dense output without a new
 //! evaluation. The step sequence therefore depends only on the path's reversal
 //! points, never on how densely the path is sampled, which is what makes the
@@ -79,8 +82,19 @@ impl std::error::Error for PathError {}
 /// Bound on the work of one move, so that no input can hang the caller.
 pub const MAX_STEPS: usize = 1_000_000;
 
-/// Evaluations of `f` per trial step (stages 2 to 6 and the end point).
+/// Evaluations of `f` per trial step (stages 2 to 6 and the end point); a
+/// trial within the end point's tolerance makes one more, for the
+/// interpolant's midpoint correction.
 pub const EVALUATIONS_PER_STEP: u32 = 6;
+
+/// `max |theta^2 (1-theta)^2 (2 theta - 1)|` over `[0, 1]` (at
+/// `theta = 1/2 +- 1/sqrt(20)`): the largest change the midpoint correction
+/// `q` makes to the interpolant is this times `|q|`.
+const CORRECTION_PEAK: f64 = 0.017_888_543_819_998_32;
+
+/// `|h*df/dy|` beyond which a step is taken as limited by stability (the
+/// edge of the pair's stability region on the negative axis is ~3.3).
+const STIFF_LIMIT: f64 = 3.25;
 
 /// Evaluations of `f` that [`Path::start`] makes (its right-hand side and its
 /// switching function).
@@ -127,8 +141,16 @@ const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
 /// One accepted step with its dense output
-/// `y(theta) = r1 + theta*(r2 + (1-theta)*(r3 + theta*(r4 + (1-theta)*r5)))`,
-/// `theta = (x - x0)/(x1 - x0)`.
+/// `y(theta) = r1 + theta*(r2 + (1-theta)*(r3 + theta*(r4 + (1-theta)*r5)))`
+/// (Shampine's, of 4th order) plus the midpoint correction
+/// `q*theta^2*(1-theta)^2*(2*theta-1)`, `theta = (x - x0)/(x1 - x0)`.
+///
+/// The step's error control bounds the error at its end, not inside it, and
+/// on a curved stretch (after a reversal) the 4th-order interpolant can be
+/// an order of magnitude worse than the end point. The correction makes the
+/// interpolant's slope at the midpoint equal to `f` there (one evaluation),
+/// which removes the antisymmetric part of its error, and its size is the
+/// estimate of that error that the step control bounds (see [`advance`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Segment {
     pub x0: f64,
@@ -136,6 +158,10 @@ pub struct Segment {
     r: [f64; 5],
     /// `f(x1, y1)`: the first stage of the next step (FSAL).
     f1: f64,
+    /// The midpoint correction, once computed: a function of the step alone,
+    /// so it is not part of the memory (a restored path recomputes it).
+    #[serde(skip)]
+    q: Option<f64>,
 }
 
 impl Segment {
@@ -146,6 +172,7 @@ impl Segment {
             x1: x,
             r: [y, 0.0, 0.0, 0.0, 0.0],
             f1: f,
+            q: Some(0.0),
         }
     }
 
@@ -154,15 +181,33 @@ impl Segment {
     }
 
     #[inline]
-    fn at_theta(&self, t: f64) -> f64 {
+    fn at_theta(&self, t: f64, q: f64) -> f64 {
         let [r1, r2, r3, r4, r5] = self.r;
         let u = 1.0 - t;
-        r1 + t * (r2 + u * (r3 + t * (r4 + u * r5)))
+        r1 + t * (r2 + u * (r3 + t * (r4 + u * (r5 + q * (t - u)))))
+    }
+
+    /// The midpoint correction `q` (see the type): `8*(h*f_mid - y'(1/2))`
+    /// with the quartic's `y'(1/2) = r2 + r4/4` (in theta) and `f_mid` taken
+    /// at the quartic's midpoint value. Counts its evaluation.
+    fn correction<O: PathOde>(&mut self, ode: &O, evaluations: &mut u32) -> f64 {
+        if let Some(q) = self.q {
+            return q;
+        }
+        let h = self.x1 - self.x0;
+        let [_, r2, _, r4, _] = self.r;
+        let f_mid = ode.rhs(self.x0 + 0.5 * h, self.at_theta(0.5, 0.0));
+        *evaluations = evaluations.saturating_add(1);
+        let q = 8.0 * (h * f_mid - r2 - 0.25 * r4);
+        // A non-finite slope inside the step (a capped pole) leaves the quartic.
+        let q = if q.is_finite() { q } else { 0.0 };
+        self.q = Some(q);
+        q
     }
 
     /// Dense output at `x` (which should lie in `[x0, x1]`).
     #[inline]
-    pub fn at(&self, x: f64) -> f64 {
+    fn value<O: PathOde>(&mut self, ode: &O, x: f64, evaluations: &mut u32) -> f64 {
         if x == self.x1 {
             return self.y1();
         }
@@ -170,7 +215,8 @@ impl Segment {
         if span == 0.0 {
             return self.r[0];
         }
-        self.at_theta((x - self.x0) / span)
+        let q = self.correction(ode, evaluations);
+        self.at_theta((x - self.x0) / span, q)
     }
 }
 
@@ -207,6 +253,7 @@ impl Path {
                 x1: m.x1,
                 r: m.dense,
                 f1: m.f1,
+                q: None,
             },
             dir: m.dir,
             step: m.step,
@@ -258,6 +305,10 @@ pub struct Settings {
 struct Trial {
     seg: Segment,
     err: f64,
+    /// `|h*df/dy| > STIFF_LIMIT`: the midpoint correction, which evaluates
+    /// `f` on the interpolant, is then dominated by the interpolant's error
+    /// times that factor, not by its shape.
+    stiff: bool,
     /// The switching function at the end of the step.
     g1: f64,
     /// The end point was flagged by the system.
@@ -274,10 +325,8 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
         y + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4),
     );
     let x1 = x + h;
-    let k6 = ode.rhs(
-        x1,
-        y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5),
-    );
+    let y6 = y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5);
+    let k6 = ode.rhs(x1, y6);
     let dy = h * (B1 * k1 + B3 * k3 + B4 * k4 + B5 * k5 + B6 * k6);
     let y1 = y + dy;
     let end = ode.end_point(x1, y1);
@@ -292,8 +341,12 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             x1,
             r: [y, dy, r3, r4, r5],
             f1: k7,
+            q: None,
         },
         err: err.abs(),
+        // h*df/dy from the two stages at the end point (Hairer's stiffness
+        // test for this pair): past 3.25 the step is limited by stability.
+        stiff: (h * (k7 - k6)).abs() > STIFF_LIMIT * (y1 - y6).abs(),
         g1: end.switch,
         flagged: end.flagged,
     }
@@ -313,6 +366,38 @@ fn root_in_unit(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64) -> f64 {
         100,
     );
     found.unwrap_or_else(|never| match never {})
+}
+
+/// The step ends on the other side of the switch than it started.
+#[inline]
+fn crosses(above: bool, g1: f64) -> bool {
+    (g1 > 0.0) != above && g1 != 0.0
+}
+
+/// Where in a step from `(x, y)` that [`crosses`] the switch it lies, as a
+/// fraction of the step. On the quartic: the kink inside the step makes the
+/// midpoint correction meaningless here.
+fn locate_switch<O: PathOde>(
+    ode: &O,
+    x: f64,
+    y: f64,
+    seg: &Segment,
+    above: bool,
+    g1: f64,
+    evaluations: &mut u32,
+) -> f64 {
+    let h = seg.x1 - seg.x0;
+    let g0 = ode.switch(x, y);
+    *evaluations = evaluations.saturating_add(1);
+    let g0 = if (g0 > 0.0) == above { g0 } else { 0.0 };
+    root_in_unit(
+        |t| {
+            *evaluations = evaluations.saturating_add(1);
+            ode.switch(x + t * h, seg.at_theta(t, 0.0))
+        },
+        g0,
+        g1,
+    )
 }
 
 /// Integrates from the end of `path.seg` until `target` is covered, returning
@@ -336,9 +421,10 @@ pub fn advance<O: PathOde>(
     let mut flagged = false;
     loop {
         if s * (target - p.seg.x1) <= 0.0 {
+            let y = p.seg.value(ode, target, &mut evaluations);
             return Ok(Advance {
                 path: p,
-                y: p.seg.at(target),
+                y,
                 limited_at: None,
                 flagged,
                 evaluations,
@@ -358,13 +444,40 @@ pub fn advance<O: PathOde>(
         let max_step = set.step_scale.max(0.25 * x.abs());
         let mut h = s * p.step.min(max_step);
         let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
+        let mut retried = false;
         let (trial, grow) = loop {
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });
             }
-            let t = dp_step(ode, x, y, f0, h);
+            let mut t = dp_step(ode, x, y, f0, h);
             evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
-            let err = t.err / set.atol;
+            let mut err = t.err / set.atol;
+            if t.stiff {
+                // At the stability limit a correction would measure the
+                // stiffness (f evaluated off the solution), not the
+                // interpolant: the quartic is read and the end point decides.
+                t.seg.q = Some(0.0);
+            } else if err <= 1.0 {
+                // The step must be good inside, where it is read, not only
+                // at its end: its error is the larger of the end point's
+                // estimate and the largest midpoint correction.
+                let q = t.seg.correction(ode, &mut evaluations);
+                let dense = CORRECTION_PEAK * q.abs() / set.atol;
+                if !crosses(p.above, t.g1) {
+                    err = err.max(dense);
+                } else if dense > 1.0 && !retried {
+                    // The switch's kink is inside and the interpolant is too
+                    // poor to locate it: retry once, ending about at the
+                    // switch, so that it falls at or just beyond the end
+                    // (unless it is at the very start: a flip without moving).
+                    let theta = locate_switch(ode, x, y, &t.seg, p.above, t.g1, &mut evaluations);
+                    if theta * h.abs() > min_step {
+                        h *= theta.min(0.9);
+                        retried = true;
+                        continue;
+                    }
+                }
+            }
             if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
                 let grow = if err == 0.0 {
                     5.0
@@ -381,30 +494,20 @@ pub fn advance<O: PathOde>(
             h *= shrink;
         };
         let next_step = (h.abs() * grow).min(max_step);
-        let seg = trial.seg;
+        let mut seg = trial.seg;
 
         // Earliest event inside the step, as a fraction of it.
         let g1 = trial.g1;
-        let switch_at = if (g1 > 0.0) != p.above && g1 != 0.0 {
-            let g0 = ode.switch(x, y);
-            evaluations = evaluations.saturating_add(1);
-            let g0 = if (g0 > 0.0) == p.above { g0 } else { 0.0 };
-            Some(root_in_unit(
-                |t| {
-                    evaluations = evaluations.saturating_add(1);
-                    ode.switch(x + t * h, seg.at_theta(t))
-                },
-                g0,
-                g1,
-            ))
-        } else {
-            None
+        let switch_at = crosses(p.above, g1)
+            .then(|| locate_switch(ode, x, y, &seg, p.above, g1, &mut evaluations));
+        let limit_at = match set.limit {
+            Some(lim) if s * seg.y1() - lim >= 0.0 => {
+                let q = seg.correction(ode, &mut evaluations);
+                let over = |t: f64| s * seg.at_theta(t, q) - lim;
+                Some(root_in_unit(over, over(0.0).min(0.0), over(1.0)))
+            }
+            _ => None,
         };
-        let limit_at = set.limit.and_then(|lim| {
-            let over = |t: f64| s * seg.at_theta(t) - lim;
-            let o1 = over(1.0);
-            (o1 >= 0.0).then(|| root_in_unit(over, over(0.0).min(0.0), o1))
-        });
         let event = match (switch_at, limit_at) {
             (None, None) => None,
             (Some(a), None) => Some((a, false)),
@@ -495,10 +598,12 @@ mod tests {
         let a = advance(&Exp, &p, 2.0, &settings(1e-12)).unwrap();
         assert!((a.y - 2f64.exp()).abs() < 1e-10, "{}", a.y - 2f64.exp());
         // Dense output of the kept segment.
-        let seg = a.path.seg;
+        let mut seg = a.path.seg;
+        let mut evaluations = 0;
         for i in 0..=10 {
             let x = seg.x0 + (seg.x1 - seg.x0) * i as f64 / 10.0;
-            assert!((seg.at(x) - x.exp()).abs() < 1e-9, "x={x}");
+            let y = seg.value(&Exp, x, &mut evaluations);
+            assert!((y - x.exp()).abs() < 1e-9, "x={x}");
         }
     }
 
@@ -514,10 +619,56 @@ mod tests {
         // Halving one step divides the midpoint error by ~2^5.
         let err = |h: f64| {
             let t = dp_step(&Exp, 0.0, 1.0, 1.0, h);
-            (t.seg.at_theta(0.5) - (0.5 * h).exp()).abs()
+            (t.seg.at_theta(0.5, 0.0) - (0.5 * h).exp()).abs()
         };
         let ratio = err(0.2) / err(0.1);
         assert!(ratio > 25.0 && ratio < 40.0, "{ratio}");
+    }
+
+    /// y' = -y^2, y(0) = 1: closed form 1/(1 + x) (nonlinear, so the
+    /// interpolant's error has an antisymmetric part).
+    struct Riccati;
+    impl PathOde for Riccati {
+        fn rhs(&self, _x: f64, y: f64) -> f64 {
+            -y * y
+        }
+        fn switch(&self, _x: f64, _y: f64) -> f64 {
+            1.0
+        }
+    }
+
+    #[test]
+    fn midpoint_correction_reduces_the_interpolants_error() {
+        // The quartic's local error off the midpoint falls as h^5; the
+        // correction removes the antisymmetric part of it (here 40-70% of
+        // the error at theta = 1/4 and 3/4) and changes nothing at the
+        // midpoint and the ends.
+        for theta in [0.25, 0.75] {
+            let errors = |h: f64| {
+                let t = dp_step(&Riccati, 0.0, 1.0, -1.0, h);
+                let mut seg = t.seg;
+                let mut n = 0;
+                let q = seg.correction(&Riccati, &mut n);
+                assert_eq!(n, 1);
+                assert_eq!(seg.at_theta(0.5, q), seg.at_theta(0.5, 0.0));
+                assert_eq!(seg.at_theta(1.0, q), seg.y1());
+                let exact = 1.0 / (1.0 + theta * h);
+                (
+                    (seg.at_theta(theta, 0.0) - exact).abs(),
+                    (seg.at_theta(theta, q) - exact).abs(),
+                )
+            };
+            let (quartic_1, corrected_1) = errors(0.2);
+            let (quartic_2, corrected_2) = errors(0.1);
+            let ratio = quartic_1 / quartic_2;
+            assert!((25.0..45.0).contains(&ratio), "{theta}: {ratio}");
+            for (corrected, quartic) in [(corrected_1, quartic_1), (corrected_2, quartic_2)] {
+                assert!(
+                    corrected < 0.75 * quartic,
+                    "{theta}: {corrected} vs {quartic}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -346,18 +346,25 @@ fn fitted_materials_agree_with_the_uncondensed_model() {
     }
 }
 
-/// At the default tolerance the ferrite fits are 1.9e-7 (Ising) and 3.0e-7 Ms
-/// (Langevin) from the exact model, the steel fits 1.8e-8 to 2.4e-8: the
-/// default's 1e-7 Ms holds for the paper's material and the steel, not for
-/// the ferrite (the local error per step is tolerance*Ms, and these loops
-/// accumulate more of it). Tolerance 1e-9, which docs/performance.md
-/// recommends for such materials, keeps all of them within 1e-7 Ms
-/// (measured: 2.5e-9 to 3.5e-8).
+/// The tolerance holds inside steps as well as at their ends, on the soft
+/// ferrite fits too (a and k of tens of A/m, where an interpolant controlled
+/// only at the step ends was 1.9e-7 to 3.0e-7 Ms off): within 1e-7 Ms at the
+/// default tolerance (measured: 7.1e-9 to 1.2e-8).
 #[test]
-fn fitted_materials_within_1e7_ms_at_tolerance_1e9() {
+fn fitted_materials_within_1e7_ms_at_the_default_tolerance() {
     for (name, raw, curve, amp) in fitted_materials() {
-        let err = fitted_material_error(raw, curve, amp, 1e-9);
-        println!("{name}: {err:.2e} Ms at 1e-9");
+        let err = fitted_material_error(raw, curve, amp, DEFAULT_TOLERANCE);
+        println!("{name}: {err:.2e} Ms at the default tolerance");
         assert!(err <= 1e-7, "{name}: {err:e}");
+    }
+}
+
+/// And within 1e-9 Ms at tolerance 1e-10 (measured: 5.2e-11 to 7.4e-11).
+#[test]
+fn fitted_materials_within_1e9_ms_at_tolerance_1e10() {
+    for (name, raw, curve, amp) in fitted_materials() {
+        let err = fitted_material_error(raw, curve, amp, 1e-10);
+        println!("{name}: {err:.2e} Ms at 1e-10");
+        assert!(err <= 1e-9, "{name}: {err:e}");
     }
 }
