@@ -113,6 +113,9 @@ impl Instance {
     }
 
     fn report(&self, notices: Notices) -> Status {
+        if notices.is_empty() {
+            return Status::Ok;
+        }
         for n in notices.iter() {
             if n.is_warning() {
                 self.log.warning(&n.text());

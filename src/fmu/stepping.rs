@@ -76,6 +76,11 @@ impl Notices {
         }
     }
 
+    /// Nothing to report (the common step).
+    pub fn is_empty(&self) -> bool {
+        self.0.iter().all(Option::is_none)
+    }
+
     pub fn iter(&self) -> impl Iterator<Item = &Notice> {
         self.0.iter().flatten()
     }

@@ -87,6 +87,39 @@ impl Simulation {
         state: State,
         accessed_as: &str,
     ) -> Result<(), String> {
+        // What a master does every step: finite inputs only. Anything else
+        // (parameters, errors) takes the general path, which checks again
+        // from the start, so its results and messages are the same.
+        let mut inputs = self.inputs;
+        let all_inputs = refs.iter().zip(values).all(|(&r, &x)| {
+            let Some(Real::Input(input)) = Real::from_vr(r) else {
+                return false;
+            };
+            let var = Real::Input(input);
+            if !x.is_finite() || settable(var.causality(), var.variability(), state).is_err() {
+                return false;
+            }
+            match input {
+                RealInput::UD => inputs.u_d = x,
+                RealInput::H => inputs.h = x,
+            }
+            true
+        });
+        if all_inputs {
+            self.inputs = inputs;
+            self.invalidate();
+            return Ok(());
+        }
+        self.set_reals_checked(refs, values, state, accessed_as)
+    }
+
+    fn set_reals_checked(
+        &mut self,
+        refs: &[u32],
+        values: &[f64],
+        state: State,
+        accessed_as: &str,
+    ) -> Result<(), String> {
         let mut raw = self.model.params.raw();
         let mut v_max = self.v_max;
         let mut tolerance = self.tolerance;
