@@ -535,6 +535,20 @@ pub fn advance<O: PathOde>(
             // Step exactly to the event so its kink lies on a step boundary.
             let to_event = dp_step(ode, x, y, f0, h_event);
             evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
+            let err = to_event.err / set.atol;
+            if !(err <= 1.0 && to_event.seg.y1().is_finite() && to_event.seg.f1.is_finite()) {
+                // A step shorter than an accepted one can still fail where
+                // the far side of the switch is stiff (its stages land there):
+                // nothing is taken, and the move goes on from the same point
+                // with a shorter step, which finds the switch again.
+                let shrink = if err.is_finite() {
+                    (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+                } else {
+                    0.1
+                };
+                p.step = h_event.abs() * shrink;
+                continue;
+            }
             flagged |= to_event.flagged;
             p.seg = to_event.seg;
             idle_flips = 0;

@@ -150,11 +150,48 @@ proptest! {
     }
 }
 
+/// Far in saturation M sits on the anhysteretic curve (the pinning lag there,
+/// k*dMan/dHe, is below 1e-11 Ms), whatever the history: checked against the
+/// closed-form curves after a history that crosses the range where every
+/// step is at the explicit stability limit and the pinning switch chatters
+/// (1e8 to 1e10 A/m with the paper's a), many times in both directions.
+#[test]
+fn deep_saturation_stays_on_the_anhysteretic_curve() {
+    let man = |curve: Curve, he: f64| {
+        let z = he / PAPER.a;
+        PAPER.ms
+            * match curve {
+                Curve::Langevin => 1.0 / z.tanh() - 1.0 / z,
+                _ => z.tanh(),
+            }
+    };
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let mut fwd = Forward::new(Model::new(PAPER, curve).unwrap(), DEFAULT_TOLERANCE);
+        for h in [
+            1e4, 1e6, 1e8, 1e10, -1e9, 1e7, -1e15, 3e11, -3e7, 1e15, -1e15, 3e11,
+        ] {
+            let m = fwd.step(h).unwrap();
+            if h.abs() >= 1e10 {
+                // He = H + alpha*M, solved by fixed point (alpha*Ms << |H|).
+                let mut expected = PAPER.ms * h.signum();
+                for _ in 0..3 {
+                    expected = man(curve, h + PAPER.alpha * expected);
+                }
+                let err = (m - expected).abs() / PAPER.ms;
+                assert!(err <= 1e-7, "{curve:?} at {h:e}: {err:e}");
+            }
+            assert!(
+                m.abs() <= PAPER.ms * (1.0 + 1e-7),
+                "{curve:?} at {h:e}: {m}"
+            );
+        }
+    }
+}
+
 #[test]
 fn very_large_fields_are_reached_in_few_steps() {
-    // Deep saturation: the path to 1e15 A/m must neither fail nor take long.
-    // Steps there are huge, so M ends within a few 1e-6 of Ms (each switch of
-    // the pinning term near M = Man can leave a local error behind).
+    // Deep saturation: the path to 1e15 A/m must neither fail nor take long
+    // (how close M is to the curve there: the test above).
     for curve in [Curve::Ising, Curve::Langevin] {
         let mut fwd = Forward::new(Model::new(PAPER, curve).unwrap(), DEFAULT_TOLERANCE);
         for h in [1e15, -1e15, 3e11, f64::MAX / 4.0] {
