@@ -96,6 +96,10 @@ const CORRECTION_PEAK: f64 = 0.017_888_543_819_998_32;
 /// edge of the pair's stability region on the negative axis is ~3.3).
 const STIFF_LIMIT: f64 = 3.25;
 
+/// Differences of stage values below this fraction of the values are taken
+/// as rounding (about 4500 ulps).
+const STAGE_NOISE: f64 = 1e-12;
+
 /// Evaluations of `f` that [`Path::start`] makes (its right-hand side and its
 /// switching function).
 pub const EVALUATIONS_TO_START: u32 = 2;
@@ -346,7 +350,11 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
         err: err.abs(),
         // h*df/dy from the two stages at the end point (Hairer's stiffness
         // test for this pair): past 3.25 the step is limited by stability.
-        stiff: (h * (k7 - k6)).abs() > STIFF_LIMIT * (y1 - y6).abs(),
+        // Only where the two stages differ by more than rounding: else the
+        // quotient is noise, and a decision on noise would make the step
+        // sequence depend on the platform's last bits.
+        stiff: (y1 - y6).abs() > STAGE_NOISE * (y.abs() + dy.abs())
+            && (h * (k7 - k6)).abs() > STIFF_LIMIT * (y1 - y6).abs(),
         g1: end.switch,
         flagged: end.flagged,
     }
@@ -366,6 +374,12 @@ fn root_in_unit(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64) -> f64 {
         100,
     );
     found.unwrap_or_else(|never| match never {})
+}
+
+/// The interpolant's error estimate, relative to `atol`: the largest effect
+/// of its midpoint correction (computed here, one evaluation).
+fn dense_error<O: PathOde>(ode: &O, seg: &mut Segment, atol: f64, evaluations: &mut u32) -> f64 {
+    CORRECTION_PEAK * seg.correction(ode, evaluations).abs() / atol
 }
 
 /// The step ends on the other side of the switch than it started.
@@ -444,7 +458,6 @@ pub fn advance<O: PathOde>(
         let max_step = set.step_scale.max(0.25 * x.abs());
         let mut h = s * p.step.min(max_step);
         let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
-        let mut retried = false;
         let (trial, grow) = loop {
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });
@@ -457,32 +470,25 @@ pub fn advance<O: PathOde>(
                 // stiffness (f evaluated off the solution), not the
                 // interpolant: the quartic is read and the end point decides.
                 t.seg.q = Some(0.0);
-            } else if err <= 1.0 {
+            } else if err <= 1.0 && !crosses(p.above, t.g1) {
                 // The step must be good inside, where it is read, not only
                 // at its end: its error is the larger of the end point's
-                // estimate and the largest midpoint correction.
-                let q = t.seg.correction(ode, &mut evaluations);
-                let dense = CORRECTION_PEAK * q.abs() / set.atol;
-                if !crosses(p.above, t.g1) {
-                    err = err.max(dense);
-                } else if dense > 1.0 && !retried {
-                    // The switch's kink is inside and the interpolant is too
-                    // poor to locate it: retry once, ending about at the
-                    // switch, so that it falls at or just beyond the end
-                    // (unless it is at the very start: a flip without moving).
-                    let theta = locate_switch(ode, x, y, &t.seg, p.above, t.g1, &mut evaluations);
-                    if theta * h.abs() > min_step {
-                        h *= theta.min(0.9);
-                        retried = true;
-                        continue;
-                    }
-                }
+                // estimate and the largest midpoint correction. (A step with
+                // the switch inside is cut there: the step to the switch is
+                // judged so below.)
+                err = err.max(dense_error(ode, &mut t.seg, set.atol, &mut evaluations));
             }
             if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
-                let grow = if err == 0.0 {
+                // The next step grows by the end point's estimate only. The
+                // interpolant's estimate evaluates f at a rounded midpoint,
+                // times h*df/dy, so its last bits follow the platform's libm;
+                // in the step size they would make every later step (and the
+                // results, below the tolerance) differ between platforms.
+                let end_err = t.err / set.atol;
+                let grow = if end_err == 0.0 {
                     5.0
                 } else {
-                    (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                    (0.9 * end_err.powf(-0.2)).clamp(0.2, 5.0)
                 };
                 break (t, grow);
             }
@@ -533,14 +539,26 @@ pub fn advance<O: PathOde>(
         let h_event = theta * h;
         if h_event.abs() > min_step {
             // Step exactly to the event so its kink lies on a step boundary.
-            let to_event = dp_step(ode, x, y, f0, h_event);
+            let mut to_event = dp_step(ode, x, y, f0, h_event);
             evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
-            let err = to_event.err / set.atol;
+            let mut err = to_event.err / set.atol;
+            if to_event.stiff {
+                to_event.seg.q = Some(0.0);
+            } else if err <= 1.0 {
+                err = err.max(dense_error(
+                    ode,
+                    &mut to_event.seg,
+                    set.atol,
+                    &mut evaluations,
+                ));
+            }
             if !(err <= 1.0 && to_event.seg.y1().is_finite() && to_event.seg.f1.is_finite()) {
-                // A step shorter than an accepted one can still fail where
-                // the far side of the switch is stiff (its stages land there):
-                // nothing is taken, and the move goes on from the same point
-                // with a shorter step, which finds the switch again.
+                // The step to the switch is judged like any other: it fails
+                // where the switch was located on a poor interpolant and its
+                // kink is inside, or where the far side is stiff and its
+                // stages land there. Nothing is taken: the move goes on from
+                // the same point with a shorter step, which finds the switch
+                // again.
                 let shrink = if err.is_finite() {
                     (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
                 } else {

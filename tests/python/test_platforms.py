@@ -159,6 +159,11 @@ def results(transcript: str) -> str:
 
 NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|inf|NaN|nan)")
 
+# Lines that are differences of larger quantities carry those quantities'
+# last bits: their scale is the quantities', not their own. The series case's
+# tracking error |M - u_d| is taken from M and u_d of amplitude 6e5 A/m.
+OPERAND_SCALE = {"max |M - u_d| #": 6e5}
+
 
 def differences(reference: str, other: str, rel: float):
     """Lines that differ in any character but the numbers, or in a number by
@@ -168,7 +173,8 @@ def differences(reference: str, other: str, rel: float):
     reversal, M of the compensated loop at u_d = 0), where a difference in the
     last bit of a large intermediate is large relative to the small result.
     Returns (largest difference relative to the scale, largest pointwise
-    relative difference, the offending lines)."""
+    relative difference, the offending lines). Lines in OPERAND_SCALE are
+    scaled by their operands."""
     a, b = reference.splitlines(), other.splitlines()
     assert len(a) == len(b), f"{len(a)} lines against {len(b)}"
     scale: dict = {}
@@ -191,7 +197,7 @@ def differences(reference: str, other: str, rel: float):
             fp, fq = float(p), float(q)
             d = abs(fp - fq)
             pointwise = max(pointwise, d / max(abs(fp), abs(fq)))
-            d /= max(scale[form, j], abs(fq))
+            d /= max(OPERAND_SCALE.get(form, scale[form, j]), abs(fq))
             worst = max(worst, d)
             if d > rel:
                 bad.append((n, x, y))
