@@ -376,6 +376,38 @@ fn root_in_unit(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64) -> f64 {
     found.unwrap_or_else(|never| match never {})
 }
 
+/// `x^(-1/5)` for finite `x > 0`, to about 1e-11 relative, in basic arithmetic
+/// only: the step-size factor, which must not carry a platform's `powf` last
+/// bits into the step sequence (and costs a fraction of it). Exponent by bits,
+/// the mantissa's root by a linear guess and three Newton steps.
+fn inverse_fifth_root(x: f64) -> f64 {
+    // 2^(-r/5), r = 0..4.
+    const TWO_TO_MINUS_FIFTHS: [f64; 5] = [
+        1.0,
+        0.870_550_563_296_124_2,
+        0.757_858_283_255_198_9,
+        0.659_753_955_386_447_1,
+        0.574_349_177_498_517_3,
+    ];
+    if !(x >= f64::MIN_POSITIVE && x.is_finite()) {
+        // Zero or subnormal: as large as any caller can use; else no growth.
+        return if x >= 0.0 { 1e60 } else { 1.0 };
+    }
+    let bits = x.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    // m in [1, 2): m^(-1/5) in (0.8706, 1]; Newton on y^-5 = m.
+    let mut y = 1.129_449_436_703_875_8 - 0.129_449_436_703_875_8 * m;
+    for _ in 0..3 {
+        let y2 = y * y;
+        y *= (6.0 - m * y2 * y2 * y) * 0.2;
+    }
+    let (q, r) = (exponent.div_euclid(5), exponent.rem_euclid(5));
+    // 2^-q: |q| <= 205 for a normal x.
+    let scale = f64::from_bits(((1023 - q) as u64) << 52);
+    y * TWO_TO_MINUS_FIFTHS[r as usize] * scale
+}
+
 /// The interpolant's error estimate, relative to `atol`: the largest effect
 /// of its midpoint correction (computed here, one evaluation).
 fn dense_error<O: PathOde>(ode: &O, seg: &mut Segment, atol: f64, evaluations: &mut u32) -> f64 {
@@ -488,12 +520,12 @@ pub fn advance<O: PathOde>(
                 let grow = if end_err == 0.0 {
                     5.0
                 } else {
-                    (0.9 * end_err.powf(-0.2)).clamp(0.2, 5.0)
+                    (0.9 * inverse_fifth_root(end_err)).clamp(0.2, 5.0)
                 };
                 break (t, grow);
             }
             let shrink = if err.is_finite() {
-                (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+                (0.9 * inverse_fifth_root(err)).clamp(0.1, 0.9)
             } else {
                 0.1
             };
@@ -560,7 +592,7 @@ pub fn advance<O: PathOde>(
                 // the same point with a shorter step, which finds the switch
                 // again.
                 let shrink = if err.is_finite() {
-                    (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+                    (0.9 * inverse_fifth_root(err)).clamp(0.1, 0.9)
                 } else {
                     0.1
                 };
@@ -655,6 +687,24 @@ mod tests {
         };
         let ratio = err(0.2) / err(0.1);
         assert!(ratio > 25.0 && ratio < 40.0, "{ratio}");
+    }
+
+    #[test]
+    fn inverse_fifth_root_is_accurate_over_the_controllers_range() {
+        let mut x = 1e-310;
+        while x < 1e300 {
+            let got = inverse_fifth_root(x);
+            let want = x.powf(-0.2);
+            if x >= f64::MIN_POSITIVE {
+                assert!((got / want - 1.0).abs() < 1e-11, "{x}: {got} vs {want}");
+            } else {
+                assert!(got >= 1e60, "{x}: {got}");
+            }
+            x *= 1.37;
+        }
+        assert_eq!(inverse_fifth_root(32.0), 0.5);
+        assert_eq!(inverse_fifth_root(0.0), 1e60);
+        assert_eq!(inverse_fifth_root(f64::NAN), 1.0);
     }
 
     /// y' = -y^2, y(0) = 1: closed form 1/(1 + x) (nonlinear, so the
