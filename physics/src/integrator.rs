@@ -5,9 +5,9 @@
 //! corrected at the midpoint (one more evaluation: see [`Segment`]), and the
 //! error control covers the inside of a step as well as its end: results are
 //! read anywhere inside steps, so an interpolant worse than the end point
-//! would be the error the user sees. It integrates *ahead*: the last accepted step is kept as a [`Segment`], and a
-//! later target that falls inside it is read off the dense output without a new
-//! evaluation. The step sequence therefore depends only on the path's reversal
+//! would be the error the user sees. It integrates *ahead*: the last accepted
+//! step is kept as a [`Segment`], and a later target that falls inside it is
+//! read off the dense output without a new evaluation. The step sequence therefore depends only on the path's reversal
 //! points, never on how densely the path is sampled, which is what makes the
 //! operators rate-independent.
 //!
@@ -149,9 +149,9 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// (Shampine's, of 4th order) plus the midpoint correction
 /// `q*theta^2*(1-theta)^2*(2*theta-1)`, `theta = (x - x0)/(x1 - x0)`.
 ///
-/// The step's error control bounds the error at its end, not inside it, and
-/// on a curved stretch (after a reversal) the 4th-order interpolant can be
-/// an order of magnitude worse than the end point. The correction makes the
+/// The pair's own estimate bounds the error at a step's end, not inside it,
+/// and on a curved stretch (after a reversal) the 4th-order interpolant can
+/// be an order of magnitude worse than the end point. The correction makes the
 /// interpolant's slope at the midpoint equal to `f` there (one evaluation),
 /// which removes the antisymmetric part of its error, and its size is the
 /// estimate of that error that the step control bounds (see [`advance`]).
@@ -408,10 +408,38 @@ fn inverse_fifth_root(x: f64) -> f64 {
     y * TWO_TO_MINUS_FIFTHS[r as usize] * scale
 }
 
-/// The interpolant's error estimate, relative to `atol`: the largest effect
-/// of its midpoint correction (computed here, one evaluation).
-fn dense_error<O: PathOde>(ode: &O, seg: &mut Segment, atol: f64, evaluations: &mut u32) -> f64 {
-    CORRECTION_PEAK * seg.correction(ode, evaluations).abs() / atol
+/// A trial step's error relative to `atol` (accepted when <= 1 and its end
+/// is finite): the end point's estimate and, where the
+/// end point passes and `with_interpolant`, the interpolant's, the largest
+/// effect of its midpoint correction (one evaluation). The step must be good
+/// inside, where it is read, not only at its end. At the stability limit a
+/// correction would measure the stiffness (f evaluated off the solution), not
+/// the interpolant: there the quartic is read and the end point decides.
+fn judge<O: PathOde>(
+    ode: &O,
+    t: &mut Trial,
+    atol: f64,
+    with_interpolant: bool,
+    evaluations: &mut u32,
+) -> f64 {
+    let err = t.err / atol;
+    if t.stiff {
+        t.seg.q = Some(0.0);
+        err
+    } else if err <= 1.0 && with_interpolant {
+        err.max(CORRECTION_PEAK * t.seg.correction(ode, evaluations).abs() / atol)
+    } else {
+        err
+    }
+}
+
+/// How much a rejected step with error `err` (relative) shrinks.
+fn shrink_factor(err: f64) -> f64 {
+    if err.is_finite() {
+        (0.9 * inverse_fifth_root(err)).clamp(0.1, 0.9)
+    } else {
+        0.1
+    }
 }
 
 /// The step ends on the other side of the switch than it started.
@@ -496,20 +524,10 @@ pub fn advance<O: PathOde>(
             }
             let mut t = dp_step(ode, x, y, f0, h);
             evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
-            let mut err = t.err / set.atol;
-            if t.stiff {
-                // At the stability limit a correction would measure the
-                // stiffness (f evaluated off the solution), not the
-                // interpolant: the quartic is read and the end point decides.
-                t.seg.q = Some(0.0);
-            } else if err <= 1.0 && !crosses(p.above, t.g1) {
-                // The step must be good inside, where it is read, not only
-                // at its end: its error is the larger of the end point's
-                // estimate and the largest midpoint correction. (A step with
-                // the switch inside is cut there: the step to the switch is
-                // judged so below.)
-                err = err.max(dense_error(ode, &mut t.seg, set.atol, &mut evaluations));
-            }
+            // A step with the switch inside is cut there, and the step to
+            // the switch is judged with its interpolant below.
+            let with_interpolant = !crosses(p.above, t.g1);
+            let err = judge(ode, &mut t, set.atol, with_interpolant, &mut evaluations);
             if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
                 // The next step grows by the end point's estimate only. The
                 // interpolant's estimate evaluates f at a rounded midpoint,
@@ -524,12 +542,7 @@ pub fn advance<O: PathOde>(
                 };
                 break (t, grow);
             }
-            let shrink = if err.is_finite() {
-                (0.9 * inverse_fifth_root(err)).clamp(0.1, 0.9)
-            } else {
-                0.1
-            };
-            h *= shrink;
+            h *= shrink_factor(err);
         };
         let next_step = (h.abs() * grow).min(max_step);
         let mut seg = trial.seg;
@@ -573,17 +586,7 @@ pub fn advance<O: PathOde>(
             // Step exactly to the event so its kink lies on a step boundary.
             let mut to_event = dp_step(ode, x, y, f0, h_event);
             evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
-            let mut err = to_event.err / set.atol;
-            if to_event.stiff {
-                to_event.seg.q = Some(0.0);
-            } else if err <= 1.0 {
-                err = err.max(dense_error(
-                    ode,
-                    &mut to_event.seg,
-                    set.atol,
-                    &mut evaluations,
-                ));
-            }
+            let err = judge(ode, &mut to_event, set.atol, true, &mut evaluations);
             if !(err <= 1.0 && to_event.seg.y1().is_finite() && to_event.seg.f1.is_finite()) {
                 // The step to the switch is judged like any other: it fails
                 // where the switch was located on a poor interpolant and its
@@ -591,12 +594,7 @@ pub fn advance<O: PathOde>(
                 // stages land there. Nothing is taken: the move goes on from
                 // the same point with a shorter step, which finds the switch
                 // again.
-                let shrink = if err.is_finite() {
-                    (0.9 * inverse_fifth_root(err)).clamp(0.1, 0.9)
-                } else {
-                    0.1
-                };
-                p.step = h_event.abs() * shrink;
+                p.step = h_event.abs() * shrink_factor(err);
                 continue;
             }
             flagged |= to_event.flagged;
