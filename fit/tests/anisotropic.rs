@@ -20,10 +20,10 @@
 //!   depends on them only through `K_an*cos(2 psi)` (docs/anisotropic.md),
 //!   so beta is what is compared.
 
-use ja_fit::{
-    anisotropic_family, evaluate, fit, load_csv, simulate_loop, FitOptions, LoadOptions, Loop,
-};
-use ja_physics::{Anisotropy, Curve, Model, RawParams, DEFAULT_TOLERANCE};
+mod common;
+
+use ja_fit::{anisotropic_family, evaluate, fit, load_csv, FitOptions, LoadOptions, Loop};
+use ja_physics::{Anisotropy, Curve, Model, RawParams};
 use std::path::PathBuf;
 
 fn data(file: &str) -> Vec<Loop> {
@@ -77,45 +77,9 @@ fn steel_mixed_beats_the_isotropic_fit_on_every_loop() {
     }
 }
 
-/// Deterministic standard normal samples (xorshift + Box-Muller).
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
-
 /// Loops of the given amplitudes with Gaussian noise of `level` times max|M|.
 fn measured(model: Model, amps: &[f64], seed: u64, level: f64) -> Vec<Loop> {
-    let mut noise = Noise(seed);
-    amps.iter()
-        .enumerate()
-        .map(|(i, &amp)| {
-            let n = 300;
-            let h: Vec<f64> = (0..=n)
-                .map(|j| amp * (std::f64::consts::TAU * j as f64 / n as f64).cos())
-                .collect();
-            let m = simulate_loop(model, DEFAULT_TOLERANCE, &h).expect("simulates");
-            let scale = m.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-            let m = m
-                .iter()
-                .map(|v| v + level * scale * noise.normal())
-                .collect();
-            Loop {
-                id: (i + 1).to_string(),
-                h,
-                m,
-            }
-        })
-        .collect()
+    common::noisy_loops(model, amps, 300, seed, level)
 }
 
 /// What a recovery fit found.

@@ -1,50 +1,15 @@
 //! Recovery: loops simulated from known parameters, with 1% noise, are fitted
 //! back to within 2% per parameter (several sets, both curves).
 
-use ja_fit::{fit, simulate_loop, FitOptions, Loop};
-use ja_physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE, PAPER};
+mod common;
 
-/// Deterministic standard normal samples (xorshift + Box-Muller).
-struct Noise(u64);
+use ja_fit::{fit, FitOptions, Loop};
+use ja_physics::{Curve, Model, RawParams, PAPER};
 
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
-
-/// Loops of the given amplitudes, each starting at its positive tip, with
-/// Gaussian noise of 1% of the loop's max|M|.
+/// Loops of the given amplitudes with 1% noise.
 fn measured(raw: RawParams, curve: Curve, amps: &[f64], seed: u64) -> Vec<Loop> {
     let model = Model::new(raw, curve).expect("valid test parameters");
-    let mut noise = Noise(seed);
-    amps.iter()
-        .enumerate()
-        .map(|(i, &amp)| {
-            let n = 400;
-            let h: Vec<f64> = (0..=n)
-                .map(|j| amp * (std::f64::consts::TAU * j as f64 / n as f64).cos())
-                .collect();
-            let m = simulate_loop(model, DEFAULT_TOLERANCE, &h).expect("simulates");
-            let scale = m.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-            let m = m
-                .iter()
-                .map(|v| v + 0.01 * scale * noise.normal())
-                .collect();
-            Loop {
-                id: (i + 1).to_string(),
-                h,
-                m,
-            }
-        })
-        .collect()
+    common::noisy_loops(model, amps, 400, seed, 0.01)
 }
 
 fn check(name: &str, truth: RawParams, curve: Curve, amps: &[f64]) {
