@@ -60,21 +60,12 @@ fn anisotropies() -> Vec<(&'static str, Anisotropy)> {
 }
 
 fn reference(raw: RawParams, an: &Anisotropy, dh: f64) -> Reference {
-    Reference::new(
-        RefParams {
-            ms: raw.ms,
-            a: raw.a,
-            alpha: raw.alpha,
-            k: raw.k,
-            c: raw.c,
-            curve: RefCurve::Anisotropic {
-                kappa: an.k_an / (MU0 * raw.ms * raw.a),
-                psi: an.psi,
-                t: an.t,
-            },
-        },
-        dh,
-    )
+    let curve = RefCurve::Anisotropic {
+        kappa: an.k_an / (MU0 * raw.ms * raw.a),
+        psi: an.psi,
+        t: an.t,
+    };
+    Reference::new(RefParams::of(raw, curve), dh)
 }
 
 #[test]

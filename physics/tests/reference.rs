@@ -26,17 +26,7 @@ fn reference(raw: RawParams, curve: Curve, dh: f64) -> Reference {
             t,
         },
     };
-    Reference::new(
-        RefParams {
-            ms: raw.ms,
-            a: raw.a,
-            alpha: raw.alpha,
-            k: raw.k,
-            c: raw.c,
-            curve,
-        },
-        dh,
-    )
+    Reference::new(RefParams::of(raw, curve), dh)
 }
 
 /// Largest |operator - reference| over a path, in units of Ms.
@@ -336,35 +326,33 @@ fn fitted_material_error(raw: RawParams, curve: Curve, amp: f64, tol: f64) -> f6
         .fold(0.0, f64::max)
 }
 
-/// The fitted materials at a tight tolerance (measured: 2e-11 to 3e-10 Ms).
+/// Every fitted material within `bound` (in Ms) of the uncondensed model at
+/// integrator tolerance `tol`.
+fn assert_fitted_materials_within(tol: f64, bound: f64) {
+    for (name, raw, curve, amp) in fitted_materials() {
+        let err = fitted_material_error(raw, curve, amp, tol);
+        println!("{name}: {err:.2e} Ms at tolerance {tol:e}");
+        assert!(err <= bound, "{name}: {err:e}");
+    }
+}
+
+/// The fitted materials at a tight tolerance (measured: 6.9e-13 to 2.5e-12 Ms).
 #[test]
 fn fitted_materials_agree_with_the_uncondensed_model() {
-    for (name, raw, curve, amp) in fitted_materials() {
-        let err = fitted_material_error(raw, curve, amp, 1e-12);
-        println!("{name}: {err:.2e} Ms at 1e-12");
-        assert!(err <= 1e-9, "{name}: {err:e}");
-    }
+    assert_fitted_materials_within(1e-12, 1e-9);
 }
 
 /// The tolerance holds inside steps as well as at their ends, on the soft
 /// ferrite fits too (a and k of tens of A/m, where an interpolant controlled
 /// only at the step ends was 1.9e-7 to 3.0e-7 Ms off): within 1e-7 Ms at the
-/// default tolerance (measured: 7.1e-9 to 1.2e-8).
+/// default tolerance (measured: 7.1e-9 to 1.5e-8).
 #[test]
 fn fitted_materials_within_1e7_ms_at_the_default_tolerance() {
-    for (name, raw, curve, amp) in fitted_materials() {
-        let err = fitted_material_error(raw, curve, amp, DEFAULT_TOLERANCE);
-        println!("{name}: {err:.2e} Ms at the default tolerance");
-        assert!(err <= 1e-7, "{name}: {err:e}");
-    }
+    assert_fitted_materials_within(DEFAULT_TOLERANCE, 1e-7);
 }
 
-/// And within 1e-9 Ms at tolerance 1e-10 (measured: 5.2e-11 to 7.4e-11).
+/// And within 1e-9 Ms at tolerance 1e-10 (measured: 5.2e-11 to 8.8e-11).
 #[test]
 fn fitted_materials_within_1e9_ms_at_tolerance_1e10() {
-    for (name, raw, curve, amp) in fitted_materials() {
-        let err = fitted_material_error(raw, curve, amp, 1e-10);
-        println!("{name}: {err:.2e} Ms at 1e-10");
-        assert!(err <= 1e-9, "{name}: {err:e}");
-    }
+    assert_fitted_materials_within(1e-10, 1e-9);
 }

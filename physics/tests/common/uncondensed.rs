@@ -43,6 +43,18 @@ fn langevin(z: f64) -> f64 {
 }
 
 impl RefParams {
+    /// The parameter values of `raw` with the reference's own curve.
+    pub fn of(raw: ja_physics::RawParams, curve: RefCurve) -> RefParams {
+        RefParams {
+            ms: raw.ms,
+            a: raw.a,
+            alpha: raw.alpha,
+            k: raw.k,
+            c: raw.c,
+            curve,
+        }
+    }
+
     pub fn man(&self, he: f64) -> f64 {
         let z = he / self.a;
         self.ms
