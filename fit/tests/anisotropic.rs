@@ -200,8 +200,8 @@ fn recovers_a_hard_axis_amorphous_like_set() {
     );
 }
 
-#[test]
-fn recovers_a_mixed_easy_axis_set() {
+/// The mixed easy-axis set of the recovery tests (alpha set by `with_alpha`).
+fn mixed_easy_axis_set() -> (RawParams, Anisotropy) {
     let an = Anisotropy {
         k_an: 400.0,
         psi: 0.2,
@@ -214,6 +214,12 @@ fn recovers_a_mixed_easy_axis_set() {
         k: 25.0,
         c: 0.4,
     };
+    (raw, an)
+}
+
+#[test]
+fn recovers_a_mixed_easy_axis_set() {
+    let (raw, an) = mixed_easy_axis_set();
     recover_from_noisy_loops(
         "mixed easy axis",
         with_alpha(raw, an, 0.8),
@@ -226,18 +232,7 @@ fn recovers_a_mixed_easy_axis_set() {
 /// within 2%: the search is not what limits the noisy recovery.
 #[test]
 fn recovers_the_mixed_set_from_noise_free_loops() {
-    let an = Anisotropy {
-        k_an: 400.0,
-        psi: 0.2,
-        t: 0.6,
-    };
-    let raw = RawParams {
-        ms: 1.5e6,
-        a: 60.0,
-        alpha: 0.0,
-        k: 25.0,
-        c: 0.4,
-    };
+    let (raw, an) = mixed_easy_axis_set();
     let r = recover(
         "mixed easy axis",
         with_alpha(raw, an, 0.8),
