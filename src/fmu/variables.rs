@@ -11,7 +11,7 @@ use super::interface::{
     RealIndependent, RealInput, RealOutput, RealParameter,
 };
 use super::lifecycle::{settable, NotSettable, State};
-use super::simulation::{model_of, CurveChoice, Simulation};
+use super::simulation::{model_of, CurveChoice, Inputs, Simulation};
 use ja_physics::{check_field_limit, check_tolerance};
 
 /// The message for a value reference that is not a variable of the type a
@@ -49,6 +49,13 @@ fn check_settable(
         ),
         NotSettable::State => format!("{name} cannot be set in state {state:?}"),
     })
+}
+
+fn set_input(inputs: &mut Inputs, input: RealInput, x: f64) {
+    match input {
+        RealInput::UD => inputs.u_d = x,
+        RealInput::H => inputs.h = x,
+    }
 }
 
 impl Simulation {
@@ -99,10 +106,7 @@ impl Simulation {
             if !x.is_finite() || settable(var.causality(), var.variability(), state).is_err() {
                 return false;
             }
-            match input {
-                RealInput::UD => inputs.u_d = x,
-                RealInput::H => inputs.h = x,
-            }
+            set_input(&mut inputs, input, x);
             true
         });
         if all_inputs {
@@ -138,10 +142,7 @@ impl Simulation {
                     if !x.is_finite() {
                         return Err(format!("input {} = {x}: inputs must be finite", var.name()));
                     }
-                    match input {
-                        RealInput::UD => inputs.u_d = x,
-                        RealInput::H => inputs.h = x,
-                    }
+                    set_input(&mut inputs, input, x);
                 }
                 Real::Parameter(p) => {
                     params_changed = true;
