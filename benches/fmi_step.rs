@@ -2,11 +2,19 @@
 //! get outputs) against the core's cost per sample (evaluate and commit both
 //! operators directly), on the same compensated triangle. Prints numbers;
 //! asserts nothing about time.
+//!
+//! For instruction counts, `FMI_STEP_ONCE=core|fmi|none` runs one path once
+//! (20 000 steps) and prints nothing:
+//!   cargo bench --bench fmi_step --no-run, then
+//!   FMI_STEP_ONCE=fmi valgrind --tool=callgrind target/release/deps/fmi_step-<hash>
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use ja_physics::{Curve, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE, PAPER};
+use ja_physics::{
+    Curve, Forward, ForwardEval, Inverse, InverseEval, Model, DEFAULT_FIELD_LIMIT,
+    DEFAULT_TOLERANCE, PAPER,
+};
 use jiles_atherton::fmi2::exports::*;
 use jiles_atherton::fmi2::types::*;
 use jiles_atherton::fmu::interface::vr;
@@ -33,11 +41,13 @@ fn core_ns_per_sample() -> f64 {
         Inverse::new(model, DEFAULT_TOLERANCE, DEFAULT_FIELD_LIMIT).expect("valid limit");
     let mut forward = Forward::new(model, DEFAULT_TOLERANCE);
     let start = Instant::now();
+    // In place, as the FMU's step evaluates.
+    let (mut e, mut f) = (InverseEval::EMPTY, ForwardEval::EMPTY);
     for i in 0..STEPS {
-        let e = inverse.evaluate(u_d(i)).expect("compensator");
-        let f = forward.evaluate(e.v).expect("actuator");
-        inverse.commit(e);
-        forward.commit(f);
+        inverse.evaluate_into(u_d(i), &mut e).expect("compensator");
+        forward.evaluate_into(e.v, &mut f).expect("actuator");
+        inverse.commit(&e);
+        forward.commit(&f);
         black_box(forward.m());
     }
     start.elapsed().as_nanos() as f64 / STEPS as f64
@@ -68,6 +78,19 @@ fn fmi_ns_per_step() -> f64 {
 }
 
 fn main() {
+    // For instruction counts (callgrind): one run of either path, nothing else.
+    if let Ok(which) = std::env::var("FMI_STEP_ONCE") {
+        match which.as_str() {
+            "core" => black_box(core_ns_per_sample()),
+            "fmi" => black_box(fmi_ns_per_step()),
+            "none" => 0.0,
+            other => {
+                eprintln!("FMI_STEP_ONCE={other}: expected core, fmi or none");
+                0.0
+            }
+        };
+        return;
+    }
     // Warm up both paths once, then the best of several alternating runs of
     // each, so that a busy machine disturbs both alike.
     core_ns_per_sample();

@@ -229,8 +229,8 @@ fn worst_case(steps: usize, n: usize) -> (Vec<u32>, Vec<f64>) {
             _ => break,
         };
         work.push(ei.evaluations + ef.evaluations);
-        inv.commit(ei);
-        fwd.commit(ef);
+        inv.commit(&ei);
+        fwd.commit(&ef);
     }
     let f = fmu();
     let c = f.c;

@@ -63,6 +63,18 @@ pub struct ForwardEval {
     path: Option<Path>,
 }
 
+impl ForwardEval {
+    /// Where [`Forward::evaluate_into`] starts: nothing evaluated yet.
+    pub const EMPTY: ForwardEval = ForwardEval {
+        h: 0.0,
+        m: 0.0,
+        dir: Direction::Up,
+        pole: false,
+        evaluations: 0,
+        path: None,
+    };
+}
+
 impl Forward {
     /// Demagnetized: H = 0, M = 0.
     pub fn new(model: Model, tol: f64) -> Forward {
@@ -88,43 +100,59 @@ impl Forward {
 
     /// M after moving monotonically from the committed H to `h`; state unchanged.
     pub fn evaluate(&self, h: f64) -> Result<ForwardEval, PathError> {
+        let mut eval = ForwardEval::EMPTY;
+        self.evaluate_into(h, &mut eval)?;
+        Ok(eval)
+    }
+
+    /// [`Forward::evaluate`] into `eval` (unspecified after an error), for a
+    /// caller that keeps its evaluation in place (the FMU's step): an
+    /// evaluation is 120 bytes, most of it the integrator's path, and each
+    /// move of it through a `Result` costs more instructions than reading a
+    /// sample off that path.
+    pub fn evaluate_into(&self, h: f64, eval: &mut ForwardEval) -> Result<(), PathError> {
         if !h.is_finite() {
             return Err(PathError::NonFinite(h));
         }
         let Some(dir) = Direction::between(self.h, h) else {
-            return Ok(ForwardEval {
+            *eval = ForwardEval {
                 h,
                 m: self.m,
                 dir: self.dir,
                 pole: false,
                 evaluations: 0,
                 path: self.path,
-            });
+            };
+            return Ok(());
         };
         let ode = FieldOde {
             model: &self.model,
             dir,
         };
         let (path, started) = match self.path {
-            Some(p) if p.dir == dir => (p, 0),
+            Some(p) if p.dir == dir => (eval.path.insert(p), 0),
             _ => (
-                Path::start(&ode, self.h, self.m, dir, 1e-3 * self.model.params.a()),
+                eval.path.insert(Path::start(
+                    &ode,
+                    self.h,
+                    self.m,
+                    dir,
+                    1e-3 * self.model.params.a(),
+                )),
                 integrator::EVALUATIONS_TO_START,
             ),
         };
-        let adv = integrator::advance(&ode, &path, h, &self.settings())?;
-        Ok(ForwardEval {
-            h,
-            m: adv.y,
-            dir,
-            pole: adv.flagged,
-            evaluations: adv.evaluations.saturating_add(started),
-            path: Some(adv.path),
-        })
+        let adv = integrator::advance(&ode, path, h, &self.settings())?;
+        eval.h = h;
+        eval.m = adv.y;
+        eval.dir = dir;
+        eval.pole = adv.flagged;
+        eval.evaluations = adv.evaluations.saturating_add(started);
+        Ok(())
     }
 
     /// Makes an evaluation the committed state.
-    pub fn commit(&mut self, eval: ForwardEval) {
+    pub fn commit(&mut self, eval: &ForwardEval) {
         self.h = eval.h;
         self.m = eval.m;
         self.dir = eval.dir;
@@ -133,10 +161,10 @@ impl Forward {
 
     /// Evaluate and commit in one go.
     pub fn step(&mut self, h: f64) -> Result<f64, PathError> {
-        let e = self.evaluate(h)?;
-        let m = e.m;
-        self.commit(e);
-        Ok(m)
+        let mut e = ForwardEval::EMPTY;
+        self.evaluate_into(h, &mut e)?;
+        self.commit(&e);
+        Ok(e.m)
     }
 
     pub fn h(&self) -> f64 {

@@ -277,10 +277,10 @@ impl Path {
     }
 }
 
-/// Where a move ended.
+/// Where a move ended (the path to continue from is the one [`advance`]
+/// moved).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Advance {
-    pub path: Path,
     /// `y` at the target, or at the limit if it was reached first.
     pub y: f64,
     /// `Some(x)` when `y` reached the limit at `x` before the target.
@@ -474,18 +474,21 @@ fn locate_switch<O: PathOde>(
     )
 }
 
-/// Integrates from the end of `path.seg` until `target` is covered, returning
-/// `y(target)` from the dense output and the state to continue from.
+/// Integrates from the end of `p.seg` until `target` is covered, returning
+/// `y(target)` from the dense output; `p` becomes the state to continue from
+/// (in place: the path is the largest part of an operator's state, and
+/// moving it through return values costs more than a step's bookkeeping).
+/// After an error `p` is wherever the integration stopped: callers move a
+/// copy and keep their committed path.
 pub fn advance<O: PathOde>(
     ode: &O,
-    path: &Path,
+    p: &mut Path,
     target: f64,
     set: &Settings,
 ) -> Result<Advance, PathError> {
     if !target.is_finite() {
         return Err(PathError::NonFinite(target));
     }
-    let mut p = *path;
     let s = p.dir.sign();
     let mut steps = 0usize;
     let mut evaluations = 0u32;
@@ -497,7 +500,6 @@ pub fn advance<O: PathOde>(
         if s * (target - p.seg.x1) <= 0.0 {
             let y = p.seg.value(ode, target, &mut evaluations);
             return Ok(Advance {
-                path: p,
                 y,
                 limited_at: None,
                 flagged,
@@ -607,7 +609,6 @@ pub fn advance<O: PathOde>(
         if is_limit {
             let lim = set.limit.unwrap_or(f64::INFINITY);
             return Ok(Advance {
-                path: p,
                 y: s * lim,
                 limited_at: Some(p.seg.x1),
                 flagged,
@@ -656,11 +657,11 @@ mod tests {
 
     #[test]
     fn exponential_to_tolerance_and_dense_output_is_accurate() {
-        let p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
-        let a = advance(&Exp, &p, 2.0, &settings(1e-12)).unwrap();
+        let mut p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
+        let a = advance(&Exp, &mut p, 2.0, &settings(1e-12)).unwrap();
         assert!((a.y - 2f64.exp()).abs() < 1e-10, "{}", a.y - 2f64.exp());
         // Dense output of the kept segment.
-        let mut seg = a.path.seg;
+        let mut seg = p.seg;
         let mut evaluations = 0;
         for i in 0..=10 {
             let x = seg.x0 + (seg.x1 - seg.x0) * i as f64 / 10.0;
@@ -672,7 +673,8 @@ mod tests {
     #[test]
     fn backwards_path() {
         let p = Path::start(&Exp, 0.0, 1.0, Direction::Down, 1e-3);
-        let a = advance(&Exp, &p, -3.0, &settings(1e-13)).unwrap();
+        let mut p = p;
+        let a = advance(&Exp, &mut p, -3.0, &settings(1e-13)).unwrap();
         assert!((a.y - (-3f64).exp()).abs() < 1e-12);
     }
 
@@ -754,9 +756,10 @@ mod tests {
     #[test]
     fn switch_is_located_not_stepped_across() {
         let p = Path::start(&Kink, 0.0, 0.0, Direction::Up, 0.7);
-        let a = advance(&Kink, &p, 3.0, &settings(1e-12)).unwrap();
+        let mut p = p;
+        let a = advance(&Kink, &mut p, 3.0, &settings(1e-12)).unwrap();
         assert!((a.y - 4.0).abs() < 1e-11, "{}", a.y - 4.0);
-        assert!(a.path.above);
+        assert!(p.above);
     }
 
     #[test]
@@ -764,7 +767,8 @@ mod tests {
         let p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
         let mut set = settings(1e-12);
         set.limit = Some(10.0);
-        let a = advance(&Exp, &p, 5.0, &set).unwrap();
+        let mut p = p;
+        let a = advance(&Exp, &mut p, 5.0, &set).unwrap();
         let x = a.limited_at.unwrap();
         assert!((x - 10f64.ln()).abs() < 1e-9, "{x}");
         assert_eq!(a.y, 10.0);
@@ -772,9 +776,9 @@ mod tests {
 
     #[test]
     fn non_finite_target_is_refused() {
-        let p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
+        let mut p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
         assert!(matches!(
-            advance(&Exp, &p, f64::NAN, &settings(1e-9)),
+            advance(&Exp, &mut p, f64::NAN, &settings(1e-9)),
             Err(PathError::NonFinite(_))
         ));
     }

@@ -95,6 +95,19 @@ pub struct InverseEval {
     path: Option<Path>,
 }
 
+impl InverseEval {
+    /// Where [`Inverse::evaluate_into`] starts: nothing evaluated yet.
+    pub const EMPTY: InverseEval = InverseEval {
+        v: 0.0,
+        m: 0.0,
+        dir: Direction::Up,
+        saturated: false,
+        pole: false,
+        evaluations: 0,
+        path: None,
+    };
+}
+
 /// `v_max` as the compensator accepts it: finite and > 0.
 pub fn check_field_limit(v_max: f64) -> Result<f64, ParamError> {
     if v_max.is_finite() && v_max > 0.0 {
@@ -136,6 +149,14 @@ impl Inverse {
 
     /// The field that takes the model from the committed (v, M) to `u_d`; state unchanged.
     pub fn evaluate(&self, u_d: f64) -> Result<InverseEval, PathError> {
+        let mut eval = InverseEval::EMPTY;
+        self.evaluate_into(u_d, &mut eval)?;
+        Ok(eval)
+    }
+
+    /// [`Inverse::evaluate`] into `eval` (unspecified after an error), as
+    /// [`crate::Forward::evaluate_into`].
+    pub fn evaluate_into(&self, u_d: f64, eval: &mut InverseEval) -> Result<(), PathError> {
         if !u_d.is_finite() {
             return Err(PathError::NonFinite(u_d));
         }
@@ -149,46 +170,53 @@ impl Inverse {
             path: self.path,
         };
         let Some(dir) = Direction::between(self.m, u_d) else {
-            return Ok(unchanged(self.dir, self.saturated));
+            *eval = unchanged(self.dir, self.saturated);
+            return Ok(());
         };
         if self.saturated && dir == self.dir {
-            return Ok(unchanged(dir, true));
+            *eval = unchanged(dir, true);
+            return Ok(());
         }
         let ode = MagnetizationOde {
             model: &self.model,
             dir,
         };
         let (path, started) = match self.path {
-            Some(p) if p.dir == dir => (p, 0),
+            Some(p) if p.dir == dir => (eval.path.insert(p), 0),
             _ => (
-                Path::start(&ode, self.m, self.v, dir, 1e-3 * self.model.params.ms()),
+                eval.path.insert(Path::start(
+                    &ode,
+                    self.m,
+                    self.v,
+                    dir,
+                    1e-3 * self.model.params.ms(),
+                )),
                 integrator::EVALUATIONS_TO_START,
             ),
         };
-        let adv = match integrator::advance(&ode, &path, u_d, &self.settings()) {
+        let adv = match integrator::advance(&ode, path, u_d, &self.settings()) {
             Ok(adv) => adv,
             // dH/dM is singular where F vanishes on an irreversible stretch
             // (c = 0 right after the switch or at the virgin start, H ~ sqrt(M)):
             // solve through the forward model, which is regular there. (The
             // work of the failed attempt is not counted.)
             Err(PathError::StepUnderflow { .. } | PathError::TooManySteps { .. }) => {
-                return self.evaluate_through_forward(u_d, dir);
+                *eval = self.evaluate_through_forward(u_d, dir)?;
+                return Ok(());
             }
             Err(e) => return Err(e),
         };
-        let (v, m, saturated) = match adv.limited_at {
-            Some(m_limit) => (adv.y, m_limit, true),
-            None => (adv.y, u_d, false),
+        let (m, saturated) = match adv.limited_at {
+            Some(m_limit) => (m_limit, true),
+            None => (u_d, false),
         };
-        Ok(InverseEval {
-            v,
-            m,
-            dir,
-            saturated,
-            pole: adv.flagged,
-            evaluations: adv.evaluations.saturating_add(started),
-            path: Some(adv.path),
-        })
+        eval.v = adv.y;
+        eval.m = m;
+        eval.dir = dir;
+        eval.saturated = saturated;
+        eval.pole = adv.flagged;
+        eval.evaluations = adv.evaluations.saturating_add(started);
+        Ok(())
     }
 
     /// The inverse as a root of the forward model: the field v in the direction
@@ -229,7 +257,7 @@ impl Inverse {
         Ok(done(v, u_d, false))
     }
 
-    pub fn commit(&mut self, eval: InverseEval) {
+    pub fn commit(&mut self, eval: &InverseEval) {
         self.v = eval.v;
         self.m = eval.m;
         self.dir = eval.dir;
@@ -239,10 +267,10 @@ impl Inverse {
 
     /// Evaluate and commit in one go; returns v.
     pub fn step(&mut self, u_d: f64) -> Result<f64, PathError> {
-        let e = self.evaluate(u_d)?;
-        let v = e.v;
-        self.commit(e);
-        Ok(v)
+        let mut e = InverseEval::EMPTY;
+        self.evaluate_into(u_d, &mut e)?;
+        self.commit(&e);
+        Ok(e.v)
     }
 
     pub fn v(&self) -> f64 {

@@ -26,7 +26,7 @@ fn pole_rule_keeps_susceptibility_finite_non_negative_and_reports_it() {
                     "{curve:?} h={h} m={}",
                     e.m
                 );
-                fwd.commit(e);
+                fwd.commit(&e);
                 let f = fwd.slope();
                 assert!(f.is_finite() && f >= 0.0, "{curve:?} F={f}");
             }

@@ -30,11 +30,50 @@ pub struct Operators {
     pub forward: Forward,
 }
 
+impl Operators {
+    /// Both operators moved to `inputs` into `eval` (unspecified after an
+    /// error); nothing is committed. In place: see
+    /// [`ja_physics::Forward::evaluate_into`].
+    #[inline(always)]
+    pub(super) fn evaluate_into(
+        &self,
+        series: bool,
+        inputs: Inputs,
+        eval: &mut Evaluation,
+    ) -> Result<(), String> {
+        self.inverse
+            .evaluate_into(inputs.u_d, &mut eval.inverse)
+            .map_err(|e| format!("compensator at u_d = {:?}: {e}", inputs.u_d))?;
+        // In series the actuator is driven by the command of the same step.
+        let field = if series { eval.inverse.v } else { inputs.h };
+        self.forward
+            .evaluate_into(field, &mut eval.forward)
+            .map_err(|e| format!("actuator at H = {field:?}: {e}"))?;
+        // Never hand a non-finite output to the host, whatever the state.
+        let (v, m_inverse, m) = (eval.inverse.v, eval.inverse.m, eval.forward.m);
+        if !(v.is_finite() && m_inverse.is_finite() && m.is_finite()) {
+            return Err(format!(
+                "the model gave a non-finite result (v = {v}, M = {m}) at u_d = {}, H = {field}",
+                inputs.u_d
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Both operators evaluated at the current inputs from the committed state.
 #[derive(Debug, Clone)]
 pub struct Evaluation {
     pub inverse: InverseEval,
     pub forward: ForwardEval,
+}
+
+impl Evaluation {
+    /// Nothing evaluated yet (filled by [`Operators::evaluate_into`]).
+    pub const EMPTY: Evaluation = Evaluation {
+        inverse: InverseEval::EMPTY,
+        forward: ForwardEval::EMPTY,
+    };
 }
 
 /// Serialized by [`super::state_format`], field by field.
@@ -83,6 +122,11 @@ pub struct Simulation {
     /// evaluation would move nothing, so outputs and slopes are read from the
     /// committed state without building one. Not serialized.
     pub(super) settled: bool,
+    /// The evaluation a step commits, kept between steps so that a step
+    /// fills it in place instead of building one (240 bytes, as many
+    /// instructions to initialize as a step's other bookkeeping). Nothing
+    /// reads it outside a step; not serialized.
+    pub(super) step_evaluation: Evaluation,
 }
 
 /// The items of the parameter `anhysteretic`.
@@ -177,6 +221,7 @@ impl Simulation {
             pole: false,
             cache: None,
             settled: false,
+            step_evaluation: Evaluation::EMPTY,
         })
     }
 
@@ -211,32 +256,14 @@ impl Simulation {
     /// Both operators moved from the committed state (fresh ones before
     /// initialization) to `inputs`; nothing is committed.
     pub(super) fn evaluate_at(&self, inputs: Inputs) -> Result<Evaluation, String> {
-        let fresh;
-        let ops = match &self.committed {
-            Some(ops) => ops,
-            None => {
-                fresh = self.fresh_operators()?;
-                &fresh
-            }
-        };
-        let inverse = ops
-            .inverse
-            .evaluate(inputs.u_d)
-            .map_err(|e| format!("compensator at u_d = {:?}: {e}", inputs.u_d))?;
-        // In series the actuator is driven by the command of the same step.
-        let field = if self.series { inverse.v } else { inputs.h };
-        let forward = ops
-            .forward
-            .evaluate(field)
-            .map_err(|e| format!("actuator at H = {field:?}: {e}"))?;
-        // Never hand a non-finite output to the host, whatever the state.
-        if !(inverse.v.is_finite() && inverse.m.is_finite() && forward.m.is_finite()) {
-            return Err(format!(
-                "the model gave a non-finite result (v = {}, M = {}) at u_d = {}, H = {field}",
-                inverse.v, forward.m, inputs.u_d
-            ));
+        let mut eval = Evaluation::EMPTY;
+        match &self.committed {
+            Some(ops) => ops.evaluate_into(self.series, inputs, &mut eval)?,
+            None => self
+                .fresh_operators()?
+                .evaluate_into(self.series, inputs, &mut eval)?,
         }
-        Ok(Evaluation { inverse, forward })
+        Ok(eval)
     }
 
     /// `(dv/du_d, dM/dH)` at the end of the current evaluation, in the

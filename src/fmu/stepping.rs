@@ -148,7 +148,7 @@ impl Simulation {
         self.committed = None;
         let ops = self.fresh_operators()?;
         self.committed = Some(ops);
-        let eval = match self.evaluate_at(self.inputs) {
+        self.step_evaluation = match self.evaluate_at(self.inputs) {
             Ok(e) => e,
             Err(e) => {
                 self.committed = None;
@@ -156,21 +156,28 @@ impl Simulation {
             }
         };
         self.time = self.start_time;
-        Ok(self.commit(eval))
+        Ok(self.commit())
     }
 
-    fn commit(&mut self, eval: Evaluation) -> Notices {
+    /// Makes `step_evaluation` the committed state.
+    #[inline(always)]
+    fn commit(&mut self) -> Notices {
+        let eval = &self.step_evaluation;
         let saturated = eval.inverse.saturated;
         let pole = eval.inverse.pole || eval.forward.pole;
         let (u_d, v) = (self.inputs.u_d, eval.inverse.v);
         if let Some(ops) = &mut self.committed {
-            ops.inverse.commit(eval.inverse);
-            ops.forward.commit(eval.forward);
+            ops.inverse.commit(&eval.inverse);
+            ops.forward.commit(&eval.forward);
         }
         self.cache = None;
         self.settled = true;
-        let time = self.time;
         let mut notices = Notices::default();
+        if !(pole || saturated || self.pole || self.saturated) {
+            // Nothing began or ended: the common step reports nothing.
+            return notices;
+        }
+        let time = self.time;
         if pole && !self.pole {
             notices.push(Notice::Pole { time });
         }
@@ -225,9 +232,9 @@ impl Simulation {
                 )));
             }
         }
-        if self.committed.is_none() {
+        let Some(ops) = &self.committed else {
             return Err(Refused("the instance is not initialized".into()));
-        }
+        };
         let end = Inputs {
             u_d: self.inputs.u_d + self.derivatives.u_d * h,
             h: self.inputs.h + self.derivatives.h * h,
@@ -238,10 +245,11 @@ impl Simulation {
                 end.u_d, end.h
             )));
         }
-        let eval = if self.derivatives == Inputs::default() {
-            self.evaluate_at(end)
+        if self.derivatives == Inputs::default() {
+            ops.evaluate_into(self.series, end, &mut self.step_evaluation)
         } else {
             self.evaluate_along_line(end)
+                .map(|e| self.step_evaluation = e)
         }
         .map_err(StepFailure::Failed)?;
         self.inputs = end;
@@ -249,7 +257,7 @@ impl Simulation {
         self.derivatives = Inputs::default();
         self.derivatives_pending = false;
         self.time = t + h;
-        Ok(self.commit(eval))
+        Ok(self.commit())
     }
 
     /// With input derivatives the path runs from the committed state to the
@@ -261,8 +269,8 @@ impl Simulation {
         let pole_at_t = (at_t.inverse.pole, at_t.forward.pole);
         let mut moved = self.clone();
         if let Some(ops) = &mut moved.committed {
-            ops.inverse.commit(at_t.inverse);
-            ops.forward.commit(at_t.forward);
+            ops.inverse.commit(&at_t.inverse);
+            ops.forward.commit(&at_t.forward);
         }
         let mut e = moved.evaluate_at(end)?;
         // Report the pole rule for either leg.

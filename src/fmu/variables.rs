@@ -60,7 +60,7 @@ fn set_input(inputs: &mut Inputs, input: RealInput, x: f64) {
 
 impl Simulation {
     pub fn get_real(&mut self, r: u32, accessed_as: &str) -> Result<f64, String> {
-        let p = self.model.params;
+        let p = &self.model.params;
         let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
         Ok(match var {
             Real::Independent(RealIndependent::Time) => self.time,
