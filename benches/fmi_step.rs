@@ -7,6 +7,8 @@
 //! (20 000 steps) and prints nothing:
 //!   cargo bench --bench fmi_step --no-run, then
 //!   FMI_STEP_ONCE=fmi valgrind --tool=callgrind target/release/deps/fmi_step-<hash>
+//! per step: (count - count of `none`) / 20 000 (`fmi` includes the one
+//! instantiation and initialization, a fraction of an instruction per step).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -86,7 +88,7 @@ fn main() {
             "none" => 0.0,
             other => {
                 eprintln!("FMI_STEP_ONCE={other}: expected core, fmi or none");
-                0.0
+                std::process::exit(2);
             }
         };
         return;

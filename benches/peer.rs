@@ -22,11 +22,12 @@
 //!
 //! `cargo bench --bench peer`. Prints numbers; asserts nothing.
 //!
-//! For instruction counts, `PEER_ONCE=fmu|peer|core` runs the 1000-samples
-//! workload (20 000 steps) once through the FMU, the peer, or the core
-//! operators alone, and prints nothing else:
+//! For instruction counts, `PEER_ONCE=fmu|peer|core|none` runs the
+//! 1000-samples workload (20 000 steps) once through the FMU, the peer, or the
+//! core operators alone (`none`: nothing, the baseline), and prints nothing else:
 //!   cargo bench --bench peer --no-run, then
 //!   PEER_ONCE=fmu valgrind --tool=callgrind target/release/deps/peer-<hash>
+//! per step: (count - count of `none`) / 20 000.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -278,7 +279,12 @@ fn main() {
             "core" => {
                 black_box(run_core(steps, n));
             }
-            other => eprintln!("PEER_ONCE={other}: expected fmu, peer or core"),
+            // Starts and exits: the baseline to subtract.
+            "none" => {}
+            other => {
+                eprintln!("PEER_ONCE={other}: expected fmu, peer, core or none");
+                std::process::exit(2);
+            }
         }
         return;
     }

@@ -92,10 +92,10 @@ pub unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
 
-/// Mutable counterpart of [`slice`].
+/// Mutable counterpart of [`slice()`].
 ///
 /// # Safety
-/// As [`slice`], and nothing else refers to the elements during the call.
+/// As [`slice()`], and nothing else refers to the elements during the call.
 pub unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
     if n == 0 {
         return Ok(&mut []);

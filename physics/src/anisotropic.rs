@@ -8,7 +8,7 @@
 //! precision, only where `phi >= max(phi) - 45` matters. For small |z| and
 //! |beta| (where the operators spend most of their time with moderate
 //! anisotropy) a **power series in z** needs no exponential at all (see
-//! [`series`]); otherwise every case is reduced to one of four evaluations,
+//! `series`); otherwise every case is reduced to one of four evaluations,
 //! chosen by where that significant set lies:
 //!
 //! * **symmetric Gauss-Legendre** when it is all of [-1, 1] (and, for beta > 0,
@@ -98,7 +98,7 @@ pub fn anisotropic(z: f64, beta: f64) -> CurvePoint {
     }
 }
 
-/// The region of [`series`]: |beta| up to `SERIES_MAX_ANISOTROPY` and |z| up
+/// The region of `series`: |beta| up to `SERIES_MAX_ANISOTROPY` and |z| up
 /// to `SERIES_MAX_FIELD_HARD` (beta < 0) or `SERIES_MAX_FIELD_EASY` (beta > 0).
 /// The field bounds keep `<x>^2/Var(x)`, by which the variance's subtraction
 /// amplifies rounding, below 37 (it grows with z, and faster for beta > 0);

@@ -64,7 +64,8 @@ pub struct ForwardEval {
 }
 
 impl ForwardEval {
-    /// Where [`Forward::evaluate_into`] starts: nothing evaluated yet.
+    /// Nothing evaluated yet: a slot for [`Forward::evaluate_into`], not an
+    /// evaluation to commit.
     pub const EMPTY: ForwardEval = ForwardEval {
         h: 0.0,
         m: 0.0,
@@ -151,7 +152,9 @@ impl Forward {
         Ok(())
     }
 
-    /// Makes an evaluation the committed state.
+    /// Makes an evaluation the committed state: only one that `evaluate` or
+    /// `evaluate_into` returned `Ok` for (not [`ForwardEval::EMPTY`], nor what
+    /// a failed `evaluate_into` left).
     pub fn commit(&mut self, eval: &ForwardEval) {
         self.h = eval.h;
         self.m = eval.m;

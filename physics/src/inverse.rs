@@ -96,7 +96,8 @@ pub struct InverseEval {
 }
 
 impl InverseEval {
-    /// Where [`Inverse::evaluate_into`] starts: nothing evaluated yet.
+    /// Nothing evaluated yet: a slot for [`Inverse::evaluate_into`], not an
+    /// evaluation to commit.
     pub const EMPTY: InverseEval = InverseEval {
         v: 0.0,
         m: 0.0,
@@ -257,6 +258,9 @@ impl Inverse {
         Ok(done(v, u_d, false))
     }
 
+    /// Makes an evaluation the committed state: only one that `evaluate` or
+    /// `evaluate_into` returned `Ok` for (not [`InverseEval::EMPTY`], nor what
+    /// a failed `evaluate_into` left).
     pub fn commit(&mut self, eval: &InverseEval) {
         self.v = eval.v;
         self.m = eval.m;

@@ -69,7 +69,8 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
-    /// Nothing evaluated yet (filled by [`Operators::evaluate_into`]).
+    /// Nothing evaluated yet: a slot for `Operators::evaluate_into`, not an
+    /// evaluation to commit.
     pub const EMPTY: Evaluation = Evaluation {
         inverse: InverseEval::EMPTY,
         forward: ForwardEval::EMPTY,
@@ -122,10 +123,12 @@ pub struct Simulation {
     /// evaluation would move nothing, so outputs and slopes are read from the
     /// committed state without building one. Not serialized.
     pub(super) settled: bool,
-    /// The evaluation a step commits, kept between steps so that a step
-    /// fills it in place instead of building one (240 bytes, as many
-    /// instructions to initialize as a step's other bookkeeping). Nothing
-    /// reads it outside a step; not serialized.
+    /// The slot a step evaluates into and commits from, so that a step fills
+    /// it in place instead of building an evaluation (240 bytes, as many
+    /// instructions to initialize as a step's other bookkeeping). Its contents
+    /// mean nothing outside `commit`, which must follow a successful fill: a
+    /// failed step may leave a partial evaluation here (never committed).
+    /// Not serialized.
     pub(super) step_evaluation: Evaluation,
 }
 
