@@ -70,6 +70,21 @@ impl Curve {
 
     /// The curve's name, as the FMU's enumeration items and the parameter
     /// file spell it ("Mixed" is the anisotropic curve with t < 1).
+    /// `f(z)`, `f'(z)` and `f''(z)` where the curve has its second derivative
+    /// in closed form (the Ising curve; `None` for the others, which the
+    /// integrator then steps without it).
+    #[inline]
+    pub fn with_curvature(self, z: f64) -> Option<(CurvePoint, f64)> {
+        match self {
+            Curve::Ising => {
+                let p = ising(z);
+                // (tanh)'' = -2 tanh sech^2.
+                Some((p, -2.0 * p.value * p.slope))
+            }
+            Curve::Langevin | Curve::Anisotropic { .. } => None,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Curve::Ising => "Ising",

@@ -1,6 +1,7 @@
 //! The actuator model N: applied field H -> magnetization M.
 
-use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
+use super::exponential::Linear;
+use super::integrator::{self, EndPoint, Linearized, Path, PathError, PathOde, Settings};
 use super::memory::{check_finite, check_tolerance, ForwardMemory, MemoryError};
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
@@ -30,6 +31,19 @@ impl PathOde for FieldOde<'_> {
             switch: f.switch,
             flagged: f.pole,
         }
+    }
+    #[inline]
+    fn linearize(&self, h: f64, m: f64) -> Option<Linearized> {
+        let l = self.model.linearization(h, m, self.dir)?;
+        Some(Linearized {
+            lin: Linear {
+                f: l.f,
+                dy: l.df_dm,
+                dx: l.df_dh,
+            },
+            switch: l.switch,
+            flagged: l.pole,
+        })
     }
 }
 

@@ -1,8 +1,13 @@
 //! Adaptive path integrator for one scalar ODE `dy/dx = f(x, y)` along a
 //! monotone path in `x`.
 //!
-//! The scheme is the Dormand-Prince 5(4) pair with Shampine's dense output,
-//! corrected at the midpoint (one more evaluation: see [`Segment`]), and the
+//! Two schemes, by what the system offers ([`PathOde::linearize`]): where `f`
+//! has its partial derivatives, the exponential Rosenbrock step exprb54s4
+//! ([`crate::exponential`]) with its quintic Hermite interpolant, which
+//! integrates the linear part (the pinning's fast relaxation) exactly and so
+//! takes steps ~3x longer; else the Dormand-Prince 5(4) pair with Shampine's
+//! dense output, corrected at the midpoint (one more evaluation: see
+//! [`Segment`]). Either way the
 //! error control covers the inside of a step as well as its end: results are
 //! read anywhere inside steps, so an interpolant worse than the end point
 //! would be the error the user sees. It integrates *ahead*: the last accepted
@@ -18,6 +23,7 @@
 //! * optionally, `y` reaching a limit in the direction of motion (the
 //!   compensator's field limit).
 
+use super::exponential::{exprb54s4, hermite, Linear};
 use super::roots;
 use super::susceptibility::Direction;
 use serde::{Deserialize, Serialize};
@@ -41,6 +47,22 @@ pub trait PathOde {
             flagged: false,
         }
     }
+    /// `f` with its partial derivatives and the end point's switch and flag,
+    /// where the system has them: it is then stepped by the exponential
+    /// scheme ([`crate::exponential`]), else by the Dormand-Prince pair. A
+    /// system answers for every point or for none.
+    #[inline]
+    fn linearize(&self, _x: f64, _y: f64) -> Option<Linearized> {
+        None
+    }
+}
+
+/// What [`PathOde::linearize`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linearized {
+    pub lin: Linear,
+    pub switch: f64,
+    pub flagged: bool,
 }
 
 /// What [`PathOde::end_point`] returns.
@@ -100,6 +122,11 @@ const STIFF_LIMIT: f64 = 3.25;
 /// as rounding (about 4500 ulps).
 const STAGE_NOISE: f64 = 1e-12;
 
+/// Evaluations per trial step of the exponential scheme: three stages and
+/// the end point's linearization (each about one evaluation of the curve);
+/// a step makes one more, the linearization at its start.
+pub const EXPONENTIAL_EVALUATIONS_PER_STEP: u32 = 4;
+
 /// Evaluations of `f` that [`Path::start`] makes (its right-hand side and its
 /// switching function).
 pub const EVALUATIONS_TO_START: u32 = 2;
@@ -155,6 +182,10 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// interpolant's slope at the midpoint equal to `f` there (one evaluation),
 /// which removes the antisymmetric part of its error, and its size is the
 /// estimate of that error that the step control bounds (see [`advance`]).
+///
+/// A step of the exponential scheme holds its quintic Hermite interpolant in
+/// the same basis, `q` being part of it (from the curvature at both ends; a
+/// restored segment recomputes it from the ends' linearizations).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Segment {
     pub x0: f64,
@@ -162,10 +193,15 @@ pub struct Segment {
     r: [f64; 5],
     /// `f(x1, y1)`: the first stage of the next step (FSAL).
     f1: f64,
-    /// The midpoint correction, once computed: a function of the step alone,
-    /// so it is not part of the memory (a restored path recomputes it).
+    /// The midpoint correction (or the Hermite interpolant's last
+    /// coefficient), once computed: a function of the step alone, so it is
+    /// not part of the memory (a restored path recomputes it).
     #[serde(skip)]
     q: Option<f64>,
+    /// The exponential scheme's linearization at `(x1, y1)`, which the next
+    /// step starts from: kept, not part of the memory (recomputed exactly).
+    #[serde(skip)]
+    end: Option<Linearized>,
 }
 
 impl Segment {
@@ -177,6 +213,7 @@ impl Segment {
             r: [y, 0.0, 0.0, 0.0, 0.0],
             f1: f,
             q: Some(0.0),
+            end: None,
         }
     }
 
@@ -198,6 +235,17 @@ impl Segment {
         if let Some(q) = self.q {
             return q;
         }
+        // A segment of the exponential scheme (a restored one: a new one has
+        // its q) is its Hermite interpolant, q from the ends' linearizations.
+        if let (Some(a0), Some(a1)) = (
+            ode.linearize(self.x0, self.r[0]),
+            ode.linearize(self.x1, self.y1()),
+        ) {
+            *evaluations = evaluations.saturating_add(2);
+            let q = hermite(self.r[0], self.y1(), self.x1 - self.x0, &a0.lin, &a1.lin).1;
+            self.q = Some(q);
+            return q;
+        }
         let h = self.x1 - self.x0;
         let [_, r2, _, r4, _] = self.r;
         let f_mid = ode.rhs(self.x0 + 0.5 * h, self.at_theta(0.5, 0.0));
@@ -207,6 +255,23 @@ impl Segment {
         let q = if q.is_finite() { q } else { 0.0 };
         self.q = Some(q);
         q
+    }
+
+    /// How far the Hermite interpolant is off inside the step, estimated as
+    /// the midpoint correction would change a quartic: from the mismatch of
+    /// its slope at the midpoint with `f` there (one evaluation).
+    fn hermite_midpoint_error<O: PathOde>(&self, ode: &O, evaluations: &mut u32) -> f64 {
+        let h = self.x1 - self.x0;
+        let q = self.q.unwrap_or(0.0);
+        let [_, r2, _, r4, _] = self.r;
+        let f_mid = ode.rhs(self.x0 + 0.5 * h, self.at_theta(0.5, q));
+        *evaluations = evaluations.saturating_add(1);
+        let mismatch = 8.0 * (h * f_mid - r2 - 0.25 * r4 - 0.125 * q);
+        if mismatch.is_finite() {
+            CORRECTION_PEAK * mismatch.abs()
+        } else {
+            0.0
+        }
     }
 
     /// Dense output at `x` (which should lie in `[x0, x1]`).
@@ -258,6 +323,7 @@ impl Path {
                 r: m.dense,
                 f1: m.f1,
                 q: None,
+                end: None,
             },
             dir: m.dir,
             step: m.step,
@@ -317,6 +383,9 @@ struct Trial {
     g1: f64,
     /// The end point was flagged by the system.
     flagged: bool,
+    /// A step of the exponential scheme: its segment is the Hermite
+    /// interpolant (q part of it, not a correction).
+    hermite: bool,
 }
 
 #[inline]
@@ -346,6 +415,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             r: [y, dy, r3, r4, r5],
             f1: k7,
             q: None,
+            end: None,
         },
         err: err.abs(),
         // h*df/dy from the two stages at the end point (Hairer's stiffness
@@ -357,6 +427,65 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             && (h * (k7 - k6)).abs() > STIFF_LIMIT * (y1 - y6).abs(),
         g1: end.switch,
         flagged: end.flagged,
+        hermite: false,
+    }
+}
+
+/// A step of the exponential scheme from `(x, y)`, linearized there.
+#[inline]
+fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linearized, h: f64) -> Trial {
+    let (y1, err) = exprb54s4(|x, y| ode.rhs(x, y), x, y, &at.lin, h);
+    let x1 = x + h;
+    // The segment's end as it reads it back (y0 + dy), and its span as a
+    // restored segment computes it: so a restored path recomputes q exactly.
+    let dy = y1 - y;
+    let y1 = y + dy;
+    let end = ode.linearize(x1, y1).unwrap_or_else(|| {
+        let e = ode.end_point(x1, y1);
+        Linearized {
+            lin: Linear {
+                f: e.rhs,
+                dy: 0.0,
+                dx: 0.0,
+            },
+            switch: e.switch,
+            flagged: e.flagged,
+        }
+    });
+    let (r, q) = hermite(y, y1, x1 - x, &at.lin, &end.lin);
+    Trial {
+        seg: Segment {
+            x0: x,
+            x1,
+            r,
+            f1: end.lin.f,
+            q: Some(q),
+            end: Some(end),
+        },
+        err,
+        stiff: false,
+        g1: end.switch,
+        flagged: end.flagged,
+        hermite: true,
+    }
+}
+
+/// A trial step by the system's scheme; returns it with its evaluations.
+#[inline]
+fn trial_step<O: PathOde>(
+    ode: &O,
+    x: f64,
+    y: f64,
+    f0: f64,
+    at: Option<&Linearized>,
+    h: f64,
+) -> (Trial, u32) {
+    match at {
+        Some(at) => (
+            exponential_step(ode, x, y, at, h),
+            EXPONENTIAL_EVALUATIONS_PER_STEP,
+        ),
+        None => (dp_step(ode, x, y, f0, h), EVALUATIONS_PER_STEP),
     }
 }
 
@@ -423,7 +552,13 @@ fn judge<O: PathOde>(
     evaluations: &mut u32,
 ) -> f64 {
     let err = t.err / atol;
-    if t.stiff {
+    if t.hermite {
+        if err <= 1.0 && with_interpolant {
+            err.max(t.seg.hermite_midpoint_error(ode, evaluations) / atol)
+        } else {
+            err
+        }
+    } else if t.stiff {
         t.seg.q = Some(0.0);
         err
     } else if err <= 1.0 && with_interpolant {
@@ -448,26 +583,24 @@ fn crosses(above: bool, g1: f64) -> bool {
     (g1 > 0.0) != above && g1 != 0.0
 }
 
-/// Where in a step from `(x, y)` that [`crosses`] the switch it lies, as a
-/// fraction of the step. On the quartic: the kink inside the step makes the
-/// midpoint correction meaningless here.
+/// Where in a step `seg` that [`crosses`] the switch it lies, as a fraction
+/// of the step, on the interpolant with `q` (see the caller).
 fn locate_switch<O: PathOde>(
     ode: &O,
-    x: f64,
-    y: f64,
     seg: &Segment,
+    q: f64,
     above: bool,
     g1: f64,
     evaluations: &mut u32,
 ) -> f64 {
-    let h = seg.x1 - seg.x0;
-    let g0 = ode.switch(x, y);
+    let (x, h) = (seg.x0, seg.x1 - seg.x0);
+    let g0 = ode.switch(x, seg.r[0]);
     *evaluations = evaluations.saturating_add(1);
     let g0 = if (g0 > 0.0) == above { g0 } else { 0.0 };
     root_in_unit(
         |t| {
             *evaluations = evaluations.saturating_add(1);
-            ode.switch(x + t * h, seg.at_theta(t, 0.0))
+            ode.switch(x + t * h, seg.at_theta(t, q))
         },
         g0,
         g1,
@@ -513,6 +646,16 @@ pub fn advance<O: PathOde>(
         let x = p.seg.x1;
         let y = p.seg.y1();
         let f0 = p.seg.f1;
+        let at = match p.seg.end {
+            Some(end) => Some(end),
+            None => {
+                let at = ode.linearize(x, y);
+                if at.is_some() {
+                    evaluations = evaluations.saturating_add(1);
+                }
+                at
+            }
+        };
         // Far out (deep saturation) steps may grow with the distance from the
         // origin, so that any finite target is reached in O(log) steps. A
         // quarter of it: longer steps there cross the pinning switch too often
@@ -524,8 +667,8 @@ pub fn advance<O: PathOde>(
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });
             }
-            let mut t = dp_step(ode, x, y, f0, h);
-            evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
+            let (mut t, work) = trial_step(ode, x, y, f0, at.as_ref(), h);
+            evaluations = evaluations.saturating_add(work);
             // A step with the switch inside is cut there, and the step to
             // the switch is judged with its interpolant below.
             let with_interpolant = !crosses(p.above, t.g1);
@@ -551,8 +694,15 @@ pub fn advance<O: PathOde>(
 
         // Earliest event inside the step, as a fraction of it.
         let g1 = trial.g1;
+        // The quartic of the pair (its correction is meaningless with the
+        // kink inside); the Hermite interpolant of the exponential scheme.
+        let q = if trial.hermite {
+            seg.q.unwrap_or(0.0)
+        } else {
+            0.0
+        };
         let switch_at = crosses(p.above, g1)
-            .then(|| locate_switch(ode, x, y, &seg, p.above, g1, &mut evaluations));
+            .then(|| locate_switch(ode, &seg, q, p.above, g1, &mut evaluations));
         let limit_at = match set.limit {
             Some(lim) if s * seg.y1() - lim >= 0.0 => {
                 let q = seg.correction(ode, &mut evaluations);
@@ -586,8 +736,8 @@ pub fn advance<O: PathOde>(
         let h_event = theta * h;
         if h_event.abs() > min_step {
             // Step exactly to the event so its kink lies on a step boundary.
-            let mut to_event = dp_step(ode, x, y, f0, h_event);
-            evaluations = evaluations.saturating_add(EVALUATIONS_PER_STEP);
+            let (mut to_event, work) = trial_step(ode, x, y, f0, at.as_ref(), h_event);
+            evaluations = evaluations.saturating_add(work);
             let err = judge(ode, &mut to_event, set.atol, true, &mut evaluations);
             if !(err <= 1.0 && to_event.seg.y1().is_finite() && to_event.seg.f1.is_finite()) {
                 // The step to the switch is judged like any other: it fails

@@ -3,8 +3,9 @@
 //! Paper eq. 9: `dH/dM = 1/F(H, M; delta)` integrated along the desired
 //! magnetization, delta = sign(dM) (F >= 0, so H and M move together).
 
+use super::exponential::Linear;
 use super::forward::Forward;
-use super::integrator::{self, EndPoint, Path, PathError, PathOde, Settings};
+use super::integrator::{self, EndPoint, Linearized, Path, PathError, PathOde, Settings};
 use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
 use super::params::{ParamError, ParamName};
 use super::roots;
@@ -58,6 +59,32 @@ impl PathOde for MagnetizationOde<'_> {
             switch: f.switch,
             flagged: f.pole,
         }
+    }
+    /// `1/F` with its derivatives `-(dF/dH)/F^2` and `-(dF/dM)/F^2`; where
+    /// the cap applies the slope is constant.
+    #[inline]
+    fn linearize(&self, m: f64, h: f64) -> Option<Linearized> {
+        let l = self.model.linearization(h, m, self.dir)?;
+        let lin = if l.f * MAX_INVERSE_SLOPE > 1.0 {
+            let inv = 1.0 / l.f;
+            let inv2 = inv * inv;
+            Linear {
+                f: inv,
+                dy: -l.df_dh * inv2,
+                dx: -l.df_dm * inv2,
+            }
+        } else {
+            Linear {
+                f: MAX_INVERSE_SLOPE,
+                dy: 0.0,
+                dx: 0.0,
+            }
+        };
+        Some(Linearized {
+            lin,
+            switch: l.switch,
+            flagged: l.pole,
+        })
     }
 }
 

@@ -6,7 +6,8 @@
 //! * [`gauss`]: the Gauss-Legendre and Gauss-Laguerre rules it uses.
 //! * [`params`]: the five parameters, validated.
 //! * [`susceptibility`]: `F(H, M; delta)` of MODEL.md, with the pole rule.
-//! * [`integrator`]: the adaptive Dormand-Prince path integrator with switch location.
+//! * [`integrator`]: the adaptive path integrator with switch location;
+//!   [`exponential`]: its exponential Rosenbrock step.
 //! * [`forward`] / [`inverse`]: the actuator `N` and the compensator `N^-1`.
 //! * [`roots`]: the bracketed root finder both of them use.
 //! * [`memory`]: the operators' memory as plain data, to store and restore.
@@ -16,6 +17,7 @@
 pub mod anhysteretic;
 pub mod anisotropic;
 pub mod anisotropy;
+pub mod exponential;
 pub mod forward;
 pub mod gauss;
 pub mod integrator;

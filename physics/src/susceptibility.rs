@@ -58,6 +58,20 @@ pub struct Model {
     pub curve: Curve,
 }
 
+/// `F` and its partial derivatives at one point, on the branch (dtilde and
+/// pole rule) that point is on: what an exponential integrator linearizes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linearization {
+    pub f: f64,
+    /// `dF/dM` at fixed H.
+    pub df_dm: f64,
+    /// `dF/dH` at fixed M.
+    pub df_dh: f64,
+    /// The pinning switch's value there (as [`Model::switch`]'s sign).
+    pub switch: f64,
+    pub pole: bool,
+}
+
 /// `F` at one point, with whether the pole rule was applied there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Susceptibility {
@@ -164,6 +178,58 @@ impl Model {
         }
     }
 
+    /// `F(H, M; delta)` with its partial derivatives, for curves with a
+    /// second derivative in closed form ([`Curve::with_curvature`]); `None`
+    /// for the others. MODEL.md's formula differentiated term by term:
+    /// `F = N/Q`, `N = s/P + c*Man'` (`s/P` only where dtilde = 1),
+    /// `Q = 1 - c*alpha*Man'`, `s = delta*(Man - M)`, `P = k - alphat*s`
+    /// floored at `POLE_FLOOR*k` (where the floor acts, `P` is constant).
+    #[inline]
+    pub fn linearization(&self, h: f64, m: f64, dir: Direction) -> Option<Linearization> {
+        let p = &self.params;
+        let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
+        let (q, curvature) = self.curve.with_curvature((h + alpha * m) * (1.0 / a))?;
+        let delta = dir.sign();
+        let man = ms * q.value;
+        let man1 = ms / a * q.slope;
+        let man2 = ms / (a * a) * curvature;
+        // Derivatives with respect to He: d/dH = d/dHe, d/dM = alpha d/dHe - (M's own).
+        let s = delta * (man - m);
+        let (s_h, s_m) = (delta * man1, delta * (alpha * man1 - 1.0));
+        let (irr, irr_h, irr_m, pole) = if s > 0.0 {
+            let alphat = alpha / (1.0 - c);
+            let pinning = k - alphat * s;
+            let floor = POLE_FLOOR * k;
+            let (pin, pin_h, pin_m, pole) = if pinning < floor {
+                (floor, 0.0, 0.0, true)
+            } else {
+                (pinning, -alphat * s_h, -alphat * s_m, false)
+            };
+            let inv = 1.0 / pin;
+            let irr = s * inv;
+            (
+                irr,
+                (s_h - irr * pin_h) * inv,
+                (s_m - irr * pin_m) * inv,
+                pole,
+            )
+        } else {
+            (0.0, 0.0, 0.0, false)
+        };
+        let num = irr + c * man1;
+        let den = 1.0 - c * alpha * man1;
+        let (num_h, num_m) = (irr_h + c * man2, irr_m + c * alpha * man2);
+        let (den_h, den_m) = (-c * alpha * man2, -c * alpha * alpha * man2);
+        let f = num / den;
+        Some(Linearization {
+            f,
+            df_dh: (num_h - f * den_h) / den,
+            df_dm: (num_m - f * den_m) / den,
+            switch: s,
+            pole,
+        })
+    }
+
     /// Upper bound of the anhysteretic differential susceptibility dMan/dH
     /// (at He = 0): the scale that converts field errors to magnetization errors.
     pub fn anhysteretic_susceptibility_max(&self) -> f64 {
@@ -190,6 +256,52 @@ mod tests {
             0.0
         };
         (irreversible + p.c() * dman) / (1.0 - p.c() * p.alpha() * dman)
+    }
+
+    #[test]
+    fn linearization_is_the_formula_and_its_derivatives() {
+        let model = Model::new(PAPER, Curve::Ising).unwrap();
+        let mut checked = 0;
+        for i in -30..=30 {
+            let h = i as f64 * 1e4 + 1234.5;
+            for j in -20..=20 {
+                // Both branches and past the pole, as above.
+                let m = model.anhysteretic(h).0 + j as f64 * 1e4 + 17.0;
+                for dir in [Direction::Up, Direction::Down] {
+                    let l = model.linearization(h, m, dir).unwrap();
+                    let t = textbook(&model, h, m, dir);
+                    assert!((l.f - t).abs() <= 1e-13 * t.abs(), "{h} {m}: {} {t}", l.f);
+                    // Central differences of the textbook formula, away from
+                    // its kinks (the switch and the pole floor).
+                    let (eh, em) = (1e-3, 1e-3);
+                    let dh = (textbook(&model, h + eh, m, dir) - textbook(&model, h - eh, m, dir))
+                        / (2.0 * eh);
+                    let dm = (textbook(&model, h, m + em, dir) - textbook(&model, h, m - em, dir))
+                        / (2.0 * em);
+                    let near_kink = |x: f64, y: f64| {
+                        let l2 = model.linearization(x, y, dir).unwrap();
+                        (l2.switch > 0.0) != (l.switch > 0.0) || l2.pole != l.pole
+                    };
+                    if near_kink(h + eh, m)
+                        || near_kink(h - eh, m)
+                        || near_kink(h, m + em)
+                        || near_kink(h, m - em)
+                    {
+                        continue;
+                    }
+                    // The differences' rounding is ~1e-13 |F|/eps.
+                    let bound = 1e-6 * l.df_dh.abs().max(l.df_dm.abs()) + 1e-10 * l.f.abs();
+                    assert!((l.df_dh - dh).abs() <= bound, "{h} {m}: {} {dh}", l.df_dh);
+                    assert!((l.df_dm - dm).abs() <= bound, "{h} {m}: {} {dm}", l.df_dm);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 4000, "{checked}");
+        for curve in [Curve::Langevin, Curve::Anisotropic { beta: 1.0, t: 1.0 }] {
+            let model = Model::new(PAPER, curve).unwrap();
+            assert!(model.linearization(1e4, 0.0, Direction::Up).is_none());
+        }
     }
 
     #[test]
