@@ -71,8 +71,8 @@ impl Curve {
     /// The curve's name, as the FMU's enumeration items and the parameter
     /// file spell it ("Mixed" is the anisotropic curve with t < 1).
     /// `f(z)`, `f'(z)` and `f''(z)` where the curve has its second derivative
-    /// in closed form (the Ising curve; `None` for the others, which the
-    /// integrator then steps without it).
+    /// in closed form (Ising and Langevin; `None` for the anisotropic curve,
+    /// which the integrator then steps without it).
     #[inline]
     pub fn with_curvature(self, z: f64) -> Option<(CurvePoint, f64)> {
         match self {
@@ -81,7 +81,8 @@ impl Curve {
                 // (tanh)'' = -2 tanh sech^2.
                 Some((p, -2.0 * p.value * p.slope))
             }
-            Curve::Langevin | Curve::Anisotropic { .. } => None,
+            Curve::Langevin => Some((langevin(z), langevin_curvature(z))),
+            Curve::Anisotropic { .. } => None,
         }
     }
 
@@ -297,6 +298,39 @@ fn estrin(c: &[f64; SERIES_TERMS], w: f64) -> f64 {
     low + w16 * q(16)
 }
 
+/// The series' coefficients of the curvature over z: `L'' = z sum c[m] w^m`
+/// with `c[m] = 2(m+1) s[m+1]` (`s` the slope's).
+const CURVATURE_SERIES: [f64; SERIES_TERMS] = curvature_series();
+
+const fn curvature_series() -> [f64; SERIES_TERMS] {
+    let mut c = [0.0; SERIES_TERMS];
+    let mut m = 0;
+    while m + 1 < SERIES_TERMS {
+        c[m] = 2.0 * (m + 1) as f64 * SLOPE_SERIES[m + 1];
+        m += 1;
+    }
+    c
+}
+
+/// `L''(z)`: the series below [`LANGEVIN_SERIES_BELOW`], else
+/// `-2/z^3 + 2 coth z csch^2 z` (odd), with `e = exp(-2|z|)` as the curve.
+#[inline]
+fn langevin_curvature(z: f64) -> f64 {
+    if z.abs() < LANGEVIN_SERIES_BELOW {
+        return z * estrin(&CURVATURE_SERIES, z * z);
+    }
+    let x = z.abs();
+    let (e, one_minus_e) = decay(x);
+    let inv_x = 1.0 / x;
+    let c = 8.0 * e * (1.0 + e) / (one_minus_e * one_minus_e * one_minus_e);
+    let at_x = c - 2.0 * inv_x * inv_x * inv_x;
+    if z < 0.0 {
+        -at_x
+    } else {
+        at_x
+    }
+}
+
 #[inline]
 fn langevin_series(z: f64) -> CurvePoint {
     let w = z * z;
@@ -419,6 +453,37 @@ mod tests {
         let p = langevin(0.0);
         assert_eq!(p.value, 0.0);
         assert_eq!(p.slope, 1.0 / 3.0);
+    }
+
+    #[test]
+    fn curvatures_match_finite_differences_and_agree_across_the_switch() {
+        for curve in [Curve::Ising, Curve::Langevin] {
+            let mut z = -12.0;
+            while z <= 12.0 {
+                let (_, c) = curve.with_curvature(z).unwrap();
+                let e = 1e-5;
+                let fd = (curve.eval(z + e).slope - curve.eval(z - e).slope) / (2.0 * e);
+                assert!(
+                    (c - fd).abs() <= 1e-8 * (1.0 + c.abs()),
+                    "{curve:?} {z}: {c} vs {fd}"
+                );
+                z += 0.0371;
+            }
+        }
+        // The Langevin curvature's two forms at the switch point.
+        let below = langevin_curvature(LANGEVIN_SERIES_BELOW * (1.0 - 1e-15));
+        let above = langevin_curvature(LANGEVIN_SERIES_BELOW);
+        assert!(
+            (below - above).abs() <= 1e-13 * above.abs(),
+            "{below} vs {above}"
+        );
+        // Odd, -2z/15 near 0, -2/z^3 far out.
+        assert_eq!(langevin_curvature(-0.3), -langevin_curvature(0.3));
+        assert!((langevin_curvature(1e-6) / 1e-6 + 2.0 / 15.0).abs() < 1e-12);
+        assert!((langevin_curvature(800.0) * 800f64.powi(3) + 2.0).abs() < 1e-12);
+        assert!(Curve::Anisotropic { beta: 1.0, t: 1.0 }
+            .with_curvature(0.5)
+            .is_none());
     }
 
     #[test]

@@ -198,10 +198,12 @@ pub struct Segment {
     /// not part of the memory (a restored path recomputes it).
     #[serde(skip)]
     q: Option<f64>,
-    /// The exponential scheme's linearization at `(x1, y1)`, which the next
-    /// step starts from: kept, not part of the memory (recomputed exactly).
+    /// The exponential scheme's `(df/dy, df/dx)` at `(x1, y1)` (with `f1`, the
+    /// linearization the next step starts from): kept, not part of the memory
+    /// (recomputed exactly). Only these two: a segment a few bytes larger is
+    /// copied by a `memcpy` call instead of inline moves.
     #[serde(skip)]
-    end: Option<Linearized>,
+    end: Option<[f64; 2]>,
 }
 
 impl Segment {
@@ -237,10 +239,8 @@ impl Segment {
         }
         // A segment of the exponential scheme (a restored one: a new one has
         // its q) is its Hermite interpolant, q from the ends' linearizations.
-        if let (Some(a0), Some(a1)) = (
-            ode.linearize(self.x0, self.r[0]),
-            ode.linearize(self.x1, self.y1()),
-        ) {
+        if let Some(a0) = ode.linearize(self.x0, self.r[0]) {
+            let a1 = ode.linearize(self.x1, self.y1()).unwrap_or(a0);
             *evaluations = evaluations.saturating_add(2);
             let q = hermite(self.r[0], self.y1(), self.x1 - self.x0, &a0.lin, &a1.lin).1;
             self.q = Some(q);
@@ -433,8 +433,8 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
 
 /// A step of the exponential scheme from `(x, y)`, linearized there.
 #[inline]
-fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linearized, h: f64) -> Trial {
-    let (y1, err) = exprb54s4(|x, y| ode.rhs(x, y), x, y, &at.lin, h);
+fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) -> Trial {
+    let (y1, err) = exprb54s4(|x, y| ode.rhs(x, y), x, y, at, h);
     let x1 = x + h;
     // The segment's end as it reads it back (y0 + dy), and its span as a
     // restored segment computes it: so a restored path recomputes q exactly.
@@ -452,7 +452,7 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linearized, h: f64
             flagged: e.flagged,
         }
     });
-    let (r, q) = hermite(y, y1, x1 - x, &at.lin, &end.lin);
+    let (r, q) = hermite(y, y1, x1 - x, at, &end.lin);
     Trial {
         seg: Segment {
             x0: x,
@@ -460,7 +460,7 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linearized, h: f64
             r,
             f1: end.lin.f,
             q: Some(q),
-            end: Some(end),
+            end: Some([end.lin.dy, end.lin.dx]),
         },
         err,
         stiff: false,
@@ -477,7 +477,7 @@ fn trial_step<O: PathOde>(
     x: f64,
     y: f64,
     f0: f64,
-    at: Option<&Linearized>,
+    at: Option<&Linear>,
     h: f64,
 ) -> (Trial, u32) {
     match at {
@@ -647,9 +647,9 @@ pub fn advance<O: PathOde>(
         let y = p.seg.y1();
         let f0 = p.seg.f1;
         let at = match p.seg.end {
-            Some(end) => Some(end),
+            Some([dy, dx]) => Some(Linear { f: f0, dy, dx }),
             None => {
-                let at = ode.linearize(x, y);
+                let at = ode.linearize(x, y).map(|a| a.lin);
                 if at.is_some() {
                     evaluations = evaluations.saturating_add(1);
                 }

@@ -260,48 +260,51 @@ mod tests {
 
     #[test]
     fn linearization_is_the_formula_and_its_derivatives() {
-        let model = Model::new(PAPER, Curve::Ising).unwrap();
-        let mut checked = 0;
-        for i in -30..=30 {
-            let h = i as f64 * 1e4 + 1234.5;
-            for j in -20..=20 {
-                // Both branches and past the pole, as above.
-                let m = model.anhysteretic(h).0 + j as f64 * 1e4 + 17.0;
-                for dir in [Direction::Up, Direction::Down] {
-                    let l = model.linearization(h, m, dir).unwrap();
-                    let t = textbook(&model, h, m, dir);
-                    assert!((l.f - t).abs() <= 1e-13 * t.abs(), "{h} {m}: {} {t}", l.f);
-                    // Central differences of the textbook formula, away from
-                    // its kinks (the switch and the pole floor).
-                    let (eh, em) = (1e-3, 1e-3);
-                    let dh = (textbook(&model, h + eh, m, dir) - textbook(&model, h - eh, m, dir))
-                        / (2.0 * eh);
-                    let dm = (textbook(&model, h, m + em, dir) - textbook(&model, h, m - em, dir))
-                        / (2.0 * em);
-                    let near_kink = |x: f64, y: f64| {
-                        let l2 = model.linearization(x, y, dir).unwrap();
-                        (l2.switch > 0.0) != (l.switch > 0.0) || l2.pole != l.pole
-                    };
-                    if near_kink(h + eh, m)
-                        || near_kink(h - eh, m)
-                        || near_kink(h, m + em)
-                        || near_kink(h, m - em)
-                    {
-                        continue;
+        for curve in [Curve::Ising, Curve::Langevin] {
+            let model = Model::new(PAPER, curve).unwrap();
+            let mut checked = 0;
+            for i in -30..=30 {
+                let h = i as f64 * 1e4 + 1234.5;
+                for j in -20..=20 {
+                    // Both branches and past the pole, as above.
+                    let m = model.anhysteretic(h).0 + j as f64 * 1e4 + 17.0;
+                    for dir in [Direction::Up, Direction::Down] {
+                        let l = model.linearization(h, m, dir).unwrap();
+                        let t = textbook(&model, h, m, dir);
+                        assert!((l.f - t).abs() <= 1e-13 * t.abs(), "{h} {m}: {} {t}", l.f);
+                        // Central differences of the textbook formula, away from
+                        // its kinks (the switch and the pole floor).
+                        let (eh, em) = (1e-3, 1e-3);
+                        let dh = (textbook(&model, h + eh, m, dir)
+                            - textbook(&model, h - eh, m, dir))
+                            / (2.0 * eh);
+                        let dm = (textbook(&model, h, m + em, dir)
+                            - textbook(&model, h, m - em, dir))
+                            / (2.0 * em);
+                        let near_kink = |x: f64, y: f64| {
+                            let l2 = model.linearization(x, y, dir).unwrap();
+                            (l2.switch > 0.0) != (l.switch > 0.0) || l2.pole != l.pole
+                        };
+                        if near_kink(h + eh, m)
+                            || near_kink(h - eh, m)
+                            || near_kink(h, m + em)
+                            || near_kink(h, m - em)
+                        {
+                            continue;
+                        }
+                        // The differences' rounding is ~1e-13 |F|/eps.
+                        let bound = 1e-6 * l.df_dh.abs().max(l.df_dm.abs()) + 1e-10 * l.f.abs();
+                        assert!((l.df_dh - dh).abs() <= bound, "{h} {m}: {} {dh}", l.df_dh);
+                        assert!((l.df_dm - dm).abs() <= bound, "{h} {m}: {} {dm}", l.df_dm);
+                        checked += 1;
                     }
-                    // The differences' rounding is ~1e-13 |F|/eps.
-                    let bound = 1e-6 * l.df_dh.abs().max(l.df_dm.abs()) + 1e-10 * l.f.abs();
-                    assert!((l.df_dh - dh).abs() <= bound, "{h} {m}: {} {dh}", l.df_dh);
-                    assert!((l.df_dm - dm).abs() <= bound, "{h} {m}: {} {dm}", l.df_dm);
-                    checked += 1;
                 }
             }
+            assert!(checked > 4000, "{curve:?}: {checked}");
         }
-        assert!(checked > 4000, "{checked}");
-        for curve in [Curve::Langevin, Curve::Anisotropic { beta: 1.0, t: 1.0 }] {
-            let model = Model::new(PAPER, curve).unwrap();
-            assert!(model.linearization(1e4, 0.0, Direction::Up).is_none());
-        }
+        let curve = Curve::Anisotropic { beta: 1.0, t: 1.0 };
+        let model = Model::new(PAPER, curve).unwrap();
+        assert!(model.linearization(1e4, 0.0, Direction::Up).is_none());
     }
 
     #[test]
