@@ -661,8 +661,11 @@ pub fn advance<O: PathOde>(
         // quarter of it: longer steps there cross the pinning switch too often
         // and leave M measurably above Ms.
         let max_step = set.step_scale.max(0.25 * x.abs());
-        let mut h = s * p.step.min(max_step);
         let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
+        // A stretch starts with a step of the problem's scale, which far out
+        // (a reversal beyond ~4e14 A/m) is below what the position resolves:
+        // start from the smallest step it does.
+        let mut h = s * p.step.max(4.0 * min_step).min(max_step);
         let (trial, grow) = loop {
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });

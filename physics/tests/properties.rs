@@ -189,6 +189,31 @@ fn deep_saturation_stays_on_the_anhysteretic_curve() {
 }
 
 #[test]
+fn reversals_far_out_in_saturation_are_integrated() {
+    // Beyond ~4e14 A/m the first step of a stretch (1e-3 a) is below what the
+    // position resolves; the stretch must start anyway, and come back.
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let model = Model::new(PAPER, curve).unwrap();
+        let mut fwd = Forward::new(model, DEFAULT_TOLERANCE);
+        for h in [1e17, 0.0, 1e300, -1e300, 1e5] {
+            let m = fwd
+                .step(h)
+                .unwrap_or_else(|e| panic!("{curve:?} to {h:e}: {e}"));
+            assert!(
+                m.is_finite() && m.abs() <= PAPER.ms * (1.0 + 1e-7),
+                "{curve:?} {h:e}: {m}"
+            );
+            if h.abs() >= 1e17 {
+                assert!(
+                    (m.abs() - PAPER.ms).abs() < 1e-5 * PAPER.ms,
+                    "{curve:?} {h:e}: {m}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn very_large_fields_are_reached_in_few_steps() {
     // Deep saturation: the path to 1e15 A/m must neither fail nor take long
     // (how close M is to the curve there: the test above).
