@@ -82,6 +82,11 @@ impl Curve {
                 Some((p, -2.0 * p.value * p.slope))
             }
             Curve::Langevin => Some((langevin(z), langevin_curvature(z))),
+            // Without anisotropy the curve is the Langevin function bit for
+            // bit (as in `eval`), and so is its integration.
+            Curve::Anisotropic { beta, t } if beta == 0.0 || t == 0.0 => {
+                Some((langevin(z), langevin_curvature(z)))
+            }
             Curve::Anisotropic { .. } => None,
         }
     }

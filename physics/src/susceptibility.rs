@@ -305,6 +305,19 @@ mod tests {
         let curve = Curve::Anisotropic { beta: 1.0, t: 1.0 };
         let model = Model::new(PAPER, curve).unwrap();
         assert!(model.linearization(1e4, 0.0, Direction::Up).is_none());
+        // Without anisotropy: the Langevin model's, bit for bit.
+        let langevin = Model::new(PAPER, Curve::Langevin).unwrap();
+        for curve in [
+            Curve::Anisotropic { beta: 0.0, t: 1.0 },
+            Curve::Anisotropic { beta: 2.0, t: 0.0 },
+        ] {
+            let model = Model::new(PAPER, curve).unwrap();
+            let (a, b) = (
+                model.linearization(3e4, 1e5, Direction::Up),
+                langevin.linearization(3e4, 1e5, Direction::Up),
+            );
+            assert!(a.is_some() && a == b, "{curve:?}");
+        }
     }
 
     #[test]
