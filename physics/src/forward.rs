@@ -144,19 +144,14 @@ impl Forward {
             model: &self.model,
             dir,
         };
-        let (path, started) = match self.path {
-            Some(p) if p.dir == dir => (eval.path.insert(p), 0),
-            _ => (
-                eval.path.insert(Path::start(
-                    &ode,
-                    self.h,
-                    self.m,
-                    dir,
-                    1e-3 * self.model.params.a(),
-                )),
-                integrator::EVALUATIONS_TO_START,
-            ),
-        };
+        let (path, started) = Path::resume_into(
+            &mut eval.path,
+            &self.path,
+            &ode,
+            (self.h, self.m),
+            dir,
+            1e-3 * self.model.params.a(),
+        );
         let adv = integrator::advance(&ode, path, h, &self.settings())?;
         eval.h = h;
         eval.m = adv.y;

@@ -331,6 +331,26 @@ impl Path {
         })
     }
 
+    /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
+    /// the `kept` one if it runs that way, else a new stretch (see
+    /// [`Path::start`]); returns it with the evaluations that made it.
+    pub fn resume_into<'a, O: PathOde>(
+        slot: &'a mut Option<Path>,
+        kept: &Option<Path>,
+        ode: &O,
+        (x, y): (f64, f64),
+        dir: Direction,
+        step0: f64,
+    ) -> (&'a mut Path, u32) {
+        match kept {
+            Some(p) if p.dir == dir => (slot.insert(*p), 0),
+            _ => (
+                slot.insert(Path::start(ode, x, y, dir, step0)),
+                EVALUATIONS_TO_START,
+            ),
+        }
+    }
+
     /// Starts a stretch at `(x, y)`. `step0` is the first trial step: a scale of
     /// the problem, not of the sampling, so that results do not depend on it.
     pub fn start<O: PathOde>(ode: &O, x: f64, y: f64, dir: Direction, step0: f64) -> Path {
@@ -383,9 +403,15 @@ struct Trial {
     g1: f64,
     /// The end point was flagged by the system.
     flagged: bool,
+}
+
+impl Trial {
     /// A step of the exponential scheme: its segment is the Hermite
-    /// interpolant (q part of it, not a correction).
-    hermite: bool,
+    /// interpolant (q part of it, not a correction). Only that scheme keeps
+    /// the end's linearization.
+    fn hermite(&self) -> bool {
+        self.seg.end.is_some()
+    }
 }
 
 #[inline]
@@ -427,7 +453,6 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             && (h * (k7 - k6)).abs() > STIFF_LIMIT * (y1 - y6).abs(),
         g1: end.switch,
         flagged: end.flagged,
-        hermite: false,
     }
 }
 
@@ -466,7 +491,6 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) ->
         stiff: false,
         g1: end.switch,
         flagged: end.flagged,
-        hermite: true,
     }
 }
 
@@ -552,7 +576,7 @@ fn judge<O: PathOde>(
     evaluations: &mut u32,
 ) -> f64 {
     let err = t.err / atol;
-    if t.hermite {
+    if t.hermite() {
         if err <= 1.0 && with_interpolant {
             err.max(t.seg.hermite_midpoint_error(ode, evaluations) / atol)
         } else {
@@ -699,7 +723,7 @@ pub fn advance<O: PathOde>(
         let g1 = trial.g1;
         // The quartic of the pair (its correction is meaningless with the
         // kink inside); the Hermite interpolant of the exponential scheme.
-        let q = if trial.hermite {
+        let q = if trial.hermite() {
             seg.q.unwrap_or(0.0)
         } else {
             0.0

@@ -209,19 +209,14 @@ impl Inverse {
             model: &self.model,
             dir,
         };
-        let (path, started) = match self.path {
-            Some(p) if p.dir == dir => (eval.path.insert(p), 0),
-            _ => (
-                eval.path.insert(Path::start(
-                    &ode,
-                    self.m,
-                    self.v,
-                    dir,
-                    1e-3 * self.model.params.ms(),
-                )),
-                integrator::EVALUATIONS_TO_START,
-            ),
-        };
+        let (path, started) = Path::resume_into(
+            &mut eval.path,
+            &self.path,
+            &ode,
+            (self.m, self.v),
+            dir,
+            1e-3 * self.model.params.ms(),
+        );
         let adv = match integrator::advance(&ode, path, u_d, &self.settings()) {
             Ok(adv) => adv,
             // dH/dM is singular where F vanishes on an irreversible stretch
