@@ -6,12 +6,12 @@
 //! (docs/performance.md, section 5). Stages at c = 1/4, 1/2, 9/10; with
 //! `v = df/dx` the non-autonomous terms `(c h)^2 phi2(c z) v`, `z = h J`.
 
-/// `phi_k` of the stage arguments: `z/4` (k = 1, 2), `z/2` (1..3),
-/// `9z/10` (1..3), `z` (1..4).
+/// `phi_k` of the stage arguments: `z/4` (k = 1, 2), `z/2` (1..4: the
+/// fourth for the midpoint output), `9z/10` (1..3), `z` (1..4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Phis {
     pub quarter: [f64; 2],
-    pub half: [f64; 3],
+    pub half: [f64; 4],
     pub nine_tenths: [f64; 3],
     pub whole: [f64; 4],
 }
@@ -48,7 +48,7 @@ const fn series(k: usize, c: f64) -> [f64; SERIES_TERMS] {
 }
 
 const QUARTER_2: [f64; SERIES_TERMS] = series(2, 0.25);
-const HALF_3: [f64; SERIES_TERMS] = series(3, 0.5);
+const HALF_4: [f64; SERIES_TERMS] = series(4, 0.5);
 const NINE_TENTHS_3: [f64; SERIES_TERMS] = series(3, 0.9);
 const WHOLE_4: [f64; SERIES_TERMS] = series(4, 1.0);
 
@@ -73,17 +73,18 @@ pub(crate) fn phis(z: f64) -> Phis {
         // The highest of each argument by Horner, the rest downward:
         // phi_{k-1}(x) = x phi_k(x) + 1/(k-1)!.
         let q2 = horner(&QUARTER_2, z);
-        let h3 = horner(&HALF_3, z);
+        let h4 = horner(&HALF_4, z);
         let n3 = horner(&NINE_TENTHS_3, z);
         let w4 = horner(&WHOLE_4, z);
         let (xq, xh, xn) = (0.25 * z, 0.5 * z, 0.9 * z);
+        let h3 = xh * h4 + 1.0 / 6.0;
         let h2 = xh * h3 + 0.5;
         let n2 = xn * n3 + 0.5;
         let w3 = z * w4 + 1.0 / 6.0;
         let w2 = z * w3 + 0.5;
         return Phis {
             quarter: [xq * q2 + 1.0, q2],
-            half: [xh * h2 + 1.0, h2, h3],
+            half: [xh * h2 + 1.0, h2, h3, h4],
             nine_tenths: [xn * n2 + 1.0, n2, n3],
             whole: [z * w2 + 1.0, w2, w3, w4],
         };
@@ -102,7 +103,7 @@ pub(crate) fn phis(z: f64) -> Phis {
     let n = upward(e_nine_tenths - 1.0, inv_z / 0.9);
     Phis {
         quarter: [q[0], q[1]],
-        half: [h[0], h[1], h[2]],
+        half: h,
         nine_tenths: [n[0], n[1], n[2]],
         whole: upward(e_whole - 1.0, inv_z),
     }
@@ -125,16 +126,37 @@ impl Linear {
     }
 }
 
+/// What [`exprb54s4`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Step {
+    /// The step's end (order 5).
+    pub y1: f64,
+    /// The embedded error estimate of the end, `|y1 - y1(order 4)|`.
+    pub err: f64,
+    /// The scheme's continuous output at the step's midpoint (order 4): an
+    /// independent value for judging an interpolant there, at no evaluation.
+    pub mid: f64,
+}
+
 /// One step of size `h` from `(x, y)` with `f` linearized there: the step's
-/// end (order 5) and its embedded error estimate, from three evaluations of
-/// `f` at the stages.
+/// end, its embedded error estimate and its midpoint output, from three
+/// evaluations of `f` at the stages.
+///
+/// The midpoint output is the scheme's formula at `theta h`, `theta = 1/2`,
+/// with `theta`-dependent weights on the stages' remainders `d3`, `d4`
+/// (`d2` not used, as in the fifth-order end): `y + t phi1 f0 + t^2 phi2 v +
+/// t (b3 d3 + b4 d4)`, `t = h/2`, `phi_k = phi_k(z/2)`, the weights solving
+/// the stiff order conditions of orders 3 and 4 at `theta`:
+/// `sum b_i c_i^2 = 2 theta^2 phi3`, `sum b_i c_i^3 = 6 theta^3 phi4`
+/// (`c3 = 1/2`, `c4 = 9/10`), so `b3 = 9/2 phi3 - 15/2 phi4`,
+/// `b4 = 125/162 (3 phi4 - phi3)`.
 pub(crate) fn exprb54s4(
     mut f: impl FnMut(f64, f64) -> f64,
     x: f64,
     y: f64,
     at: &Linear,
     h: f64,
-) -> (f64, f64) {
+) -> Step {
     let (f0, j, v) = (at.f, at.dy, at.dx);
     let p = phis(h * j);
     // The nonlinear remainder of f at a stage, relative to the linearization.
@@ -145,7 +167,8 @@ pub(crate) fn exprb54s4(
     let u2 = y + h2 * p.quarter[0] * f0 + h2 * (h2 * (p.quarter[1] * v));
     let d2 = remainder(f(x + h2, u2), h2, u2);
     let h3 = 0.5 * h;
-    let u3 = y + h3 * p.half[0] * f0 + h3 * (h3 * (p.half[1] * v)) + h * (4.0 * p.half[2] * d2);
+    let linear_mid = y + h3 * p.half[0] * f0 + h3 * (h3 * (p.half[1] * v));
+    let u3 = linear_mid + h * (4.0 * p.half[2] * d2);
     let d3 = remainder(f(x + h3, u3), h3, u3);
     let h4 = 0.9 * h;
     let u4 = y
@@ -161,7 +184,14 @@ pub(crate) fn exprb54s4(
         + h * ((64.0 * p3 - 60.0 * p4) * d2
             + (-8.0 * p3 - 285.0 / 8.0 * p4) * d3
             + (125.0 / 8.0 * p4) * d4);
-    (fifth, (fifth - fourth).abs())
+    let [_, _, m3, m4] = p.half;
+    let mid =
+        linear_mid + h3 * ((4.5 * m3 - 7.5 * m4) * d3 + (125.0 / 162.0 * (3.0 * m4 - m3)) * d4);
+    Step {
+        y1: fifth,
+        err: (fifth - fourth).abs(),
+        mid,
+    }
 }
 
 /// The quintic Hermite interpolant of a step from the values, slopes and
@@ -216,6 +246,11 @@ mod tests {
             for (got, want) in want {
                 assert!((got / want - 1.0).abs() < 1e-12, "z = {z}: {got} vs {want}");
             }
+            // phi4(z/2) by the recurrence just above the series' range loses
+            // more (~2e-12 at z = 0.73): it weighs remainders in an error
+            // estimate only.
+            let (got, want) = (p.half[3], phi(4, 0.5 * z));
+            assert!((got / want - 1.0).abs() < 1e-11, "z = {z}: {got} vs {want}");
             z += 0.0173;
         }
     }
@@ -237,7 +272,12 @@ mod tests {
                 dy: j,
                 dx: b,
             };
-            let (y1, err) = exprb54s4(f, 0.0, 1.0, &at, h);
+            let Step { y1, err, mid } = exprb54s4(f, 0.0, 1.0, &at, h);
+            assert!(
+                (mid - exact(0.5 * h, 1.0)).abs() < 1e-12,
+                "h = {h}: midpoint {mid} vs {}",
+                exact(0.5 * h, 1.0)
+            );
             assert!(
                 (y1 - exact(h, 1.0)).abs() < 1e-12,
                 "h = {h}: {y1} vs {}",
@@ -261,14 +301,41 @@ mod tests {
             let (mut x, mut y) = (0.0, 1.0);
             let n = 2000;
             for _ in 0..n {
-                y = exprb54s4(f, x, y, &lin(x, y), h / n as f64).0;
+                y = exprb54s4(f, x, y, &lin(x, y), h / n as f64).y1;
                 x += h / n as f64;
             }
             y
         };
-        let local = |h: f64| (exprb54s4(f, 0.0, 1.0, &lin(0.0, 1.0), h).0 - fine(h)).abs();
+        let local = |h: f64| (exprb54s4(f, 0.0, 1.0, &lin(0.0, 1.0), h).y1 - fine(h)).abs();
         let ratio = local(0.2) / local(0.1);
         assert!((45.0..90.0).contains(&ratio), "{ratio}");
+    }
+
+    #[test]
+    fn the_midpoint_output_has_fourth_order_on_a_nonlinear_problem() {
+        // As above; the midpoint's local error falls as h^5, and it is an
+        // independent value: not the Hermite interpolant's at the midpoint.
+        let f = |x: f64, y: f64| -y * y + x.sin() * y;
+        let lin = |x: f64, y: f64| Linear {
+            f: f(x, y),
+            dy: -2.0 * y + x.sin(),
+            dx: x.cos() * y,
+        };
+        let fine = |h: f64| {
+            let (mut x, mut y) = (0.0, 1.0);
+            let n = 2000;
+            for _ in 0..n {
+                y = exprb54s4(f, x, y, &lin(x, y), h / n as f64).y1;
+                x += h / n as f64;
+            }
+            y
+        };
+        let local = |h: f64| (exprb54s4(f, 0.0, 1.0, &lin(0.0, 1.0), h).mid - fine(0.5 * h)).abs();
+        // Halving the step: 27.8 and 29.8 here, tending to 32.
+        for h in [0.1, 0.05] {
+            let ratio = local(h) / local(0.5 * h);
+            assert!((26.0..36.0).contains(&ratio), "h = {h}: {ratio}");
+        }
     }
 
     #[test]

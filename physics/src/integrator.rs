@@ -5,16 +5,17 @@
 //! has its partial derivatives, the exponential Rosenbrock step exprb54s4
 //! ([`crate::exponential`]) with its quintic Hermite interpolant, which
 //! integrates the linear part (the pinning's fast relaxation) exactly and so
-//! takes steps ~3x longer; else the Dormand-Prince 5(4) pair with Shampine's
-//! dense output, corrected at the midpoint (one more evaluation: see
-//! [`Segment`]). Either way the
-//! error control covers the inside of a step as well as its end: results are
-//! read anywhere inside steps, so an interpolant worse than the end point
-//! would be the error the user sees. It integrates *ahead*: the last accepted
-//! step is kept as a [`Segment`], and a later target that falls inside it is
-//! read off the dense output without a new evaluation. The step sequence therefore depends only on the path's reversal
-//! points, never on how densely the path is sampled, which is what makes the
-//! operators rate-independent.
+//! takes steps ~3x longer, its interpolant judged against the scheme's own
+//! midpoint output; else the Dormand-Prince 5(4) pair with Shampine's dense
+//! output, corrected at the midpoint (one more evaluation: see [`Segment`]).
+//! Either way the error control covers the inside of a step as well as its
+//! end: results are read anywhere inside steps, so an interpolant worse than
+//! the end point would be the error the user sees. It integrates *ahead*: the
+//! last accepted step is kept as a [`Segment`], and a later target that falls
+//! inside it is read off the dense output without a new evaluation. The step
+//! sequence therefore depends only on the path's reversal points, never on
+//! how densely the path is sampled, which is what makes the operators
+//! rate-independent.
 //!
 //! Two events stop a step where they occur instead of being stepped across:
 //! * the sign change of a switching function `g(x, y)` (the dtilde switch of
@@ -23,7 +24,7 @@
 //! * optionally, `y` reaching a limit in the direction of motion (the
 //!   compensator's field limit).
 
-use super::exponential::{exprb54s4, hermite, Linear};
+use super::exponential::{exprb54s4, hermite, Linear, Step};
 use super::roots;
 use super::susceptibility::Direction;
 use serde::{Deserialize, Serialize};
@@ -257,23 +258,6 @@ impl Segment {
         q
     }
 
-    /// How far the Hermite interpolant is off inside the step, estimated as
-    /// the midpoint correction would change a quartic: from the mismatch of
-    /// its slope at the midpoint with `f` there (one evaluation).
-    fn hermite_midpoint_error<O: PathOde>(&self, ode: &O, evaluations: &mut u32) -> f64 {
-        let h = self.x1 - self.x0;
-        let q = self.q.unwrap_or(0.0);
-        let [_, r2, _, r4, _] = self.r;
-        let f_mid = ode.rhs(self.x0 + 0.5 * h, self.at_theta(0.5, q));
-        *evaluations = evaluations.saturating_add(1);
-        let mismatch = 8.0 * (h * f_mid - r2 - 0.25 * r4 - 0.125 * q);
-        if mismatch.is_finite() {
-            CORRECTION_PEAK * mismatch.abs()
-        } else {
-            0.0
-        }
-    }
-
     /// Dense output at `x` (which should lie in `[x0, x1]`).
     #[inline]
     fn value<O: PathOde>(&mut self, ode: &O, x: f64, evaluations: &mut u32) -> f64 {
@@ -395,6 +379,11 @@ pub struct Settings {
 struct Trial {
     seg: Segment,
     err: f64,
+    /// The exponential scheme's estimate of its interpolant's error inside
+    /// the step: how far the Hermite interpolant's midpoint is from the
+    /// scheme's own midpoint output (order 4, like the end's estimate), where
+    /// the interpolant's leading error term, `theta^3 (1-theta)^3`, peaks.
+    interior: f64,
     /// `|h*df/dy| > STIFF_LIMIT`: the midpoint correction, which evaluates
     /// `f` on the interpolant, is then dominated by the interpolant's error
     /// times that factor, not by its shape.
@@ -444,6 +433,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             end: None,
         },
         err: err.abs(),
+        interior: 0.0,
         // h*df/dy from the two stages at the end point (Hairer's stiffness
         // test for this pair): past 3.25 the step is limited by stability.
         // Only where the two stages differ by more than rounding: else the
@@ -459,7 +449,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
 /// A step of the exponential scheme from `(x, y)`, linearized there.
 #[inline]
 fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) -> Trial {
-    let (y1, err) = exprb54s4(|x, y| ode.rhs(x, y), x, y, at, h);
+    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs(x, y), x, y, at, h);
     let x1 = x + h;
     // The segment's end as it reads it back (y0 + dy), and its span as a
     // restored segment computes it: so a restored path recomputes q exactly.
@@ -478,15 +468,17 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) ->
         }
     });
     let (r, q) = hermite(y, y1, x1 - x, at, &end.lin);
+    let seg = Segment {
+        x0: x,
+        x1,
+        r,
+        f1: end.lin.f,
+        q: Some(q),
+        end: Some([end.lin.dy, end.lin.dx]),
+    };
     Trial {
-        seg: Segment {
-            x0: x,
-            x1,
-            r,
-            f1: end.lin.f,
-            q: Some(q),
-            end: Some([end.lin.dy, end.lin.dx]),
-        },
+        interior: (seg.at_theta(0.5, q) - mid).abs(),
+        seg,
         err,
         stiff: false,
         g1: end.switch,
@@ -562,12 +554,14 @@ fn inverse_fifth_root(x: f64) -> f64 {
 }
 
 /// A trial step's error relative to `atol` (accepted when <= 1 and its end
-/// is finite): the end point's estimate and, where the
-/// end point passes and `with_interpolant`, the interpolant's, the largest
-/// effect of its midpoint correction (one evaluation). The step must be good
-/// inside, where it is read, not only at its end. At the stability limit a
+/// is finite): the end point's estimate and, where the end point passes and
+/// `with_interpolant`, the interpolant's. The step must be good inside, where
+/// it is read, not only at its end. The pair's quartic: the largest effect of
+/// its midpoint correction (one evaluation); at the stability limit a
 /// correction would measure the stiffness (f evaluated off the solution), not
-/// the interpolant: there the quartic is read and the end point decides.
+/// the interpolant: there the quartic is read and the end point decides. The
+/// exponential scheme's Hermite interpolant: its distance from the scheme's
+/// midpoint output ([`Trial::interior`], no evaluation).
 fn judge<O: PathOde>(
     ode: &O,
     t: &mut Trial,
@@ -578,7 +572,7 @@ fn judge<O: PathOde>(
     let err = t.err / atol;
     if t.hermite() {
         if err <= 1.0 && with_interpolant {
-            err.max(t.seg.hermite_midpoint_error(ode, evaluations) / atol)
+            err.max(t.interior / atol)
         } else {
             err
         }
@@ -702,8 +696,9 @@ pub fn advance<O: PathOde>(
             let err = judge(ode, &mut t, set.atol, with_interpolant, &mut evaluations);
             if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
                 // The next step grows by the end point's estimate only. The
-                // interpolant's estimate evaluates f at a rounded midpoint,
-                // times h*df/dy, so its last bits follow the platform's libm;
+                // interpolant's estimate is a difference of two close values
+                // (the pair's: f at a rounded midpoint, times h*df/dy), so
+                // its last bits follow the platform's libm;
                 // in the step size they would make every later step (and the
                 // results, below the tolerance) differ between platforms.
                 let end_err = t.err / set.atol;

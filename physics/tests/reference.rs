@@ -88,6 +88,28 @@ fn forward_agrees_with_reference_for_other_parameters() {
 }
 
 #[test]
+fn a_strong_reversible_part_is_integrated_to_the_tolerance_inside_steps() {
+    // c = 0.95: the reversible part dominates and the curve bends within a
+    // step, where the interpolant is read at 400 samples per leg. The
+    // interpolant's leading error term is symmetric about a step's middle,
+    // which a check of its slope there sees only through h dF/dM (that check
+    // let the Langevin curve reach 1.26x the tolerance here); a check of its
+    // value against the scheme's own midpoint sees it.
+    let raw = RawParams { c: 0.95, ..PAPER };
+    let path = piecewise(&MAJOR_AND_MINOR, 400);
+    for curve in CURVES {
+        for tol in [1e-8, 1e-10] {
+            let err = max_forward_error(raw, curve, tol, &path);
+            println!(
+                "c = 0.95, {curve:?}: {:.2} x the tolerance {tol:e}",
+                err / tol
+            );
+            assert!(err <= tol, "{curve:?} at {tol:e}: {err:e}");
+        }
+    }
+}
+
+#[test]
 fn rate_independence_across_sampling_densities() {
     // One period of a +-3e5 triangle, then a minor loop; tips on every grid.
     let tips: [f64; 6] = [0.0, 3e5, -3e5, 3e5, -1.5e5, 1.5e5];
