@@ -75,9 +75,24 @@ pub struct ForwardEval {
     /// F or of the pinning switch).
     pub evaluations: u32,
     path: Option<Path>,
+    /// The operator's path is unchanged (and `path` not filled): a commit
+    /// keeps it. Which is why an evaluation is committed only into the
+    /// operator it was evaluated from.
+    keeps_path: bool,
 }
 
 impl ForwardEval {
+    /// A move that leaves the path as it is (none, or read inside it).
+    #[inline]
+    fn set_kept(&mut self, h: f64, m: f64, dir: Direction) {
+        self.h = h;
+        self.m = m;
+        self.dir = dir;
+        self.pole = false;
+        self.evaluations = 0;
+        self.keeps_path = true;
+    }
+
     /// Nothing evaluated yet: a slot for [`Forward::evaluate_into`], not an
     /// evaluation to commit.
     pub const EMPTY: ForwardEval = ForwardEval {
@@ -87,6 +102,7 @@ impl ForwardEval {
         pole: false,
         evaluations: 0,
         path: None,
+        keeps_path: false,
     };
 }
 
@@ -130,16 +146,13 @@ impl Forward {
             return Err(PathError::NonFinite(h));
         }
         let Some(dir) = Direction::between(self.h, h) else {
-            *eval = ForwardEval {
-                h,
-                m: self.m,
-                dir: self.dir,
-                pole: false,
-                evaluations: 0,
-                path: self.path,
-            };
+            eval.set_kept(h, self.m, self.dir);
             return Ok(());
         };
+        if let Some(m) = self.read_inside(dir, h) {
+            eval.set_kept(h, m, dir);
+            return Ok(());
+        }
         let ode = FieldOde {
             model: &self.model,
             dir,
@@ -158,21 +171,42 @@ impl Forward {
         eval.dir = dir;
         eval.pole = adv.flagged;
         eval.evaluations = adv.evaluations.saturating_add(started);
+        eval.keeps_path = false;
         Ok(())
     }
 
     /// Makes an evaluation the committed state: only one that `evaluate` or
-    /// `evaluate_into` returned `Ok` for (not [`ForwardEval::EMPTY`], nor what
-    /// a failed `evaluate_into` left).
+    /// `evaluate_into` of this operator, in its present state, returned `Ok`
+    /// for (not [`ForwardEval::EMPTY`], nor what a failed `evaluate_into`
+    /// left, nor another operator's).
     pub fn commit(&mut self, eval: &ForwardEval) {
         self.h = eval.h;
         self.m = eval.m;
         self.dir = eval.dir;
-        self.path = eval.path;
+        if !eval.keeps_path {
+            self.path = eval.path;
+        }
+    }
+
+    /// The common sample of a fine sampling: a move to `h` that ends inside
+    /// the kept step, read off it (see [`Path::read_inside`]).
+    #[inline]
+    fn read_inside(&self, dir: Direction, h: f64) -> Option<f64> {
+        self.path.as_ref()?.read_inside(dir, h)
     }
 
     /// Evaluate and commit in one go.
     pub fn step(&mut self, h: f64) -> Result<f64, PathError> {
+        // The common sample needs no evaluation's slot (most of which is a
+        // path to copy in and out).
+        if let Some(dir) = Direction::between(self.h, h) {
+            if let Some(m) = self.read_inside(dir, h) {
+                self.h = h;
+                self.m = m;
+                self.dir = dir;
+                return Ok(m);
+            }
+        }
         let mut e = ForwardEval::EMPTY;
         self.evaluate_into(h, &mut e)?;
         self.commit(&e);

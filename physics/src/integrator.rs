@@ -315,6 +315,26 @@ impl Path {
         })
     }
 
+    /// `y(x)` read off the kept step when a move in `dir` to `x` ends inside
+    /// it and its interpolant is complete: what [`advance`] returns then,
+    /// with no evaluation and nothing changed (the common sample of a fine
+    /// sampling). `None` when the move needs [`advance`].
+    #[inline]
+    pub fn read_inside(&self, dir: Direction, x: f64) -> Option<f64> {
+        let seg = &self.seg;
+        if self.dir != dir || dir.sign() * (x - seg.x1) > 0.0 {
+            return None;
+        }
+        if x == seg.x1 {
+            return Some(seg.y1());
+        }
+        let span = seg.x1 - seg.x0;
+        if span == 0.0 {
+            return Some(seg.r[0]);
+        }
+        Some(seg.at_theta((x - seg.x0) / span, seg.q?))
+    }
+
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
     /// the `kept` one if it runs that way, else a new stretch (see
     /// [`Path::start`]); returns it with the evaluations that made it.
@@ -839,6 +859,51 @@ mod tests {
             let x = seg.x0 + (seg.x1 - seg.x0) * i as f64 / 10.0;
             let y = seg.value(&Exp, x, &mut evaluations);
             assert!((y - x.exp()).abs() < 1e-9, "x={x}");
+        }
+    }
+
+    #[test]
+    fn reading_inside_the_kept_step_is_what_advance_returns() {
+        type Rhs<'a> = &'a dyn Fn(f64, f64) -> f64;
+        let riccati = |_: f64, y: f64| -y * y;
+        let exp = |_: f64, y: f64| y;
+        let cases: [(Rhs, Direction, f64); 2] = [
+            (&riccati, Direction::Up, 1.5),
+            (&exp, Direction::Down, -2.0),
+        ];
+        for (ode, dir, target) in cases {
+            struct Of<'a>(Rhs<'a>);
+            impl PathOde for Of<'_> {
+                fn rhs(&self, x: f64, y: f64) -> f64 {
+                    (self.0)(x, y)
+                }
+                fn switch(&self, _x: f64, _y: f64) -> f64 {
+                    1.0
+                }
+            }
+            let ode = Of(ode);
+            let mut p = Path::start(&ode, 0.0, 1.0, dir, 1e-3);
+            advance(&ode, &mut p, target, &settings(1e-10)).unwrap();
+            let (x0, x1) = (p.seg.x0, p.seg.x1);
+            assert!(x0 != x1);
+            for i in 0..=20 {
+                let x = target + (x1 - target) * i as f64 / 20.0;
+                let mut moved = p;
+                let want = advance(&ode, &mut moved, x, &settings(1e-10)).unwrap();
+                assert_eq!(want.evaluations, 0);
+                assert_eq!(moved, p);
+                assert_eq!(p.read_inside(dir, x), Some(want.y), "{x}");
+            }
+            // Beyond the step, or the other way: not a read.
+            assert_eq!(p.read_inside(dir, x1 + dir.sign() * 1e-9), None);
+            let back = match dir {
+                Direction::Up => Direction::Down,
+                Direction::Down => Direction::Up,
+            };
+            assert_eq!(p.read_inside(back, target), None);
+            // A restored step has no interpolant yet: advance computes it.
+            let restored = Path::from_memory(&p.memory()).unwrap();
+            assert_eq!(restored.read_inside(dir, 0.5 * (x0 + x1)), None);
         }
     }
 

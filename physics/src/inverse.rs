@@ -120,9 +120,23 @@ pub struct InverseEval {
     /// F or of the pinning switch).
     pub evaluations: u32,
     path: Option<Path>,
+    /// As [`crate::ForwardEval`]'s: the operator's path is unchanged.
+    keeps_path: bool,
 }
 
 impl InverseEval {
+    /// A move that leaves the path as it is (none, or read inside it).
+    #[inline]
+    fn set_kept(&mut self, v: f64, m: f64, dir: Direction, saturated: bool) {
+        self.v = v;
+        self.m = m;
+        self.dir = dir;
+        self.saturated = saturated;
+        self.pole = false;
+        self.evaluations = 0;
+        self.keeps_path = true;
+    }
+
     /// Nothing evaluated yet: a slot for [`Inverse::evaluate_into`], not an
     /// evaluation to commit.
     pub const EMPTY: InverseEval = InverseEval {
@@ -133,6 +147,7 @@ impl InverseEval {
         pole: false,
         evaluations: 0,
         path: None,
+        keeps_path: false,
     };
 }
 
@@ -188,21 +203,16 @@ impl Inverse {
         if !u_d.is_finite() {
             return Err(PathError::NonFinite(u_d));
         }
-        let unchanged = |dir, saturated| InverseEval {
-            v: self.v,
-            m: self.m,
-            dir,
-            saturated,
-            pole: false,
-            evaluations: 0,
-            path: self.path,
-        };
         let Some(dir) = Direction::between(self.m, u_d) else {
-            *eval = unchanged(self.dir, self.saturated);
+            eval.set_kept(self.v, self.m, self.dir, self.saturated);
             return Ok(());
         };
         if self.saturated && dir == self.dir {
-            *eval = unchanged(dir, true);
+            eval.set_kept(self.v, self.m, dir, true);
+            return Ok(());
+        }
+        if let Some(v) = self.read_inside(dir, u_d) {
+            eval.set_kept(v, u_d, dir, false);
             return Ok(());
         }
         let ode = MagnetizationOde {
@@ -239,6 +249,7 @@ impl Inverse {
         eval.saturated = saturated;
         eval.pole = adv.flagged;
         eval.evaluations = adv.evaluations.saturating_add(started);
+        eval.keeps_path = false;
         Ok(())
     }
 
@@ -265,6 +276,7 @@ impl Inverse {
             pole: false,
             evaluations: work.get(),
             path: None,
+            keeps_path: false,
         };
         if fb < 0.0 || s * self.v >= self.v_max {
             return Ok(done(s * self.v_max, u_d + s * fb, true));
@@ -281,18 +293,42 @@ impl Inverse {
     }
 
     /// Makes an evaluation the committed state: only one that `evaluate` or
-    /// `evaluate_into` returned `Ok` for (not [`InverseEval::EMPTY`], nor what
-    /// a failed `evaluate_into` left).
+    /// `evaluate_into` of this operator, in its present state, returned `Ok`
+    /// for (not [`InverseEval::EMPTY`], nor what a failed `evaluate_into`
+    /// left, nor another operator's).
     pub fn commit(&mut self, eval: &InverseEval) {
         self.v = eval.v;
         self.m = eval.m;
         self.dir = eval.dir;
         self.saturated = eval.saturated;
-        self.path = eval.path;
+        if !eval.keeps_path {
+            self.path = eval.path;
+        }
+    }
+
+    /// The common sample of a fine sampling: a move to `u_d` that ends
+    /// inside the kept step, read off it (see [`Path::read_inside`]); the
+    /// step ends at the field limit if it reached it, so `u_d` is reachable.
+    /// Not from a saturated state, which the path does not describe.
+    #[inline]
+    fn read_inside(&self, dir: Direction, u_d: f64) -> Option<f64> {
+        if self.saturated {
+            return None;
+        }
+        self.path.as_ref()?.read_inside(dir, u_d)
     }
 
     /// Evaluate and commit in one go; returns v.
     pub fn step(&mut self, u_d: f64) -> Result<f64, PathError> {
+        // As `Forward::step`: the common sample without a slot.
+        if let Some(dir) = Direction::between(self.m, u_d) {
+            if let Some(v) = self.read_inside(dir, u_d) {
+                self.v = v;
+                self.m = u_d;
+                self.dir = dir;
+                return Ok(v);
+            }
+        }
         let mut e = InverseEval::EMPTY;
         self.evaluate_into(u_d, &mut e)?;
         self.commit(&e);

@@ -3,7 +3,7 @@
 //! that a host should hear of comes back as [`Notice`]s; the instance logs them.
 
 use super::interface::{Real, RealInput};
-use super::simulation::{Evaluation, Inputs, Simulation};
+use super::simulation::{Evaluation, Inputs, Operators, Simulation};
 use super::variables::not_of_type;
 use ja_physics::clamp_tolerance;
 
@@ -248,8 +248,10 @@ impl Simulation {
         if self.derivatives == Inputs::default() {
             ops.evaluate_into(self.series, end, &mut self.step_evaluation)
         } else {
-            self.evaluate_along_line(end)
-                .map(|e| self.step_evaluation = e)
+            self.evaluate_along_line(end).map(|(ops, e)| {
+                self.committed = Some(ops);
+                self.step_evaluation = e;
+            })
         }
         .map_err(StepFailure::Failed)?;
         self.inputs = end;
@@ -263,20 +265,24 @@ impl Simulation {
     /// With input derivatives the path runs from the committed state to the
     /// inputs set at t (a jump if they differ from the last step's end), then
     /// along the line to `end`: two monotone moves, since hysteresis depends on
-    /// the path and not only on its end.
-    fn evaluate_along_line(&self, end: Inputs) -> Result<Evaluation, String> {
+    /// the path and not only on its end. Returns the operators moved to the
+    /// inputs at t and the evaluation from them to `end`, which is committed
+    /// into them (an evaluation belongs to the operators it came from); nothing
+    /// of this instance changes here.
+    fn evaluate_along_line(&self, end: Inputs) -> Result<(Operators, Evaluation), String> {
         let at_t = self.evaluate_at(self.inputs)?;
-        let pole_at_t = (at_t.inverse.pole, at_t.forward.pole);
-        let mut moved = self.clone();
-        if let Some(ops) = &mut moved.committed {
-            ops.inverse.commit(&at_t.inverse);
-            ops.forward.commit(&at_t.forward);
-        }
-        let mut e = moved.evaluate_at(end)?;
+        let mut ops = self
+            .committed
+            .clone()
+            .ok_or_else(|| "the instance is not initialized".to_string())?;
+        ops.inverse.commit(&at_t.inverse);
+        ops.forward.commit(&at_t.forward);
+        let mut e = Evaluation::EMPTY;
+        ops.evaluate_into(self.series, end, &mut e)?;
         // Report the pole rule for either leg.
-        e.inverse.pole |= pole_at_t.0;
-        e.forward.pole |= pole_at_t.1;
-        Ok(e)
+        e.inverse.pole |= at_t.inverse.pole;
+        e.forward.pole |= at_t.forward.pole;
+        Ok((ops, e))
     }
 
     /// Slopes of the inputs over the next step (fmi2SetRealInputDerivatives):
