@@ -32,28 +32,40 @@ use std::convert::Infallible;
 use std::fmt;
 
 /// The system being integrated.
+///
+/// A step is integrated on the side of the switch it starts on (`above`:
+/// `switch > 0`), that side's branch of `rhs` continued past the switch: so
+/// no kink is ever inside a step, a step that crosses the switch is as
+/// accurate as any up to it, and the switch is located on its interpolant
+/// and stepped to exactly.
 pub trait PathOde {
-    /// `dy/dx`.
+    /// `dy/dx` on the point's side of the switch.
     fn rhs(&self, x: f64, y: f64) -> f64;
+    /// `dy/dx` on the side `above` (its branch continued past the switch).
+    #[inline]
+    fn rhs_on(&self, x: f64, y: f64, _above: bool) -> f64 {
+        self.rhs(x, y)
+    }
     /// The switching function; the branch of `rhs` changes with its sign.
     fn switch(&self, x: f64, y: f64) -> f64;
-    /// The last stage of a step, at its end point: `rhs`, `switch`, and whether
-    /// the point is flagged (reported to the caller when the step is accepted).
-    /// Together because they share work.
+    /// The last stage of a step, at its end point: `rhs_on` the side
+    /// `above`, the point's `switch`, and whether the point is flagged
+    /// (reported to the caller when the step is accepted). Together because
+    /// they share work.
     #[inline]
-    fn end_point(&self, x: f64, y: f64) -> EndPoint {
+    fn end_point_on(&self, x: f64, y: f64, above: bool) -> EndPoint {
         EndPoint {
-            rhs: self.rhs(x, y),
+            rhs: self.rhs_on(x, y, above),
             switch: self.switch(x, y),
             flagged: false,
         }
     }
-    /// `f` with its partial derivatives and the end point's switch and flag,
-    /// where the system has them: it is then stepped by the exponential
-    /// scheme ([`crate::exponential`]), else by the Dormand-Prince pair. A
-    /// system answers for every point or for none.
+    /// `f` on the side `above` with its partial derivatives, the point's
+    /// switch and its flag, where the system has them: it is then stepped by
+    /// the exponential scheme ([`crate::exponential`]), else by the
+    /// Dormand-Prince pair. A system answers for every point or for none.
     #[inline]
-    fn linearize(&self, _x: f64, _y: f64) -> Option<Linearized> {
+    fn linearize(&self, _x: f64, _y: f64, _above: bool) -> Option<Linearized> {
         None
     }
 }
@@ -185,8 +197,7 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// estimate of that error that the step control bounds (see [`advance`]).
 ///
 /// A step of the exponential scheme holds its quintic Hermite interpolant in
-/// the same basis, `q` being part of it (from the curvature at both ends; a
-/// restored segment recomputes it from the ends' linearizations).
+/// the same basis, `q` being part of it (from the curvature at both ends).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Segment {
     pub x0: f64,
@@ -195,9 +206,10 @@ pub struct Segment {
     /// `f(x1, y1)`: the first stage of the next step (FSAL).
     f1: f64,
     /// The midpoint correction (or the Hermite interpolant's last
-    /// coefficient), once computed: a function of the step alone, so it is
-    /// not part of the memory (a restored path recomputes it).
-    #[serde(skip)]
+    /// coefficient, from its step), once computed: part of the memory, so a
+    /// restored segment reads as it did (the Hermite's, computed from the
+    /// step's linearizations, could not be recomputed from its ends alone
+    /// where a step ends at the switch, on which side a matter of rounding).
     q: Option<f64>,
     /// The exponential scheme's `(df/dy, df/dx)` at `(x1, y1)` (with `f1`, the
     /// linearization the next step starts from): kept, not part of the memory
@@ -236,15 +248,6 @@ impl Segment {
     /// at the quartic's midpoint value. Counts its evaluation.
     fn correction<O: PathOde>(&mut self, ode: &O, evaluations: &mut u32) -> f64 {
         if let Some(q) = self.q {
-            return q;
-        }
-        // A segment of the exponential scheme (a restored one: a new one has
-        // its q) is its Hermite interpolant, q from the ends' linearizations.
-        if let Some(a0) = ode.linearize(self.x0, self.r[0]) {
-            let a1 = ode.linearize(self.x1, self.y1()).unwrap_or(a0);
-            *evaluations = evaluations.saturating_add(2);
-            let q = hermite(self.r[0], self.y1(), self.x1 - self.x0, &a0.lin, &a1.lin).1;
-            self.q = Some(q);
             return q;
         }
         let h = self.x1 - self.x0;
@@ -291,6 +294,7 @@ impl Path {
             x0: self.seg.x0,
             x1: self.seg.x1,
             dense: self.seg.r,
+            interpolant: self.seg.q,
             f1: self.seg.f1,
             dir: self.dir,
             step: self.step,
@@ -306,7 +310,7 @@ impl Path {
                 x1: m.x1,
                 r: m.dense,
                 f1: m.f1,
-                q: None,
+                q: m.interpolant,
                 end: None,
             },
             dir: m.dir,
@@ -333,6 +337,16 @@ impl Path {
             return Some(seg.r[0]);
         }
         Some(seg.at_theta((x - seg.x0) / span, seg.q?))
+    }
+
+    /// The integration goes on from the side `above`. A change of side drops
+    /// the kept end linearization, which was of the other side's branch.
+    #[inline]
+    fn set_side(&mut self, above: bool) {
+        if above != self.above {
+            self.above = above;
+            self.seg.end = None;
+        }
     }
 
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
@@ -404,6 +418,8 @@ struct Trial {
     /// scheme's own midpoint output (order 4, like the end's estimate), where
     /// the interpolant's leading error term, `theta^3 (1-theta)^3`, peaks.
     interior: f64,
+    /// The same for the line through the step's ends (see [`judge`]).
+    interior_line: f64,
     /// `|h*df/dy| > STIFF_LIMIT`: the midpoint correction, which evaluates
     /// `f` on the interpolant, is then dominated by the interpolant's error
     /// times that factor, not by its shape.
@@ -424,20 +440,21 @@ impl Trial {
 }
 
 #[inline]
-fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
-    let k2 = ode.rhs(x + C2 * h, y + h * (A21 * k1));
-    let k3 = ode.rhs(x + C3 * h, y + h * (A31 * k1 + A32 * k2));
-    let k4 = ode.rhs(x + C4 * h, y + h * (A41 * k1 + A42 * k2 + A43 * k3));
-    let k5 = ode.rhs(
+fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64, above: bool) -> Trial {
+    let k2 = ode.rhs_on(x + C2 * h, y + h * (A21 * k1), above);
+    let k3 = ode.rhs_on(x + C3 * h, y + h * (A31 * k1 + A32 * k2), above);
+    let k4 = ode.rhs_on(x + C4 * h, y + h * (A41 * k1 + A42 * k2 + A43 * k3), above);
+    let k5 = ode.rhs_on(
         x + C5 * h,
         y + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4),
+        above,
     );
     let x1 = x + h;
     let y6 = y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5);
-    let k6 = ode.rhs(x1, y6);
+    let k6 = ode.rhs_on(x1, y6, above);
     let dy = h * (B1 * k1 + B3 * k3 + B4 * k4 + B5 * k5 + B6 * k6);
     let y1 = y + dy;
-    let end = ode.end_point(x1, y1);
+    let end = ode.end_point_on(x1, y1, above);
     let k7 = end.rhs;
     let err = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
     let r3 = h * k1 - dy;
@@ -454,6 +471,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
         },
         err: err.abs(),
         interior: 0.0,
+        interior_line: 0.0,
         // h*df/dy from the two stages at the end point (Hairer's stiffness
         // test for this pair): past 3.25 the step is limited by stability.
         // Only where the two stages differ by more than rounding: else the
@@ -468,15 +486,22 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
 
 /// A step of the exponential scheme from `(x, y)`, linearized there.
 #[inline]
-fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) -> Trial {
-    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs(x, y), x, y, at, h);
+fn exponential_step<O: PathOde>(
+    ode: &O,
+    x: f64,
+    y: f64,
+    at: &Linear,
+    h: f64,
+    above: bool,
+) -> Trial {
+    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs_on(x, y, above), x, y, at, h);
     let x1 = x + h;
     // The segment's end as it reads it back (y0 + dy), and its span as a
     // restored segment computes it: so a restored path recomputes q exactly.
     let dy = y1 - y;
     let y1 = y + dy;
-    let end = ode.linearize(x1, y1).unwrap_or_else(|| {
-        let e = ode.end_point(x1, y1);
+    let end = ode.linearize(x1, y1, above).unwrap_or_else(|| {
+        let e = ode.end_point_on(x1, y1, above);
         Linearized {
             lin: Linear {
                 f: e.rhs,
@@ -498,6 +523,7 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) ->
     };
     Trial {
         interior: (seg.at_theta(0.5, q) - mid).abs(),
+        interior_line: (seg.r[0] + 0.5 * seg.r[1] - mid).abs(),
         seg,
         err,
         stiff: false,
@@ -506,7 +532,8 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) ->
     }
 }
 
-/// A trial step by the system's scheme; returns it with its evaluations.
+/// A trial step by the system's scheme on the side `above`; returns it with
+/// its evaluations.
 #[inline]
 fn trial_step<O: PathOde>(
     ode: &O,
@@ -515,13 +542,14 @@ fn trial_step<O: PathOde>(
     f0: f64,
     at: Option<&Linear>,
     h: f64,
+    above: bool,
 ) -> (Trial, u32) {
     match at {
         Some(at) => (
-            exponential_step(ode, x, y, at, h),
+            exponential_step(ode, x, y, at, h, above),
             EXPONENTIAL_EVALUATIONS_PER_STEP,
         ),
-        None => (dp_step(ode, x, y, f0, h), EVALUATIONS_PER_STEP),
+        None => (dp_step(ode, x, y, f0, h, above), EVALUATIONS_PER_STEP),
     }
 }
 
@@ -591,11 +619,24 @@ fn judge<O: PathOde>(
 ) -> f64 {
     let err = t.err / atol;
     if t.hermite() {
-        if err <= 1.0 && with_interpolant {
-            err.max(t.interior / atol)
-        } else {
-            err
+        if !(err <= 1.0 && with_interpolant) {
+            return err;
         }
+        // A step whose ends differ by at most the tolerance is read as the
+        // line between them where that fits the midpoint better: a monotone
+        // solution (dy/dx >= 0 for either operator) lies between its ends.
+        // That is deep saturation, where M sits at Ms to rounding and the
+        // slopes are the rounding noise of Man - M: the quintic's curvatures,
+        // h^2 (df/dx + df/dy f), would bend it by far more than the tolerance
+        // on the long steps there (h df/dy ~ -1e6).
+        if (t.seg.y1() - t.seg.r[0]).abs() <= atol && t.interior_line < t.interior {
+            t.seg.r[2] = 0.0;
+            t.seg.r[3] = 0.0;
+            t.seg.r[4] = 0.0;
+            t.seg.q = Some(0.0);
+            t.interior = t.interior_line;
+        }
+        err.max(t.interior / atol)
     } else if t.stiff {
         t.seg.q = Some(0.0);
         err
@@ -686,8 +727,10 @@ pub fn advance<O: PathOde>(
         let f0 = p.seg.f1;
         let at = match p.seg.end {
             Some([dy, dx]) => Some(Linear { f: f0, dy, dx }),
+            // On the side the integration is on: after a located switch the
+            // point is on the switch, and the step goes on beyond it.
             None => {
-                let at = ode.linearize(x, y).map(|a| a.lin);
+                let at = ode.linearize(x, y, p.above).map(|a| a.lin);
                 if at.is_some() {
                     evaluations = evaluations.saturating_add(1);
                 }
@@ -708,11 +751,13 @@ pub fn advance<O: PathOde>(
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });
             }
-            let (mut t, work) = trial_step(ode, x, y, f0, at.as_ref(), h);
+            let (mut t, work) = trial_step(ode, x, y, f0, at.as_ref(), h, p.above);
             evaluations = evaluations.saturating_add(work);
             // A step with the switch inside is cut there, and the step to
-            // the switch is judged with its interpolant below.
-            let with_interpolant = !crosses(p.above, t.g1);
+            // the switch is judged with its interpolant below; the switch is
+            // located on this one's, which must then be good inside too. The
+            // pair's is taken as its quartic there (q = 0, see below).
+            let with_interpolant = t.hermite() || !crosses(p.above, t.g1);
             let err = judge(ode, &mut t, set.atol, with_interpolant, &mut evaluations);
             if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
                 // The next step grows by the end point's estimate only. The
@@ -771,14 +816,14 @@ pub fn advance<O: PathOde>(
             flagged |= trial.flagged;
             p.seg = seg;
             p.step = next_step;
-            p.above = g1 > 0.0;
+            p.set_side(g1 > 0.0);
             idle_flips = 0;
             continue;
         }
         let h_event = theta * h;
         if h_event.abs() > min_step {
             // Step exactly to the event so its kink lies on a step boundary.
-            let (mut to_event, work) = trial_step(ode, x, y, f0, at.as_ref(), h_event);
+            let (mut to_event, work) = trial_step(ode, x, y, f0, at.as_ref(), h_event, p.above);
             evaluations = evaluations.saturating_add(work);
             let err = judge(ode, &mut to_event, set.atol, true, &mut evaluations);
             if !(err <= 1.0 && to_event.seg.y1().is_finite() && to_event.seg.f1.is_finite()) {
@@ -807,7 +852,7 @@ pub fn advance<O: PathOde>(
                 evaluations,
             });
         }
-        p.above = !p.above;
+        p.set_side(!p.above);
         // The target may lie before the event point: the loop head reads it off.
     }
 }
@@ -901,9 +946,15 @@ mod tests {
                 Direction::Down => Direction::Up,
             };
             assert_eq!(p.read_inside(back, target), None);
-            // A restored step has no interpolant yet: advance computes it.
+            // A restored step reads as the kept one; without its last
+            // coefficient (not yet computed) advance computes it.
+            let mid = 0.5 * (x0 + x1);
             let restored = Path::from_memory(&p.memory()).unwrap();
-            assert_eq!(restored.read_inside(dir, 0.5 * (x0 + x1)), None);
+            assert_eq!(restored.read_inside(dir, mid), p.read_inside(dir, mid));
+            let mut memory = p.memory();
+            memory.interpolant = None;
+            let partial = Path::from_memory(&memory).unwrap();
+            assert_eq!(partial.read_inside(dir, mid), None);
         }
     }
 
@@ -919,7 +970,7 @@ mod tests {
     fn dense_output_has_fourth_order() {
         // Halving one step divides the midpoint error by ~2^5.
         let err = |h: f64| {
-            let t = dp_step(&Exp, 0.0, 1.0, 1.0, h);
+            let t = dp_step(&Exp, 0.0, 1.0, 1.0, h, true);
             (t.seg.at_theta(0.5, 0.0) - (0.5 * h).exp()).abs()
         };
         let ratio = err(0.2) / err(0.1);
@@ -964,7 +1015,7 @@ mod tests {
         // midpoint and the ends.
         for theta in [0.25, 0.75] {
             let errors = |h: f64| {
-                let t = dp_step(&Riccati, 0.0, 1.0, -1.0, h);
+                let t = dp_step(&Riccati, 0.0, 1.0, -1.0, h, true);
                 let mut seg = t.seg;
                 let mut n = 0;
                 let q = seg.correction(&Riccati, &mut n);

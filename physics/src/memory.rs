@@ -18,6 +18,12 @@ pub struct PathMemory {
     pub x1: f64,
     /// Coefficients of its dense output.
     pub dense: [f64; 5],
+    /// The dense output's last coefficient, once computed: the exponential
+    /// scheme's Hermite interpolant has it from its step, the pair's quartic
+    /// computes its midpoint correction when first read inside (`None`: not
+    /// yet; for a step of the exponential scheme that would read it as the
+    /// pair's quartic).
+    pub interpolant: Option<f64>,
     /// The right-hand side at its end (the first stage of the next step).
     pub f1: f64,
     pub dir: Direction,
@@ -84,6 +90,7 @@ impl PathMemory {
     pub(crate) fn check(&self) -> Result<(), MemoryError> {
         let mut all = vec![self.x0, self.x1, self.f1, self.step];
         all.extend(self.dense);
+        all.extend(self.interpolant);
         check_finite(&all, "the integrator's cached step")?;
         if self.step > 0.0 {
             Ok(())

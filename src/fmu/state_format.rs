@@ -13,7 +13,7 @@
 //! | 4 | CRC-32 of the payload (u32) |
 //! | n | payload |
 //!
-//! The payload, version 2, in order (`f64` IEEE 754 binary64, `u8` codes;
+//! The payload, version 3, in order (`f64` IEEE 754 binary64, `u8` codes;
 //! booleans are 0 or 1, anything else is refused):
 //!
 //! | field | encoding |
@@ -37,7 +37,13 @@
 //! compensator: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
 //! 1 down), saturated (bool), path. actuator: model, tolerance, H, M (f64),
 //! direction, path. path: present (bool); if 1: x0, x1, the 5 dense-output
-//! coefficients, f(x1), next step (f64 each), direction, above the switch (bool).
+//! coefficients (f64 each), the last coefficient (bool present; if 1: f64),
+//! f(x1), next step (f64 each), direction, above the switch (bool).
+//!
+//! Version 3 added the dense output's last coefficient (the exponential
+//! step's Hermite interpolant cannot be recomputed from its ends where a step
+//! ends at the switch); version 2 states, of the build before that step, are
+//! refused.
 //!
 //! A buffer that is truncated, corrupt, of another format version or of
 //! another model interface is refused with a message; every value is checked
@@ -60,7 +66,7 @@ pub struct Snapshot {
 }
 
 const MAGIC: [u8; 8] = *b"JAFMUST\0";
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const GUID_LEN: usize = 38;
 pub const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
 
@@ -131,6 +137,7 @@ impl Writer {
             for x in p.dense {
                 self.f64(x);
             }
+            self.optional_f64(p.interpolant);
             self.f64(p.f1);
             self.f64(p.step);
             self.direction(p.dir);
@@ -215,6 +222,7 @@ impl<'a> Reader<'a> {
             x0,
             x1,
             dense,
+            interpolant: self.optional_f64(what)?,
             f1: self.f64(what)?,
             step: self.f64(what)?,
             dir: self.direction(what)?,
