@@ -20,17 +20,12 @@ impl PathOde for FieldOde<'_> {
         f.num / f.den
     }
     #[inline]
-    fn rhs_on(&self, h: f64, m: f64, above: bool) -> f64 {
-        let f = self.model.fraction_on(h, m, self.dir, Some(above));
-        f.num / f.den
-    }
-    #[inline]
     fn switch(&self, h: f64, m: f64) -> f64 {
         self.model.switch(h, m, self.dir)
     }
     #[inline]
-    fn end_point_on(&self, h: f64, m: f64, above: bool) -> EndPoint {
-        let f = self.model.fraction_on(h, m, self.dir, Some(above));
+    fn end_point(&self, h: f64, m: f64) -> EndPoint {
+        let f = self.model.fraction(h, m, self.dir);
         EndPoint {
             rhs: f.num / f.den,
             switch: f.switch,
@@ -38,8 +33,8 @@ impl PathOde for FieldOde<'_> {
         }
     }
     #[inline]
-    fn linearize(&self, h: f64, m: f64, above: bool) -> Option<Linearized> {
-        let l = self.model.linearization(h, m, self.dir, Some(above))?;
+    fn linearize(&self, h: f64, m: f64) -> Option<Linearized> {
+        let l = self.model.linearization(h, m, self.dir)?;
         Some(Linearized {
             lin: Linear {
                 f: l.f,

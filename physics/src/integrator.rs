@@ -32,40 +32,28 @@ use std::convert::Infallible;
 use std::fmt;
 
 /// The system being integrated.
-///
-/// A step is integrated on the side of the switch it starts on (`above`:
-/// `switch > 0`), that side's branch of `rhs` continued past the switch: so
-/// no kink is ever inside a step, a step that crosses the switch is as
-/// accurate as any up to it, and the switch is located on its interpolant
-/// and stepped to exactly.
 pub trait PathOde {
-    /// `dy/dx` on the point's side of the switch.
+    /// `dy/dx`.
     fn rhs(&self, x: f64, y: f64) -> f64;
-    /// `dy/dx` on the side `above` (its branch continued past the switch).
-    #[inline]
-    fn rhs_on(&self, x: f64, y: f64, _above: bool) -> f64 {
-        self.rhs(x, y)
-    }
     /// The switching function; the branch of `rhs` changes with its sign.
     fn switch(&self, x: f64, y: f64) -> f64;
-    /// The last stage of a step, at its end point: `rhs_on` the side
-    /// `above`, the point's `switch`, and whether the point is flagged
-    /// (reported to the caller when the step is accepted). Together because
-    /// they share work.
+    /// The last stage of a step, at its end point: `rhs`, `switch`, and whether
+    /// the point is flagged (reported to the caller when the step is accepted).
+    /// Together because they share work.
     #[inline]
-    fn end_point_on(&self, x: f64, y: f64, above: bool) -> EndPoint {
+    fn end_point(&self, x: f64, y: f64) -> EndPoint {
         EndPoint {
-            rhs: self.rhs_on(x, y, above),
+            rhs: self.rhs(x, y),
             switch: self.switch(x, y),
             flagged: false,
         }
     }
-    /// `f` on the side `above` with its partial derivatives, the point's
-    /// switch and its flag, where the system has them: it is then stepped by
-    /// the exponential scheme ([`crate::exponential`]), else by the
-    /// Dormand-Prince pair. A system answers for every point or for none.
+    /// `f` with its partial derivatives and the end point's switch and flag,
+    /// where the system has them: it is then stepped by the exponential
+    /// scheme ([`crate::exponential`]), else by the Dormand-Prince pair. A
+    /// system answers for every point or for none.
     #[inline]
-    fn linearize(&self, _x: f64, _y: f64, _above: bool) -> Option<Linearized> {
+    fn linearize(&self, _x: f64, _y: f64) -> Option<Linearized> {
         None
     }
 }
@@ -207,9 +195,10 @@ pub struct Segment {
     f1: f64,
     /// The midpoint correction (or the Hermite interpolant's last
     /// coefficient, from its step), once computed: part of the memory, so a
-    /// restored segment reads as it did (the Hermite's, computed from the
-    /// step's linearizations, could not be recomputed from its ends alone
-    /// where a step ends at the switch, on which side a matter of rounding).
+    /// restored segment reads as it did without recomputing it (the
+    /// Hermite's from the step's linearizations, which its ends alone do not
+    /// give where the step ends at the switch: on which side is a matter of
+    /// rounding).
     q: Option<f64>,
     /// The exponential scheme's `(df/dy, df/dx)` at `(x1, y1)` (with `f1`, the
     /// linearization the next step starts from): kept, not part of the memory
@@ -339,16 +328,6 @@ impl Path {
         Some(seg.at_theta((x - seg.x0) / span, seg.q?))
     }
 
-    /// The integration goes on from the side `above`. A change of side drops
-    /// the kept end linearization, which was of the other side's branch.
-    #[inline]
-    fn set_side(&mut self, above: bool) {
-        if above != self.above {
-            self.above = above;
-            self.seg.end = None;
-        }
-    }
-
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
     /// the `kept` one if it runs that way, else a new stretch (see
     /// [`Path::start`]); returns it with the evaluations that made it.
@@ -440,21 +419,20 @@ impl Trial {
 }
 
 #[inline]
-fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64, above: bool) -> Trial {
-    let k2 = ode.rhs_on(x + C2 * h, y + h * (A21 * k1), above);
-    let k3 = ode.rhs_on(x + C3 * h, y + h * (A31 * k1 + A32 * k2), above);
-    let k4 = ode.rhs_on(x + C4 * h, y + h * (A41 * k1 + A42 * k2 + A43 * k3), above);
-    let k5 = ode.rhs_on(
+fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
+    let k2 = ode.rhs(x + C2 * h, y + h * (A21 * k1));
+    let k3 = ode.rhs(x + C3 * h, y + h * (A31 * k1 + A32 * k2));
+    let k4 = ode.rhs(x + C4 * h, y + h * (A41 * k1 + A42 * k2 + A43 * k3));
+    let k5 = ode.rhs(
         x + C5 * h,
         y + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4),
-        above,
     );
     let x1 = x + h;
     let y6 = y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5);
-    let k6 = ode.rhs_on(x1, y6, above);
+    let k6 = ode.rhs(x1, y6);
     let dy = h * (B1 * k1 + B3 * k3 + B4 * k4 + B5 * k5 + B6 * k6);
     let y1 = y + dy;
-    let end = ode.end_point_on(x1, y1, above);
+    let end = ode.end_point(x1, y1);
     let k7 = end.rhs;
     let err = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
     let r3 = h * k1 - dy;
@@ -486,22 +464,15 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64, above: bool) ->
 
 /// A step of the exponential scheme from `(x, y)`, linearized there.
 #[inline]
-fn exponential_step<O: PathOde>(
-    ode: &O,
-    x: f64,
-    y: f64,
-    at: &Linear,
-    h: f64,
-    above: bool,
-) -> Trial {
-    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs_on(x, y, above), x, y, at, h);
+fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) -> Trial {
+    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs(x, y), x, y, at, h);
     let x1 = x + h;
     // The segment's end as it reads it back (y0 + dy), and its span as a
     // restored segment computes it: so a restored path recomputes q exactly.
     let dy = y1 - y;
     let y1 = y + dy;
-    let end = ode.linearize(x1, y1, above).unwrap_or_else(|| {
-        let e = ode.end_point_on(x1, y1, above);
+    let end = ode.linearize(x1, y1).unwrap_or_else(|| {
+        let e = ode.end_point(x1, y1);
         Linearized {
             lin: Linear {
                 f: e.rhs,
@@ -532,8 +503,7 @@ fn exponential_step<O: PathOde>(
     }
 }
 
-/// A trial step by the system's scheme on the side `above`; returns it with
-/// its evaluations.
+/// A trial step by the system's scheme; returns it with its evaluations.
 #[inline]
 fn trial_step<O: PathOde>(
     ode: &O,
@@ -542,14 +512,13 @@ fn trial_step<O: PathOde>(
     f0: f64,
     at: Option<&Linear>,
     h: f64,
-    above: bool,
 ) -> (Trial, u32) {
     match at {
         Some(at) => (
-            exponential_step(ode, x, y, at, h, above),
+            exponential_step(ode, x, y, at, h),
             EXPONENTIAL_EVALUATIONS_PER_STEP,
         ),
-        None => (dp_step(ode, x, y, f0, h, above), EVALUATIONS_PER_STEP),
+        None => (dp_step(ode, x, y, f0, h), EVALUATIONS_PER_STEP),
     }
 }
 
@@ -727,10 +696,8 @@ pub fn advance<O: PathOde>(
         let f0 = p.seg.f1;
         let at = match p.seg.end {
             Some([dy, dx]) => Some(Linear { f: f0, dy, dx }),
-            // On the side the integration is on: after a located switch the
-            // point is on the switch, and the step goes on beyond it.
             None => {
-                let at = ode.linearize(x, y, p.above).map(|a| a.lin);
+                let at = ode.linearize(x, y).map(|a| a.lin);
                 if at.is_some() {
                     evaluations = evaluations.saturating_add(1);
                 }
@@ -751,13 +718,11 @@ pub fn advance<O: PathOde>(
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });
             }
-            let (mut t, work) = trial_step(ode, x, y, f0, at.as_ref(), h, p.above);
+            let (mut t, work) = trial_step(ode, x, y, f0, at.as_ref(), h);
             evaluations = evaluations.saturating_add(work);
             // A step with the switch inside is cut there, and the step to
-            // the switch is judged with its interpolant below; the switch is
-            // located on this one's, which must then be good inside too. The
-            // pair's is taken as its quartic there (q = 0, see below).
-            let with_interpolant = t.hermite() || !crosses(p.above, t.g1);
+            // the switch is judged with its interpolant below.
+            let with_interpolant = !crosses(p.above, t.g1);
             let err = judge(ode, &mut t, set.atol, with_interpolant, &mut evaluations);
             if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
                 // The next step grows by the end point's estimate only. The
@@ -816,14 +781,14 @@ pub fn advance<O: PathOde>(
             flagged |= trial.flagged;
             p.seg = seg;
             p.step = next_step;
-            p.set_side(g1 > 0.0);
+            p.above = g1 > 0.0;
             idle_flips = 0;
             continue;
         }
         let h_event = theta * h;
         if h_event.abs() > min_step {
             // Step exactly to the event so its kink lies on a step boundary.
-            let (mut to_event, work) = trial_step(ode, x, y, f0, at.as_ref(), h_event, p.above);
+            let (mut to_event, work) = trial_step(ode, x, y, f0, at.as_ref(), h_event);
             evaluations = evaluations.saturating_add(work);
             let err = judge(ode, &mut to_event, set.atol, true, &mut evaluations);
             if !(err <= 1.0 && to_event.seg.y1().is_finite() && to_event.seg.f1.is_finite()) {
@@ -852,7 +817,7 @@ pub fn advance<O: PathOde>(
                 evaluations,
             });
         }
-        p.set_side(!p.above);
+        p.above = !p.above;
         // The target may lie before the event point: the loop head reads it off.
     }
 }
@@ -970,7 +935,7 @@ mod tests {
     fn dense_output_has_fourth_order() {
         // Halving one step divides the midpoint error by ~2^5.
         let err = |h: f64| {
-            let t = dp_step(&Exp, 0.0, 1.0, 1.0, h, true);
+            let t = dp_step(&Exp, 0.0, 1.0, 1.0, h);
             (t.seg.at_theta(0.5, 0.0) - (0.5 * h).exp()).abs()
         };
         let ratio = err(0.2) / err(0.1);
@@ -1015,7 +980,7 @@ mod tests {
         // midpoint and the ends.
         for theta in [0.25, 0.75] {
             let errors = |h: f64| {
-                let t = dp_step(&Riccati, 0.0, 1.0, -1.0, h, true);
+                let t = dp_step(&Riccati, 0.0, 1.0, -1.0, h);
                 let mut seg = t.seg;
                 let mut n = 0;
                 let q = seg.correction(&Riccati, &mut n);

@@ -48,16 +48,12 @@ impl PathOde for MagnetizationOde<'_> {
         reciprocal_of_fraction(&self.model.fraction(h, m, self.dir))
     }
     #[inline]
-    fn rhs_on(&self, m: f64, h: f64, above: bool) -> f64 {
-        reciprocal_of_fraction(&self.model.fraction_on(h, m, self.dir, Some(above)))
-    }
-    #[inline]
     fn switch(&self, m: f64, h: f64) -> f64 {
         self.model.switch(h, m, self.dir)
     }
     #[inline]
-    fn end_point_on(&self, m: f64, h: f64, above: bool) -> EndPoint {
-        let f = self.model.fraction_on(h, m, self.dir, Some(above));
+    fn end_point(&self, m: f64, h: f64) -> EndPoint {
+        let f = self.model.fraction(h, m, self.dir);
         EndPoint {
             rhs: reciprocal_of_fraction(&f),
             switch: f.switch,
@@ -67,8 +63,8 @@ impl PathOde for MagnetizationOde<'_> {
     /// `1/F` with its derivatives `-(dF/dH)/F^2` and `-(dF/dM)/F^2`; where
     /// the cap applies the slope is constant.
     #[inline]
-    fn linearize(&self, m: f64, h: f64, above: bool) -> Option<Linearized> {
-        let l = self.model.linearization(h, m, self.dir, Some(above))?;
+    fn linearize(&self, m: f64, h: f64) -> Option<Linearized> {
+        let l = self.model.linearization(h, m, self.dir)?;
         let lin = if l.f * MAX_INVERSE_SLOPE > 1.0 {
             let inv = 1.0 / l.f;
             let inv2 = inv * inv;

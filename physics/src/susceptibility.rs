@@ -149,21 +149,6 @@ impl Model {
     /// at `POLE_FLOOR*k*d`.
     #[inline]
     pub fn fraction(&self, h: f64, m: f64, dir: Direction) -> SusceptibilityFraction {
-        self.fraction_on(h, m, dir, None)
-    }
-
-    /// [`Model::fraction`] on the branch `irreversible` (dtilde = 1) when
-    /// given, else on the point's (`S > 0`): the branch continued past the
-    /// switch, which is how the integrator steps up to it without a kink
-    /// inside a step. `switch` is the point's `S` either way.
-    #[inline]
-    pub fn fraction_on(
-        &self,
-        h: f64,
-        m: f64,
-        dir: Direction,
-        irreversible: Option<bool>,
-    ) -> SusceptibilityFraction {
         let p = &self.params;
         let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
         let q = self.curve.fraction((h + alpha * m) * (1.0 / a));
@@ -172,7 +157,7 @@ impl Model {
         let sigma = ms / a * q.slope;
         let d2 = d * d;
         let reversible = d2 - c * alpha * sigma;
-        let (irreversible, pinning, pole) = if irreversible.unwrap_or(s > 0.0) {
+        let (irreversible, pinning, pole) = if s > 0.0 {
             let alphat = alpha / (1.0 - c);
             let pinning = k * d - alphat * s;
             let floor = POLE_FLOOR * k * d;
@@ -199,16 +184,8 @@ impl Model {
     /// `F = N/Q`, `N = s/P + c*Man'` (`s/P` only where dtilde = 1),
     /// `Q = 1 - c*alpha*Man'`, `s = delta*(Man - M)`, `P = k - alphat*s`
     /// floored at `POLE_FLOOR*k` (where the floor acts, `P` is constant).
-    /// On the branch `irreversible` (dtilde = 1) when given, else on the
-    /// point's (`s > 0`), as [`Model::fraction_on`].
     #[inline]
-    pub fn linearization(
-        &self,
-        h: f64,
-        m: f64,
-        dir: Direction,
-        irreversible: Option<bool>,
-    ) -> Option<Linearization> {
+    pub fn linearization(&self, h: f64, m: f64, dir: Direction) -> Option<Linearization> {
         let p = &self.params;
         let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
         let (q, curvature) = self.curve.with_curvature((h + alpha * m) * (1.0 / a))?;
@@ -219,7 +196,7 @@ impl Model {
         // Derivatives with respect to He: d/dH = d/dHe, d/dM = alpha d/dHe - (M's own).
         let s = delta * (man - m);
         let (s_h, s_m) = (delta * man1, delta * (alpha * man1 - 1.0));
-        let (irr, irr_h, irr_m, pole) = if irreversible.unwrap_or(s > 0.0) {
+        let (irr, irr_h, irr_m, pole) = if s > 0.0 {
             let alphat = alpha / (1.0 - c);
             let pinning = k - alphat * s;
             let floor = POLE_FLOOR * k;
@@ -292,7 +269,7 @@ mod tests {
                     // Both branches and past the pole, as above.
                     let m = model.anhysteretic(h).0 + j as f64 * 1e4 + 17.0;
                     for dir in [Direction::Up, Direction::Down] {
-                        let l = model.linearization(h, m, dir, None).unwrap();
+                        let l = model.linearization(h, m, dir).unwrap();
                         let t = textbook(&model, h, m, dir);
                         assert!((l.f - t).abs() <= 1e-13 * t.abs(), "{h} {m}: {} {t}", l.f);
                         // Central differences of the textbook formula, away from
@@ -305,7 +282,7 @@ mod tests {
                             - textbook(&model, h, m - em, dir))
                             / (2.0 * em);
                         let near_kink = |x: f64, y: f64| {
-                            let l2 = model.linearization(x, y, dir, None).unwrap();
+                            let l2 = model.linearization(x, y, dir).unwrap();
                             (l2.switch > 0.0) != (l.switch > 0.0) || l2.pole != l.pole
                         };
                         if near_kink(h + eh, m)
@@ -327,7 +304,7 @@ mod tests {
         }
         let curve = Curve::Anisotropic { beta: 1.0, t: 1.0 };
         let model = Model::new(PAPER, curve).unwrap();
-        assert!(model.linearization(1e4, 0.0, Direction::Up, None).is_none());
+        assert!(model.linearization(1e4, 0.0, Direction::Up).is_none());
         // Without anisotropy: the Langevin model's, bit for bit.
         let langevin = Model::new(PAPER, Curve::Langevin).unwrap();
         for curve in [
@@ -336,8 +313,8 @@ mod tests {
         ] {
             let model = Model::new(PAPER, curve).unwrap();
             let (a, b) = (
-                model.linearization(3e4, 1e5, Direction::Up, None),
-                langevin.linearization(3e4, 1e5, Direction::Up, None),
+                model.linearization(3e4, 1e5, Direction::Up),
+                langevin.linearization(3e4, 1e5, Direction::Up),
             );
             assert!(a.is_some() && a == b, "{curve:?}");
         }
