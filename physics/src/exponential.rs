@@ -287,50 +287,49 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_step_has_fifth_order_on_a_nonlinear_problem() {
-        // y' = -y^2 + sin(x) y: no closed form needed, compare with many
-        // small steps; the local error falls as h^6.
-        let f = |x: f64, y: f64| -y * y + x.sin() * y;
-        let lin = |x: f64, y: f64| Linear {
-            f: f(x, y),
+    /// y' = -y^2 + sin(x) y (no closed form needed) with its linearization.
+    fn nonlinear(x: f64, y: f64) -> f64 {
+        -y * y + x.sin() * y
+    }
+
+    fn nonlinear_at(x: f64, y: f64) -> Linear {
+        Linear {
+            f: nonlinear(x, y),
             dy: -2.0 * y + x.sin(),
             dx: x.cos() * y,
+        }
+    }
+
+    /// `nonlinear` from (0, 1) to `h` in 2000 small steps: the reference.
+    fn nonlinear_fine(h: f64) -> f64 {
+        let (mut x, mut y) = (0.0, 1.0);
+        let n = 2000;
+        for _ in 0..n {
+            y = exprb54s4(nonlinear, x, y, &nonlinear_at(x, y), h / n as f64).y1;
+            x += h / n as f64;
+        }
+        y
+    }
+
+    #[test]
+    fn the_step_has_fifth_order_on_a_nonlinear_problem() {
+        // The local error falls as h^6.
+        let local = |h: f64| {
+            (exprb54s4(nonlinear, 0.0, 1.0, &nonlinear_at(0.0, 1.0), h).y1 - nonlinear_fine(h))
+                .abs()
         };
-        let fine = |h: f64| {
-            let (mut x, mut y) = (0.0, 1.0);
-            let n = 2000;
-            for _ in 0..n {
-                y = exprb54s4(f, x, y, &lin(x, y), h / n as f64).y1;
-                x += h / n as f64;
-            }
-            y
-        };
-        let local = |h: f64| (exprb54s4(f, 0.0, 1.0, &lin(0.0, 1.0), h).y1 - fine(h)).abs();
         let ratio = local(0.2) / local(0.1);
         assert!((45.0..90.0).contains(&ratio), "{ratio}");
     }
 
     #[test]
     fn the_midpoint_output_has_fourth_order_on_a_nonlinear_problem() {
-        // As above; the midpoint's local error falls as h^5, and it is an
-        // independent value: not the Hermite interpolant's at the midpoint.
-        let f = |x: f64, y: f64| -y * y + x.sin() * y;
-        let lin = |x: f64, y: f64| Linear {
-            f: f(x, y),
-            dy: -2.0 * y + x.sin(),
-            dx: x.cos() * y,
+        // The midpoint's local error falls as h^5, and it is an independent
+        // value: not the Hermite interpolant's at the midpoint.
+        let local = |h: f64| {
+            let mid = exprb54s4(nonlinear, 0.0, 1.0, &nonlinear_at(0.0, 1.0), h).mid;
+            (mid - nonlinear_fine(0.5 * h)).abs()
         };
-        let fine = |h: f64| {
-            let (mut x, mut y) = (0.0, 1.0);
-            let n = 2000;
-            for _ in 0..n {
-                y = exprb54s4(f, x, y, &lin(x, y), h / n as f64).y1;
-                x += h / n as f64;
-            }
-            y
-        };
-        let local = |h: f64| (exprb54s4(f, 0.0, 1.0, &lin(0.0, 1.0), h).mid - fine(0.5 * h)).abs();
         // Halving the step: 27.8 and 29.8 here, tending to 32.
         for h in [0.1, 0.05] {
             let ratio = local(h) / local(0.5 * h);
