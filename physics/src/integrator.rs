@@ -250,18 +250,29 @@ impl Segment {
         q
     }
 
-    /// Dense output at `x` (which should lie in `[x0, x1]`).
+    /// Dense output at `x` (which should lie in `[x0, x1]`) if the interpolant
+    /// is complete (`q` computed, or not needed there).
     #[inline]
-    fn value<O: PathOde>(&mut self, ode: &O, x: f64, evaluations: &mut u32) -> f64 {
+    fn read(&self, x: f64) -> Option<f64> {
         if x == self.x1 {
-            return self.y1();
+            return Some(self.y1());
         }
         let span = self.x1 - self.x0;
         if span == 0.0 {
-            return self.r[0];
+            return Some(self.r[0]);
+        }
+        Some(self.at_theta((x - self.x0) / span, self.q?))
+    }
+
+    /// Dense output at `x` (which should lie in `[x0, x1]`), computing the
+    /// midpoint correction first if it is not yet.
+    #[inline]
+    fn value<O: PathOde>(&mut self, ode: &O, x: f64, evaluations: &mut u32) -> f64 {
+        if let Some(y) = self.read(x) {
+            return y;
         }
         let q = self.correction(ode, evaluations);
-        self.at_theta((x - self.x0) / span, q)
+        self.at_theta((x - self.x0) / (self.x1 - self.x0), q)
     }
 }
 
@@ -314,18 +325,10 @@ impl Path {
     /// sampling). `None` when the move needs [`advance`].
     #[inline]
     pub fn read_inside(&self, dir: Direction, x: f64) -> Option<f64> {
-        let seg = &self.seg;
-        if self.dir != dir || dir.sign() * (x - seg.x1) > 0.0 {
+        if self.dir != dir || dir.sign() * (x - self.seg.x1) > 0.0 {
             return None;
         }
-        if x == seg.x1 {
-            return Some(seg.y1());
-        }
-        let span = seg.x1 - seg.x0;
-        if span == 0.0 {
-            return Some(seg.r[0]);
-        }
-        Some(seg.at_theta((x - seg.x0) / span, seg.q?))
+        self.seg.read(x)
     }
 
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
@@ -392,13 +395,10 @@ pub struct Settings {
 struct Trial {
     seg: Segment,
     err: f64,
-    /// The exponential scheme's estimate of its interpolant's error inside
-    /// the step: how far the Hermite interpolant's midpoint is from the
-    /// scheme's own midpoint output (order 4, like the end's estimate), where
-    /// the interpolant's leading error term, `theta^3 (1-theta)^3`, peaks.
-    interior: f64,
-    /// The same for the line through the step's ends (see [`judge`]).
-    interior_line: f64,
+    /// The exponential scheme's own midpoint output (order 4, like the end's
+    /// estimate), against which [`judge`] measures its interpolant where the
+    /// interpolant's leading error term, `theta^3 (1-theta)^3`, peaks.
+    mid: f64,
     /// `|h*df/dy| > STIFF_LIMIT`: the midpoint correction, which evaluates
     /// `f` on the interpolant, is then dominated by the interpolant's error
     /// times that factor, not by its shape.
@@ -448,8 +448,7 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
             end: None,
         },
         err: err.abs(),
-        interior: 0.0,
-        interior_line: 0.0,
+        mid: 0.0,
         // h*df/dy from the two stages at the end point (Hairer's stiffness
         // test for this pair): past 3.25 the step is limited by stability.
         // Only where the two stages differ by more than rounding: else the
@@ -493,8 +492,7 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) ->
         end: Some([end.lin.dy, end.lin.dx]),
     };
     Trial {
-        interior: (seg.at_theta(0.5, q) - mid).abs(),
-        interior_line: (seg.r[0] + 0.5 * seg.r[1] - mid).abs(),
+        mid,
         seg,
         err,
         stiff: false,
@@ -578,7 +576,7 @@ fn inverse_fifth_root(x: f64) -> f64 {
 /// correction would measure the stiffness (f evaluated off the solution), not
 /// the interpolant: there the quartic is read and the end point decides. The
 /// exponential scheme's Hermite interpolant: its distance from the scheme's
-/// midpoint output ([`Trial::interior`], no evaluation).
+/// midpoint output ([`Trial::mid`], no evaluation).
 fn judge<O: PathOde>(
     ode: &O,
     t: &mut Trial,
@@ -598,14 +596,19 @@ fn judge<O: PathOde>(
         // slopes are the rounding noise of Man - M: the quintic's curvatures,
         // h^2 (df/dx + df/dy f), would bend it by far more than the tolerance
         // on the long steps there (h df/dy ~ -1e6).
-        if (t.seg.y1() - t.seg.r[0]).abs() <= atol && t.interior_line < t.interior {
-            t.seg.r[2] = 0.0;
-            t.seg.r[3] = 0.0;
-            t.seg.r[4] = 0.0;
-            t.seg.q = Some(0.0);
-            t.interior = t.interior_line;
+        let seg = &mut t.seg;
+        let mut interior = (seg.at_theta(0.5, seg.q.unwrap_or(0.0)) - t.mid).abs();
+        if (seg.y1() - seg.r[0]).abs() <= atol {
+            let line = (seg.r[0] + 0.5 * seg.r[1] - t.mid).abs();
+            if line < interior {
+                seg.r[2] = 0.0;
+                seg.r[3] = 0.0;
+                seg.r[4] = 0.0;
+                seg.q = Some(0.0);
+                interior = line;
+            }
         }
-        err.max(t.interior / atol)
+        err.max(interior / atol)
     } else if t.stiff {
         t.seg.q = Some(0.0);
         err
