@@ -1,7 +1,7 @@
 //! The actuator model N: applied field H -> magnetization M.
 
 use super::exponential::Linear;
-use super::integrator::{self, EndPoint, Linearized, Path, PathError, PathOde, Settings};
+use super::integrator::{self, Branch, EndPoint, Linearized, Path, PathError, PathOde, Settings};
 use super::memory::{check_finite, check_tolerance, ForwardMemory, MemoryError};
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
@@ -16,7 +16,13 @@ pub(crate) struct FieldOde<'a> {
 impl PathOde for FieldOde<'_> {
     #[inline]
     fn rhs(&self, h: f64, m: f64) -> f64 {
-        let f = self.model.fraction(h, m, self.dir);
+        self.rhs_on(h, m, Branch::Own)
+    }
+    #[inline]
+    fn rhs_on(&self, h: f64, m: f64, branch: Branch) -> f64 {
+        let f = self
+            .model
+            .fraction_on(h, m, self.dir, branch.irreversible());
         f.num / f.den
     }
     #[inline]
@@ -24,8 +30,10 @@ impl PathOde for FieldOde<'_> {
         self.model.switch(h, m, self.dir)
     }
     #[inline]
-    fn end_point(&self, h: f64, m: f64) -> EndPoint {
-        let f = self.model.fraction(h, m, self.dir);
+    fn end_point(&self, h: f64, m: f64, branch: Branch) -> EndPoint {
+        let f = self
+            .model
+            .fraction_on(h, m, self.dir, branch.irreversible());
         EndPoint {
             rhs: f.num / f.den,
             switch: f.switch,
@@ -33,8 +41,10 @@ impl PathOde for FieldOde<'_> {
         }
     }
     #[inline]
-    fn linearize(&self, h: f64, m: f64) -> Option<Linearized> {
-        let l = self.model.linearization(h, m, self.dir)?;
+    fn linearize(&self, h: f64, m: f64, branch: Branch) -> Option<Linearized> {
+        let l = self
+            .model
+            .linearization_on(h, m, self.dir, branch.irreversible())?;
         Some(Linearized {
             lin: Linear {
                 f: l.f,

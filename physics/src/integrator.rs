@@ -31,29 +31,57 @@ use serde::{Deserialize, Serialize};
 use std::convert::Infallible;
 use std::fmt;
 
+/// The branch of a right-hand side with a switch that an evaluation takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Branch {
+    /// The point's own (by the sign of the switch there): the solution's.
+    Own,
+    /// The branch of the side `switch > 0` (`true`) or the other, continued
+    /// past the switch: smooth across it, so a step on it has no kink inside
+    /// and locates the switch on its interpolant (see [`advance`]).
+    Side(bool),
+}
+
+impl Branch {
+    /// As the model takes it: `Some(above)` for a side, `None` for the
+    /// point's own.
+    #[inline]
+    pub fn irreversible(self) -> Option<bool> {
+        match self {
+            Branch::Own => None,
+            Branch::Side(above) => Some(above),
+        }
+    }
+}
+
 /// The system being integrated.
 pub trait PathOde {
-    /// `dy/dx`.
+    /// `dy/dx` (on the point's own branch).
     fn rhs(&self, x: f64, y: f64) -> f64;
+    /// `dy/dx` on `branch`; a system without a switch has one branch.
+    #[inline]
+    fn rhs_on(&self, x: f64, y: f64, _branch: Branch) -> f64 {
+        self.rhs(x, y)
+    }
     /// The switching function; the branch of `rhs` changes with its sign.
     fn switch(&self, x: f64, y: f64) -> f64;
-    /// The last stage of a step, at its end point: `rhs`, `switch`, and whether
-    /// the point is flagged (reported to the caller when the step is accepted).
-    /// Together because they share work.
+    /// The last stage of a step, at its end point: `rhs_on` `branch`, the
+    /// point's `switch`, and whether the point is flagged (reported to the
+    /// caller when the step is accepted). Together because they share work.
     #[inline]
-    fn end_point(&self, x: f64, y: f64) -> EndPoint {
+    fn end_point(&self, x: f64, y: f64, branch: Branch) -> EndPoint {
         EndPoint {
-            rhs: self.rhs(x, y),
+            rhs: self.rhs_on(x, y, branch),
             switch: self.switch(x, y),
             flagged: false,
         }
     }
-    /// `f` with its partial derivatives and the end point's switch and flag,
-    /// where the system has them: it is then stepped by the exponential
-    /// scheme ([`crate::exponential`]), else by the Dormand-Prince pair. A
-    /// system answers for every point or for none.
+    /// `f` on `branch` with its partial derivatives, the point's switch and
+    /// its flag, where the system has them: it is then stepped by the
+    /// exponential scheme ([`crate::exponential`]), else by the
+    /// Dormand-Prince pair. A system answers for every point or for none.
     #[inline]
-    fn linearize(&self, _x: f64, _y: f64) -> Option<Linearized> {
+    fn linearize(&self, _x: f64, _y: f64, _branch: Branch) -> Option<Linearized> {
         None
     }
 }
@@ -419,20 +447,21 @@ impl Trial {
 }
 
 #[inline]
-fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
-    let k2 = ode.rhs(x + C2 * h, y + h * (A21 * k1));
-    let k3 = ode.rhs(x + C3 * h, y + h * (A31 * k1 + A32 * k2));
-    let k4 = ode.rhs(x + C4 * h, y + h * (A41 * k1 + A42 * k2 + A43 * k3));
-    let k5 = ode.rhs(
+fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64, branch: Branch) -> Trial {
+    let f = |x, y| ode.rhs_on(x, y, branch);
+    let k2 = f(x + C2 * h, y + h * (A21 * k1));
+    let k3 = f(x + C3 * h, y + h * (A31 * k1 + A32 * k2));
+    let k4 = f(x + C4 * h, y + h * (A41 * k1 + A42 * k2 + A43 * k3));
+    let k5 = f(
         x + C5 * h,
         y + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4),
     );
     let x1 = x + h;
     let y6 = y + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5);
-    let k6 = ode.rhs(x1, y6);
+    let k6 = f(x1, y6);
     let dy = h * (B1 * k1 + B3 * k3 + B4 * k4 + B5 * k5 + B6 * k6);
     let y1 = y + dy;
-    let end = ode.end_point(x1, y1);
+    let end = ode.end_point(x1, y1, branch);
     let k7 = end.rhs;
     let err = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
     let r3 = h * k1 - dy;
@@ -463,15 +492,22 @@ fn dp_step<O: PathOde>(ode: &O, x: f64, y: f64, k1: f64, h: f64) -> Trial {
 
 /// A step of the exponential scheme from `(x, y)`, linearized there.
 #[inline]
-fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) -> Trial {
-    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs(x, y), x, y, at, h);
+fn exponential_step<O: PathOde>(
+    ode: &O,
+    x: f64,
+    y: f64,
+    at: &Linear,
+    h: f64,
+    branch: Branch,
+) -> Trial {
+    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs_on(x, y, branch), x, y, at, h);
     let x1 = x + h;
     // The segment's end as it reads it back (y0 + dy), and its span as a
     // restored segment computes it: so a restored path recomputes q exactly.
     let dy = y1 - y;
     let y1 = y + dy;
-    let end = ode.linearize(x1, y1).unwrap_or_else(|| {
-        let e = ode.end_point(x1, y1);
+    let end = ode.linearize(x1, y1, branch).unwrap_or_else(|| {
+        let e = ode.end_point(x1, y1, branch);
         Linearized {
             lin: Linear {
                 f: e.rhs,
@@ -501,22 +537,22 @@ fn exponential_step<O: PathOde>(ode: &O, x: f64, y: f64, at: &Linear, h: f64) ->
     }
 }
 
-/// A trial step by the system's scheme; returns it with its evaluations.
+/// A trial step by the system's scheme on `branch`; returns it with its
+/// evaluations.
 #[inline]
 fn trial_step<O: PathOde>(
     ode: &O,
-    x: f64,
-    y: f64,
-    f0: f64,
+    (x, y, f0): (f64, f64, f64),
     at: Option<&Linear>,
     h: f64,
+    branch: Branch,
 ) -> (Trial, u32) {
     match at {
         Some(at) => (
-            exponential_step(ode, x, y, at, h),
+            exponential_step(ode, x, y, at, h, branch),
             EXPONENTIAL_EVALUATIONS_PER_STEP,
         ),
-        None => (dp_step(ode, x, y, f0, h), EVALUATIONS_PER_STEP),
+        None => (dp_step(ode, x, y, f0, h, branch), EVALUATIONS_PER_STEP),
     }
 }
 
@@ -628,6 +664,28 @@ fn shrink_factor(err: f64) -> f64 {
     }
 }
 
+/// A trial with relative error `err` is accepted.
+#[inline]
+fn passes(t: &Trial, err: f64) -> bool {
+    err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite()
+}
+
+/// How much the step after an accepted trial grows: by the end point's
+/// estimate only. The interpolant's estimate is a difference of two close
+/// values (the pair's: f at a rounded midpoint, times h*df/dy), so its last
+/// bits follow the platform's libm; in the step size they would make every
+/// later step (and the results, below the tolerance) differ between
+/// platforms.
+#[inline]
+fn growth(t: &Trial, atol: f64) -> f64 {
+    let end_err = t.err / atol;
+    if end_err == 0.0 {
+        5.0
+    } else {
+        (0.9 * inverse_fifth_root(end_err)).clamp(0.2, 5.0)
+    }
+}
+
 /// The step ends on the other side of the switch than it started.
 #[inline]
 fn crosses(above: bool, g1: f64) -> bool {
@@ -656,6 +714,25 @@ fn locate_switch<O: PathOde>(
         g0,
         g1,
     )
+}
+
+/// The end of `seg`, a step to a located switch, is at the switch within the
+/// tolerance: on the far side of it from `above`, or `y` moved by `atol`
+/// either way is. Closer than that the side is a matter of the step's
+/// error (where the motion slides along the switch, of its rounding), and
+/// the integration goes on from the far side.
+fn at_switch<O: PathOde>(
+    ode: &O,
+    seg: &Segment,
+    atol: f64,
+    above: bool,
+    evaluations: &mut u32,
+) -> bool {
+    let (x, y) = (seg.x1, seg.y1());
+    [0.0, -atol, atol].into_iter().any(|dy| {
+        *evaluations = evaluations.saturating_add(1);
+        (ode.switch(x, y + dy) > 0.0) != above
+    })
 }
 
 /// Integrates from the end of `p.seg` until `target` is covered, returning
@@ -697,16 +774,37 @@ pub fn advance<O: PathOde>(
         let x = p.seg.x1;
         let y = p.seg.y1();
         let f0 = p.seg.f1;
-        let at = match p.seg.end {
-            Some([dy, dx]) => Some(Linear { f: f0, dy, dx }),
-            None => {
-                let at = ode.linearize(x, y).map(|a| a.lin);
-                if at.is_some() {
+        // The branch the step is made on: the point's own, except where the
+        // point's side is not the integration's (at a located switch, where
+        // it is a matter of rounding): there the step starts into the side
+        // the integration went on to, on its branch, so that its
+        // linearization and its stages agree (a linearization of one branch
+        // with stages on the other is an explicit scheme on a stiff problem).
+        // `own` is then the point's own linearization, for a step that slides
+        // along the switch (below).
+        let mut own = None;
+        let (mut at, mut branch) = match p.seg.end {
+            Some([dy, dx]) => (Some(Linear { f: f0, dy, dx }), Branch::Own),
+            None => match ode.linearize(x, y, Branch::Own) {
+                Some(point) if (point.switch > 0.0) == p.above => {
                     evaluations = evaluations.saturating_add(1);
+                    (Some(point.lin), Branch::Own)
                 }
-                at
-            }
+                Some(point) => {
+                    evaluations = evaluations.saturating_add(2);
+                    own = Some(point.lin);
+                    let side = Branch::Side(p.above);
+                    (ode.linearize(x, y, side).map(|a| a.lin), side)
+                }
+                None => (None, Branch::Own),
+            },
         };
+        // The switch handling below that evaluates a side's branch (the
+        // probe, the step to the switch on its side's, the check that it was
+        // reached) is the exponential scheme's; the pair's steps are on each
+        // point's branch (on a side's branch they cost the fitter's
+        // optimizer its patience on the anisotropic curve: ~2x the time).
+        let linearized = at.is_some();
         // Far out (deep saturation) steps may grow with the distance from the
         // origin, so that any finite target is reached in O(log) steps. A
         // quarter of it: longer steps there cross the pinning switch too often
@@ -717,30 +815,54 @@ pub fn advance<O: PathOde>(
         // (a reversal beyond ~4e14 A/m) is below what the position resolves:
         // start from the smallest step it does.
         let mut h = s * p.step.max(4.0 * min_step).min(max_step);
-        let (trial, grow) = loop {
+        let from = (x, y, f0);
+        let (trial, grow, probe) = loop {
             if h.abs() < min_step {
                 return Err(PathError::StepUnderflow { at: x });
             }
-            let (mut t, work) = trial_step(ode, x, y, f0, at.as_ref(), h);
+            let (mut t, work) = trial_step(ode, from, at.as_ref(), h, branch);
             evaluations = evaluations.saturating_add(work);
             // A step with the switch inside is cut there, and the step to
             // the switch is judged with its interpolant below.
-            let with_interpolant = !crosses(p.above, t.g1);
-            let err = judge(ode, &mut t, set.atol, with_interpolant, &mut evaluations);
-            if err <= 1.0 && t.seg.y1().is_finite() && t.seg.f1.is_finite() {
-                // The next step grows by the end point's estimate only. The
-                // interpolant's estimate is a difference of two close values
-                // (the pair's: f at a rounded midpoint, times h*df/dy), so
-                // its last bits follow the platform's libm;
-                // in the step size they would make every later step (and the
-                // results, below the tolerance) differ between platforms.
-                let end_err = t.err / set.atol;
-                let grow = if end_err == 0.0 {
-                    5.0
-                } else {
-                    (0.9 * inverse_fifth_root(end_err)).clamp(0.2, 5.0)
-                };
-                break (t, grow);
+            let crossing = crosses(p.above, t.g1);
+            if crossing && branch != Branch::Own {
+                // The side's branch leads straight back across the switch:
+                // the motion slides along it, which the points' own branches
+                // follow (crossing it to rounding inside the step) and no one
+                // side's does. The step is made on them.
+                branch = Branch::Own;
+                at = own;
+                continue;
+            }
+            let err = judge(ode, &mut t, set.atol, !crossing, &mut evaluations);
+            if passes(&t, err) {
+                let grow = growth(&t, set.atol);
+                break (t, grow, false);
+            }
+            if crossing && idle_flips == 0 && own.is_none() && linearized {
+                // Rejected across the switch, most often by the kink inside
+                // (the error of a kink falls as h^2, not h^5, so shrinking
+                // by the controller's rule takes many trials to step over
+                // it): redone on the starting side's branch, smooth across
+                // the switch, the step locates it on its interpolant. That
+                // probe is never taken as the solution, only the step to the
+                // switch below (on the same branch, which is the solution's
+                // up to the switch). Not where the motion slides (above):
+                // the switch is at its start there.
+                let (mut probe, work) =
+                    trial_step(ode, from, at.as_ref(), h, Branch::Side(p.above));
+                evaluations = evaluations.saturating_add(work);
+                let inside = probe.hermite();
+                let probe_err = judge(ode, &mut probe, set.atol, inside, &mut evaluations);
+                if crosses(p.above, probe.g1) {
+                    if passes(&probe, probe_err) {
+                        let grow = growth(&probe, set.atol);
+                        break (probe, grow, true);
+                    }
+                    // Too long even without the kink: its own error sizes it.
+                    h *= shrink_factor(probe_err);
+                    continue;
+                }
             }
             h *= shrink_factor(err);
         };
@@ -773,7 +895,14 @@ pub fn advance<O: PathOde>(
             (Some(a), Some(b)) => Some(if b <= a { (b, true) } else { (a, false) }),
         };
         let Some((theta, is_limit)) = event else {
+            debug_assert!(!probe, "a probe crosses the switch");
             p.seg = seg;
+            if (g1 > 0.0) != p.above {
+                // On the switch to the last bit (g1 = 0): the next step
+                // starts as after a located switch, whose linearization is
+                // not kept (and a restored path's is not either).
+                p.seg.end = None;
+            }
             p.step = next_step;
             flagged |= trial.flagged;
             idle_flips = 0;
@@ -781,6 +910,7 @@ pub fn advance<O: PathOde>(
         };
         if idle_flips >= 2 && !is_limit {
             // Rounding dither around g = 0: take the step, trust its end sign.
+            debug_assert!(!probe, "no probe after an idle flip");
             flagged |= trial.flagged;
             p.seg = seg;
             p.step = next_step;
@@ -790,11 +920,20 @@ pub fn advance<O: PathOde>(
         }
         let h_event = theta * h;
         if h_event.abs() > min_step {
-            // Step exactly to the event so its kink lies on a step boundary.
-            let (mut to_event, work) = trial_step(ode, x, y, f0, at.as_ref(), h_event);
+            // Step exactly to the event so its kink lies on a step boundary,
+            // on the branch of the side it starts on: its end, on the switch,
+            // is then linearized on the branch the step was made on (the
+            // Hermite interpolant is made with it; the other side's
+            // curvature would bend it).
+            let to_side = if linearized && own.is_none() {
+                Branch::Side(p.above)
+            } else {
+                branch
+            };
+            let (mut to_event, work) = trial_step(ode, from, at.as_ref(), h_event, to_side);
             evaluations = evaluations.saturating_add(work);
             let err = judge(ode, &mut to_event, set.atol, true, &mut evaluations);
-            if !(err <= 1.0 && to_event.seg.y1().is_finite() && to_event.seg.f1.is_finite()) {
+            if !passes(&to_event, err) {
                 // The step to the switch is judged like any other: it fails
                 // where the switch was located on a poor interpolant and its
                 // kink is inside, or where the far side is stiff and its
@@ -807,6 +946,17 @@ pub fn advance<O: PathOde>(
             flagged |= to_event.flagged;
             p.seg = to_event.seg;
             idle_flips = 0;
+            if linearized
+                && !is_limit
+                && !at_switch(ode, &to_event.seg, set.atol, p.above, &mut evaluations)
+            {
+                // Short of the switch by more than the tolerance (located on
+                // an interpolant with the kink inside): still on this side,
+                // which the integration goes on from; the next step finds the
+                // switch again, closer.
+                p.step = next_step;
+                continue;
+            }
         } else {
             idle_flips += 1;
         }
@@ -821,6 +971,9 @@ pub fn advance<O: PathOde>(
             });
         }
         p.above = !p.above;
+        // The step to the switch ended on the branch it was made on: the
+        // next starts from a linearization on the new side's.
+        p.seg.end = None;
         // The target may lie before the event point: the loop head reads it off.
     }
 }
@@ -938,7 +1091,7 @@ mod tests {
     fn dense_output_has_fourth_order() {
         // Halving one step divides the midpoint error by ~2^5.
         let err = |h: f64| {
-            let t = dp_step(&Exp, 0.0, 1.0, 1.0, h);
+            let t = dp_step(&Exp, 0.0, 1.0, 1.0, h, Branch::Own);
             (t.seg.at_theta(0.5, 0.0) - (0.5 * h).exp()).abs()
         };
         let ratio = err(0.2) / err(0.1);
@@ -983,7 +1136,7 @@ mod tests {
         // midpoint and the ends.
         for theta in [0.25, 0.75] {
             let errors = |h: f64| {
-                let t = dp_step(&Riccati, 0.0, 1.0, -1.0, h);
+                let t = dp_step(&Riccati, 0.0, 1.0, -1.0, h, Branch::Own);
                 let mut seg = t.seg;
                 let mut n = 0;
                 let q = seg.correction(&Riccati, &mut n);
@@ -1016,6 +1169,66 @@ mod tests {
         let a = advance(&Kink, &mut p, 3.0, &settings(1e-12)).unwrap();
         assert!((a.y - 4.0).abs() < 1e-11, "{}", a.y - 4.0);
         assert!(p.above);
+    }
+
+    /// [`Kink`] with its linearization, for the exponential scheme, and
+    /// (`branches`) each side's branch continued past the switch: above,
+    /// `2(x - 1)` (negative below x = 1); below, 0.
+    struct LinearizedKink {
+        branches: bool,
+    }
+    impl LinearizedKink {
+        fn above(&self, x: f64, branch: Branch) -> bool {
+            match branch {
+                Branch::Side(above) if self.branches => above,
+                _ => x > 1.0,
+            }
+        }
+    }
+    impl PathOde for LinearizedKink {
+        fn rhs(&self, x: f64, y: f64) -> f64 {
+            self.rhs_on(x, y, Branch::Own)
+        }
+        fn rhs_on(&self, x: f64, _y: f64, branch: Branch) -> f64 {
+            if self.above(x, branch) {
+                2.0 * (x - 1.0)
+            } else {
+                0.0
+            }
+        }
+        fn switch(&self, x: f64, _y: f64) -> f64 {
+            x - 1.0
+        }
+        fn linearize(&self, x: f64, y: f64, branch: Branch) -> Option<Linearized> {
+            Some(Linearized {
+                lin: Linear {
+                    f: self.rhs_on(x, y, branch),
+                    dy: 0.0,
+                    dx: if self.above(x, branch) { 2.0 } else { 0.0 },
+                },
+                switch: self.switch(x, y),
+                flagged: false,
+            })
+        }
+    }
+
+    #[test]
+    fn a_switch_is_located_on_its_sides_branch() {
+        // The first step across x = 1 is rejected by its kink; redone on the
+        // branch it started on (smooth across the switch), it locates the
+        // switch at once, where without the branches the step shrinks
+        // towards it over many trials.
+        let mut work = [0; 2];
+        for (branches, work) in [false, true].into_iter().zip(&mut work) {
+            let ode = LinearizedKink { branches };
+            let mut p = Path::start(&ode, 0.0, 0.0, Direction::Up, 0.7);
+            let a = advance(&ode, &mut p, 3.0, &settings(1e-12)).unwrap();
+            assert!((a.y - 4.0).abs() < 1e-11, "{branches}: {}", a.y - 4.0);
+            assert!(p.above);
+            *work = a.evaluations;
+        }
+        println!("evaluations without the branches, with: {work:?}");
+        assert!(work[1] * 2 < work[0], "{work:?}");
     }
 
     #[test]

@@ -5,7 +5,7 @@
 
 use super::exponential::Linear;
 use super::forward::Forward;
-use super::integrator::{self, EndPoint, Linearized, Path, PathError, PathOde, Settings};
+use super::integrator::{self, Branch, EndPoint, Linearized, Path, PathError, PathOde, Settings};
 use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
 use super::params::{ParamError, ParamName};
 use super::roots;
@@ -45,15 +45,24 @@ struct MagnetizationOde<'a> {
 impl PathOde for MagnetizationOde<'_> {
     #[inline]
     fn rhs(&self, m: f64, h: f64) -> f64 {
-        reciprocal_of_fraction(&self.model.fraction(h, m, self.dir))
+        self.rhs_on(m, h, Branch::Own)
+    }
+    #[inline]
+    fn rhs_on(&self, m: f64, h: f64, branch: Branch) -> f64 {
+        let f = self
+            .model
+            .fraction_on(h, m, self.dir, branch.irreversible());
+        reciprocal_of_fraction(&f)
     }
     #[inline]
     fn switch(&self, m: f64, h: f64) -> f64 {
         self.model.switch(h, m, self.dir)
     }
     #[inline]
-    fn end_point(&self, m: f64, h: f64) -> EndPoint {
-        let f = self.model.fraction(h, m, self.dir);
+    fn end_point(&self, m: f64, h: f64, branch: Branch) -> EndPoint {
+        let f = self
+            .model
+            .fraction_on(h, m, self.dir, branch.irreversible());
         EndPoint {
             rhs: reciprocal_of_fraction(&f),
             switch: f.switch,
@@ -63,8 +72,10 @@ impl PathOde for MagnetizationOde<'_> {
     /// `1/F` with its derivatives `-(dF/dH)/F^2` and `-(dF/dM)/F^2`; where
     /// the cap applies the slope is constant.
     #[inline]
-    fn linearize(&self, m: f64, h: f64) -> Option<Linearized> {
-        let l = self.model.linearization(h, m, self.dir)?;
+    fn linearize(&self, m: f64, h: f64, branch: Branch) -> Option<Linearized> {
+        let l = self
+            .model
+            .linearization_on(h, m, self.dir, branch.irreversible())?;
         let lin = if l.f * MAX_INVERSE_SLOPE > 1.0 {
             let inv = 1.0 / l.f;
             let inv2 = inv * inv;

@@ -149,6 +149,21 @@ impl Model {
     /// at `POLE_FLOOR*k*d`.
     #[inline]
     pub fn fraction(&self, h: f64, m: f64, dir: Direction) -> SusceptibilityFraction {
+        self.fraction_on(h, m, dir, None)
+    }
+
+    /// [`Model::fraction`] on the branch `irreversible` (dtilde = 1 if true)
+    /// when given, else on the point's own (`S > 0`): a branch continued past
+    /// the switch, on which the integrator locates a switch without a kink
+    /// inside the step it locates it on. `switch` is the point's `S` either way.
+    #[inline]
+    pub fn fraction_on(
+        &self,
+        h: f64,
+        m: f64,
+        dir: Direction,
+        irreversible: Option<bool>,
+    ) -> SusceptibilityFraction {
         let p = &self.params;
         let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
         let q = self.curve.fraction((h + alpha * m) * (1.0 / a));
@@ -157,7 +172,7 @@ impl Model {
         let sigma = ms / a * q.slope;
         let d2 = d * d;
         let reversible = d2 - c * alpha * sigma;
-        let (irreversible, pinning, pole) = if s > 0.0 {
+        let (irreversible, pinning, pole) = if irreversible.unwrap_or(s > 0.0) {
             let alphat = alpha / (1.0 - c);
             let pinning = k * d - alphat * s;
             let floor = POLE_FLOOR * k * d;
@@ -186,6 +201,19 @@ impl Model {
     /// floored at `POLE_FLOOR*k` (where the floor acts, `P` is constant).
     #[inline]
     pub fn linearization(&self, h: f64, m: f64, dir: Direction) -> Option<Linearization> {
+        self.linearization_on(h, m, dir, None)
+    }
+
+    /// [`Model::linearization`] on the branch `irreversible` when given, as
+    /// [`Model::fraction_on`].
+    #[inline]
+    pub fn linearization_on(
+        &self,
+        h: f64,
+        m: f64,
+        dir: Direction,
+        irreversible: Option<bool>,
+    ) -> Option<Linearization> {
         let p = &self.params;
         let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
         let (q, curvature) = self.curve.with_curvature((h + alpha * m) * (1.0 / a))?;
@@ -196,7 +224,7 @@ impl Model {
         // Derivatives with respect to He: d/dH = d/dHe, d/dM = alpha d/dHe - (M's own).
         let s = delta * (man - m);
         let (s_h, s_m) = (delta * man1, delta * (alpha * man1 - 1.0));
-        let (irr, irr_h, irr_m, pole) = if s > 0.0 {
+        let (irr, irr_h, irr_m, pole) = if irreversible.unwrap_or(s > 0.0) {
             let alphat = alpha / (1.0 - c);
             let pinning = k - alphat * s;
             let floor = POLE_FLOOR * k;
@@ -246,16 +274,59 @@ mod tests {
 
     /// MODEL.md's formula term by term, with the pole rule.
     fn textbook(model: &Model, h: f64, m: f64, dir: Direction) -> f64 {
+        textbook_on(model, h, m, dir, None)
+    }
+
+    /// The same with dtilde fixed (`Some`) instead of by the sign of
+    /// `delta*(Man - M)`.
+    fn textbook_on(model: &Model, h: f64, m: f64, dir: Direction, dtilde: Option<bool>) -> f64 {
         let p = &model.params;
         let (man, dman) = model.anhysteretic(h + p.alpha() * m);
         let s = dir.sign() * (man - m);
-        let irreversible = if s > 0.0 {
+        let irreversible = if dtilde.unwrap_or(s > 0.0) {
             let pinning = p.k() - p.alpha() / (1.0 - p.c()) * s;
             s / pinning.max(POLE_FLOOR * p.k())
         } else {
             0.0
         };
         (irreversible + p.c() * dman) / (1.0 - p.c() * p.alpha() * dman)
+    }
+
+    #[test]
+    fn a_sides_branch_is_the_formula_with_dtilde_fixed() {
+        for curve in [Curve::Ising, Curve::Langevin] {
+            let model = Model::new(PAPER, curve).unwrap();
+            for i in -30..=30 {
+                let h = i as f64 * 1e4 + 1234.5;
+                for j in -20..=20 {
+                    let m = model.anhysteretic(h).0 + j as f64 * 1e4 + 17.0;
+                    for dir in [Direction::Up, Direction::Down] {
+                        let own = model.fraction(h, m, dir);
+                        for dtilde in [false, true] {
+                            let f = model.fraction_on(h, m, dir, Some(dtilde));
+                            let l = model.linearization_on(h, m, dir, Some(dtilde)).unwrap();
+                            let t = textbook_on(&model, h, m, dir, Some(dtilde));
+                            // Past the switch the irreversible term is negative
+                            // and cancels the reversible one in part: the
+                            // rounding is of the terms (and of Man - M, of M),
+                            // not of their sum.
+                            let reversible = textbook_on(&model, h, m, dir, Some(false));
+                            let bound = 1e-13 * (t.abs() + 2.0 * reversible.abs())
+                                + 1e-15 * m.abs() / PAPER.k;
+                            assert!((f.num / f.den - t).abs() <= bound, "{h} {m} {dtilde}: {t}");
+                            assert!((l.f - t).abs() <= bound, "{h} {m} {dtilde}: {t}");
+                            // The switch is the point's either way; on the
+                            // point's own side, the branch is the point's.
+                            assert_eq!(f.switch, own.switch);
+                            if dtilde == (own.switch > 0.0) {
+                                assert_eq!(f, own);
+                                assert_eq!(Some(l), model.linearization(h, m, dir));
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

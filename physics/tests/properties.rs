@@ -228,3 +228,30 @@ fn very_large_fields_are_reached_in_few_steps() {
         }
     }
 }
+
+#[test]
+fn motion_sliding_along_the_switch_is_integrated_in_few_steps() {
+    // c -> 1 with a strong pinning (sets the fitter's optimizer visits): on
+    // the virgin curve M follows Man with Man - M at the rounding's scale,
+    // each side's branch leading back across the switch. A step that starts
+    // across the switch on a side's branch must give way to the points' own
+    // (on a side's only, each step advanced ~5% of its length: 1e5-1e6
+    // evaluations for this move).
+    for k in [2e3, 21495.0, 8e4] {
+        let raw = RawParams {
+            ms: 765117.7410920192,
+            a: 156808.85295714604,
+            alpha: 0.04586020633330303,
+            k,
+            c: 0.999999999,
+        };
+        let model = Model::new(raw, Curve::Ising).unwrap();
+        let reference = Forward::new(model, 1e-12).evaluate(1.5e6).unwrap().m;
+        for tol in [DEFAULT_TOLERANCE, 1e-6] {
+            let e = Forward::new(model, tol).evaluate(1.5e6).unwrap();
+            assert!(e.evaluations < 20_000, "k {k} tol {tol}: {}", e.evaluations);
+            let err = (e.m - reference).abs() / raw.ms;
+            assert!(err <= 10.0 * tol, "k {k} tol {tol}: {err:e}");
+        }
+    }
+}
