@@ -1,7 +1,9 @@
 //! The actuator model N: applied field H -> magnetization M.
 
 use super::exponential::Linear;
-use super::integrator::{self, Branch, EndPoint, Linearized, Path, PathError, PathOde, Settings};
+use super::integrator::{
+    self, Branch, EndPoint, Linearized, Path, PathError, PathOde, Settings, Target,
+};
 use super::memory::{check_finite, check_tolerance, ForwardMemory, MemoryError};
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
@@ -55,6 +57,23 @@ impl PathOde for FieldOde<'_> {
             flagged: l.pole,
         })
     }
+}
+
+/// How the field path `dM/dH = F` is integrated at tolerance `tol` (of Ms),
+/// for either operator.
+pub(crate) fn field_settings(model: &Model, tol: f64) -> Settings {
+    let p = &model.params;
+    Settings {
+        atol: tol * p.ms(),
+        // Steps longer than the anhysteretic width gain nothing.
+        step_scale: 2.0 * p.a(),
+    }
+}
+
+/// The first trial step of a stretch of the field path: a scale of the
+/// material, not of the sampling.
+pub(crate) fn first_field_step(model: &Model) -> f64 {
+    1e-3 * model.params.a()
 }
 
 /// Forward operator with committed state (H, M, last direction).
@@ -129,16 +148,6 @@ impl Forward {
         }
     }
 
-    fn settings(&self) -> Settings {
-        let p = &self.model.params;
-        Settings {
-            atol: self.tol * p.ms(),
-            // Steps longer than the anhysteretic width gain nothing.
-            step_scale: 2.0 * p.a(),
-            limit: None,
-        }
-    }
-
     /// M after moving monotonically from the committed H to `h`; state unchanged.
     pub fn evaluate(&self, h: f64) -> Result<ForwardEval, PathError> {
         let mut eval = ForwardEval::EMPTY;
@@ -173,9 +182,10 @@ impl Forward {
             &ode,
             (self.h, self.m),
             dir,
-            1e-3 * self.model.params.a(),
+            first_field_step(&self.model),
         );
-        let adv = integrator::advance(&ode, path, h, &self.settings())?;
+        let settings = field_settings(&self.model, self.tol);
+        let adv = integrator::advance(&ode, path, Target::At(h), &settings)?;
         eval.h = h;
         eval.m = adv.y;
         eval.dir = dir;

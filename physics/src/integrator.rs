@@ -17,12 +17,15 @@
 //! how densely the path is sampled, which is what makes the operators
 //! rate-independent.
 //!
-//! Two events stop a step where they occur instead of being stepped across:
-//! * the sign change of a switching function `g(x, y)` (the dtilde switch of
-//!   MODEL.md), located by root-finding on the dense output and then stepped to
-//!   exactly, so that the kink of the right-hand side falls on a step boundary;
-//! * optionally, `y` reaching a limit in the direction of motion (the
-//!   compensator's field limit).
+//! The sign change of a switching function `g(x, y)` (the dtilde switch of
+//! MODEL.md) stops a step where it occurs instead of being stepped across: it
+//! is located by root-finding on the dense output and then stepped to
+//! exactly, so that the kink of the right-hand side falls on a step boundary.
+//!
+//! A move goes to a value of `x` (the actuator: a field) or to where `y`
+//! reaches a level (the compensator: the field at which M reaches the demand,
+//! within a limit of `x`), read off the dense output either way: targets
+//! never cut steps (see [`Target`]).
 
 use super::exponential::{exprb54s4, hermite, Linear, Step};
 use super::roots;
@@ -302,7 +305,131 @@ impl Segment {
         let q = self.correction(ode, evaluations);
         self.at_theta((x - self.x0) / (self.x1 - self.x0), q)
     }
+
+    /// [`Segment::at_theta`] with its derivative in `theta`.
+    #[inline]
+    fn at_theta_with_slope(&self, t: f64, q: f64) -> (f64, f64) {
+        let [r1, r2, r3, r4, r5] = self.r;
+        let u = 1.0 - t;
+        let d = r5 + q * (t - u);
+        let c = r4 + u * d;
+        let b = r3 + t * c;
+        let a = r2 + u * b;
+        let dc = 2.0 * q * u - d;
+        let db = c + t * dc;
+        let da = u * db - b;
+        (r1 + t * a, a + t * da)
+    }
+
+    /// A move in direction `s` to the first point where `y` reaches
+    /// `level`, within `|x| <= limit`: covered by this step if its end
+    /// reaches either.
+    #[inline]
+    fn covers_level(&self, s: f64, level: f64, limit: f64) -> bool {
+        s * (self.y1() - level) >= 0.0 || s * self.x1 >= limit
+    }
+
+    /// Where such a move ([`Segment::covers_level`]) ends on this step,
+    /// with the interpolant's last coefficient `q`: `(x, y, limited)`, `y`
+    /// within `within` of `level` where it is reached. A function of the step
+    /// and the level alone.
+    ///
+    /// The first guess is the cubic in `y` through the step's ends with the
+    /// reciprocals of the interpolant's slopes there (clamped to [0, 3] in
+    /// units of the chord's, which keeps it monotone); one Newton step from
+    /// it is taken when Taylor's bound, `max|y''|/2 * step^2`, puts it within
+    /// `within` (nearly always: the guess is good to the square of a step's
+    /// curvature); else Newton's method safeguarded by bisection goes on.
+    #[inline]
+    fn meet_level(&self, q: f64, s: f64, level: f64, limit: f64, within: f64) -> (f64, f64, bool) {
+        let span = self.x1 - self.x0;
+        let [r1, r2, r3, r4, _] = self.r;
+        if s * self.x1 > limit && span != 0.0 {
+            let t_end = (s * limit - self.x0) / span;
+            let y_end = self.at_theta(t_end, q);
+            if s * (y_end - level) < 0.0 {
+                return (s * limit, y_end, true);
+            }
+            return self.level_in(q, s, level, within, t_end);
+        }
+        if s * (r1 + r2 - level) < 0.0 {
+            return (self.x1, r1 + r2, true);
+        }
+        if s * (r1 - level) >= 0.0 || span == 0.0 {
+            return (self.x0, level, false);
+        }
+        let w = (level - r1) / r2;
+        let m0 = (r2 / (r2 + r3)).clamp(0.0, 3.0);
+        let m1 = (r2 / (r2 - r3 - r4)).clamp(0.0, 3.0);
+        let v = 1.0 - w;
+        let t = w * (v * v * m0 + w * (3.0 - 2.0 * w - v * m1));
+        let (y, dy) = self.at_theta_with_slope(t, q);
+        let newton = t - (y - level) / dy;
+        let step = newton - t;
+        if newton > 0.0 && newton < 1.0 && 0.5 * curvature_bound(&self.r, q) * step * step <= within
+        {
+            return (self.x0 + newton * span, level, false);
+        }
+        self.level_in(q, s, level, within, 1.0)
+    }
+
+    /// The level inside `theta` in `(0, t_end]` (`y` below it at 0, not
+    /// below it at `t_end`, in direction `s`), by Newton's method safeguarded
+    /// by bisection, from the chord.
+    #[cold]
+    fn level_in(&self, q: f64, s: f64, level: f64, within: f64, t_end: f64) -> (f64, f64, bool) {
+        let span = self.x1 - self.x0;
+        let g0 = s * (self.r[0] - level);
+        let g_end = s * (self.at_theta(t_end, q) - level);
+        if g0 >= 0.0 {
+            return (self.x0, level, false);
+        }
+        let curvature = curvature_bound(&self.r, q);
+        let (mut lo, mut hi) = (0.0, t_end);
+        let mut t = t_end * g0 / (g0 - g_end);
+        for _ in 0..LEVEL_ITERATIONS {
+            let (y, dy) = self.at_theta_with_slope(t, q);
+            let g = s * (y - level);
+            if g.abs() <= within {
+                break;
+            }
+            if g < 0.0 {
+                lo = t;
+            } else {
+                hi = t;
+            }
+            let newton = t - (y - level) / dy;
+            let next = if newton > lo && newton < hi {
+                let step = newton - t;
+                if 0.5 * curvature * step * step <= within {
+                    t = newton;
+                    break;
+                }
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if next == t {
+                break;
+            }
+            t = next;
+        }
+        (self.x0 + t * span, level, false)
+    }
 }
+
+/// A bound on `|y''|` in `theta` over `[0, 1]` of the dense output with
+/// coefficients `r` and last coefficient `q`: the second derivatives of its
+/// basis terms (`t u`, `t^2 u`, `t^2 u^2` and `t^2 u^2 (2t - 1)`, `u = 1 - t`)
+/// are at most 2, 4, 2 and 2 in magnitude there.
+#[inline]
+fn curvature_bound(r: &[f64; 5], q: f64) -> f64 {
+    2.0 * (r[2].abs() + 2.0 * r[3].abs() + r[4].abs() + q.abs())
+}
+
+/// Bound on the iterations that find a level on a step: bisection alone
+/// narrows `[0, 1]` to below the resolution of `theta` in this many.
+const LEVEL_ITERATIONS: usize = 64;
 
 /// Integration state along one monotone stretch of a path.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -359,6 +486,23 @@ impl Path {
         self.seg.read(x)
     }
 
+    /// As [`Path::read_inside`] for a move to a level ([`Target::Level`]):
+    /// `(x, y, limited)`.
+    #[inline]
+    pub fn read_level_inside(
+        &self,
+        dir: Direction,
+        level: f64,
+        limit: f64,
+        within: f64,
+    ) -> Option<(f64, f64, bool)> {
+        let s = dir.sign();
+        if self.dir != dir || !self.seg.covers_level(s, level, limit) {
+            return None;
+        }
+        Some(self.seg.meet_level(self.seg.q?, s, level, limit, within))
+    }
+
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
     /// the `kept` one if it runs that way, else a new stretch (see
     /// [`Path::start`]); returns it with the evaluations that made it.
@@ -391,14 +535,29 @@ impl Path {
     }
 }
 
+/// Where a move goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Target {
+    /// To this value of `x`.
+    At(f64),
+    /// To the first `x` at which `y` reaches `level`, or to `limit` (a
+    /// magnitude, in the direction of motion) if `y` has not reached it
+    /// there. Found on the dense output of the step that covers it, to
+    /// within `within` of the level (far below the tolerance), by the same
+    /// arithmetic however the move was sampled.
+    Level { level: f64, limit: f64, within: f64 },
+}
+
 /// Where a move ended (the path to continue from is the one [`advance`]
 /// moved).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Advance {
-    /// `y` at the target, or at the limit if it was reached first.
+    /// `x` at the end: the target's, the level's or the limit.
+    pub x: f64,
+    /// `y` there (the level itself where it was reached).
     pub y: f64,
-    /// `Some(x)` when `y` reached the limit at `x` before the target.
-    pub limited_at: Option<f64>,
+    /// A move to a level stopped at the limit short of it.
+    pub limited: bool,
     /// An accepted step ended at a point the system flagged.
     pub flagged: bool,
     /// The work of the move: evaluations of `f` and of the switching
@@ -416,8 +575,6 @@ pub struct Settings {
     /// the origin (so that far fields are reached in O(log) steps), and the
     /// smallest step is relative to this scale or that distance.
     pub step_scale: f64,
-    /// `|y|` may not exceed this in the direction of motion.
-    pub limit: Option<f64>,
 }
 
 struct Trial {
@@ -744,13 +901,21 @@ fn at_switch<O: PathOde>(
 pub fn advance<O: PathOde>(
     ode: &O,
     p: &mut Path,
-    target: f64,
+    target: Target,
     set: &Settings,
 ) -> Result<Advance, PathError> {
-    if !target.is_finite() {
-        return Err(PathError::NonFinite(target));
-    }
     let s = p.dir.sign();
+    match target {
+        Target::At(x) if !x.is_finite() => return Err(PathError::NonFinite(x)),
+        Target::Level { level, limit, .. } if !(level.is_finite() && limit.is_finite()) => {
+            return Err(PathError::NonFinite(if level.is_finite() {
+                limit
+            } else {
+                level
+            }))
+        }
+        _ => {}
+    }
     let mut steps = 0usize;
     let mut evaluations = 0u32;
     // Events found at the very start of a step flip the side without moving;
@@ -758,11 +923,23 @@ pub fn advance<O: PathOde>(
     let mut idle_flips = 0u32;
     let mut flagged = false;
     loop {
-        if s * (target - p.seg.x1) <= 0.0 {
-            let y = p.seg.value(ode, target, &mut evaluations);
+        let reached = match target {
+            Target::At(x) => (s * (x - p.seg.x1) <= 0.0)
+                .then(|| (x, p.seg.value(ode, x, &mut evaluations), false)),
+            Target::Level {
+                level,
+                limit,
+                within,
+            } => p.seg.covers_level(s, level, limit).then(|| {
+                let q = p.seg.correction(ode, &mut evaluations);
+                p.seg.meet_level(q, s, level, limit, within)
+            }),
+        };
+        if let Some((x, y, limited)) = reached {
             return Ok(Advance {
+                x,
                 y,
-                limited_at: None,
+                limited,
                 flagged,
                 evaluations,
             });
@@ -867,7 +1044,7 @@ pub fn advance<O: PathOde>(
             h *= shrink_factor(err);
         };
         let next_step = (h.abs() * grow).min(max_step);
-        let mut seg = trial.seg;
+        let seg = trial.seg;
 
         // Earliest event inside the step, as a fraction of it.
         let g1 = trial.g1;
@@ -880,21 +1057,7 @@ pub fn advance<O: PathOde>(
         };
         let switch_at = crosses(p.above, g1)
             .then(|| locate_switch(ode, &seg, q, p.above, g1, &mut evaluations));
-        let limit_at = match set.limit {
-            Some(lim) if s * seg.y1() - lim >= 0.0 => {
-                let q = seg.correction(ode, &mut evaluations);
-                let over = |t: f64| s * seg.at_theta(t, q) - lim;
-                Some(root_in_unit(over, over(0.0).min(0.0), over(1.0)))
-            }
-            _ => None,
-        };
-        let event = match (switch_at, limit_at) {
-            (None, None) => None,
-            (Some(a), None) => Some((a, false)),
-            (None, Some(b)) => Some((b, true)),
-            (Some(a), Some(b)) => Some(if b <= a { (b, true) } else { (a, false) }),
-        };
-        let Some((theta, is_limit)) = event else {
+        let Some(theta) = switch_at else {
             debug_assert!(!probe, "a probe crosses the switch");
             p.seg = seg;
             if (g1 > 0.0) != p.above {
@@ -908,7 +1071,7 @@ pub fn advance<O: PathOde>(
             idle_flips = 0;
             continue;
         };
-        if idle_flips >= 2 && !is_limit {
+        if idle_flips >= 2 {
             // Rounding dither around g = 0: take the step, trust its end sign.
             debug_assert!(!probe, "no probe after an idle flip");
             flagged |= trial.flagged;
@@ -946,10 +1109,7 @@ pub fn advance<O: PathOde>(
             flagged |= to_event.flagged;
             p.seg = to_event.seg;
             idle_flips = 0;
-            if linearized
-                && !is_limit
-                && !at_switch(ode, &to_event.seg, set.atol, p.above, &mut evaluations)
-            {
+            if linearized && !at_switch(ode, &to_event.seg, set.atol, p.above, &mut evaluations) {
                 // Short of the switch by more than the tolerance (located on
                 // an interpolant with the kink inside): still on this side,
                 // which the integration goes on from; the next step finds the
@@ -961,15 +1121,6 @@ pub fn advance<O: PathOde>(
             idle_flips += 1;
         }
         p.step = next_step;
-        if is_limit {
-            let lim = set.limit.unwrap_or(f64::INFINITY);
-            return Ok(Advance {
-                y: s * lim,
-                limited_at: Some(p.seg.x1),
-                flagged,
-                evaluations,
-            });
-        }
         p.above = !p.above;
         // The step to the switch ended on the branch it was made on: the
         // next starts from a linearization on the new side's.
@@ -1009,14 +1160,13 @@ mod tests {
         Settings {
             atol,
             step_scale: 1.0,
-            limit: None,
         }
     }
 
     #[test]
     fn exponential_to_tolerance_and_dense_output_is_accurate() {
         let mut p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
-        let a = advance(&Exp, &mut p, 2.0, &settings(1e-12)).unwrap();
+        let a = advance(&Exp, &mut p, Target::At(2.0), &settings(1e-12)).unwrap();
         assert!((a.y - 2f64.exp()).abs() < 1e-10, "{}", a.y - 2f64.exp());
         // Dense output of the kept segment.
         let mut seg = p.seg;
@@ -1049,13 +1199,13 @@ mod tests {
             }
             let ode = Of(ode);
             let mut p = Path::start(&ode, 0.0, 1.0, dir, 1e-3);
-            advance(&ode, &mut p, target, &settings(1e-10)).unwrap();
+            advance(&ode, &mut p, Target::At(target), &settings(1e-10)).unwrap();
             let (x0, x1) = (p.seg.x0, p.seg.x1);
             assert!(x0 != x1);
             for i in 0..=20 {
                 let x = target + (x1 - target) * i as f64 / 20.0;
                 let mut moved = p;
-                let want = advance(&ode, &mut moved, x, &settings(1e-10)).unwrap();
+                let want = advance(&ode, &mut moved, Target::At(x), &settings(1e-10)).unwrap();
                 assert_eq!(want.evaluations, 0);
                 assert_eq!(moved, p);
                 assert_eq!(p.read_inside(dir, x), Some(want.y), "{x}");
@@ -1083,7 +1233,7 @@ mod tests {
     fn backwards_path() {
         let p = Path::start(&Exp, 0.0, 1.0, Direction::Down, 1e-3);
         let mut p = p;
-        let a = advance(&Exp, &mut p, -3.0, &settings(1e-13)).unwrap();
+        let a = advance(&Exp, &mut p, Target::At(-3.0), &settings(1e-13)).unwrap();
         assert!((a.y - (-3f64).exp()).abs() < 1e-12);
     }
 
@@ -1166,7 +1316,7 @@ mod tests {
     fn switch_is_located_not_stepped_across() {
         let p = Path::start(&Kink, 0.0, 0.0, Direction::Up, 0.7);
         let mut p = p;
-        let a = advance(&Kink, &mut p, 3.0, &settings(1e-12)).unwrap();
+        let a = advance(&Kink, &mut p, Target::At(3.0), &settings(1e-12)).unwrap();
         assert!((a.y - 4.0).abs() < 1e-11, "{}", a.y - 4.0);
         assert!(p.above);
     }
@@ -1222,7 +1372,7 @@ mod tests {
         for (branches, work) in [false, true].into_iter().zip(&mut work) {
             let ode = LinearizedKink { branches };
             let mut p = Path::start(&ode, 0.0, 0.0, Direction::Up, 0.7);
-            let a = advance(&ode, &mut p, 3.0, &settings(1e-12)).unwrap();
+            let a = advance(&ode, &mut p, Target::At(3.0), &settings(1e-12)).unwrap();
             assert!((a.y - 4.0).abs() < 1e-11, "{branches}: {}", a.y - 4.0);
             assert!(p.above);
             *work = a.evaluations;
@@ -1231,23 +1381,74 @@ mod tests {
         assert!(work[1] * 2 < work[0], "{work:?}");
     }
 
+    fn level(level: f64, limit: f64) -> Target {
+        Target::Level {
+            level,
+            limit,
+            within: 1e-15,
+        }
+    }
+
     #[test]
-    fn limit_stops_the_path() {
-        let p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
-        let mut set = settings(1e-12);
-        set.limit = Some(10.0);
-        let mut p = p;
-        let a = advance(&Exp, &mut p, 5.0, &set).unwrap();
-        let x = a.limited_at.unwrap();
-        assert!((x - 10f64.ln()).abs() < 1e-9, "{x}");
-        assert_eq!(a.y, 10.0);
+    fn a_level_is_met_where_the_solution_reaches_it() {
+        // y = e^x from (0, 1): y reaches 10 at ln 10, up; 0.5 at ln 0.5, down.
+        for (dir, want) in [(Direction::Up, 10.0), (Direction::Down, 0.5)] {
+            let mut p = Path::start(&Exp, 0.0, 1.0, dir, 1e-3);
+            let a = advance(&Exp, &mut p, level(want, 20.0), &settings(1e-12)).unwrap();
+            assert!(!a.limited);
+            assert_eq!(a.y, want);
+            let x = f64::ln(want);
+            assert!((a.x - x).abs() < 1e-11, "{dir:?}: {} vs {x}", a.x);
+        }
+    }
+
+    #[test]
+    fn a_level_beyond_the_limit_stops_at_the_limit() {
+        for (dir, s) in [(Direction::Up, 1.0), (Direction::Down, -1.0)] {
+            let mut p = Path::start(&Exp, 0.0, 1.0, dir, 1e-3);
+            let a = advance(&Exp, &mut p, level(s * 1e9 + 1.0, 3.0), &settings(1e-12)).unwrap();
+            assert!(a.limited);
+            assert_eq!(a.x, s * 3.0);
+            let y = f64::exp(s * 3.0);
+            assert!(
+                (a.y - y).abs() < 1e-11 * y.max(1.0),
+                "{dir:?}: {} vs {y}",
+                a.y
+            );
+        }
+    }
+
+    #[test]
+    fn reading_a_level_inside_the_kept_step_is_what_advance_returns() {
+        // Levels sampled finely, each move continuing the kept path, against
+        // one move from the start to each (the same steps, so the same bits).
+        let levels: Vec<f64> = (1..=200).map(|i| 1.0 + 0.05 * i as f64).collect();
+        let mut fine = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
+        let mut read = 0;
+        for &l in &levels {
+            let got = match fine.read_level_inside(Direction::Up, l, 50.0, 1e-15) {
+                Some(r) => {
+                    read += 1;
+                    r
+                }
+                None => {
+                    let a = advance(&Exp, &mut fine, level(l, 50.0), &settings(1e-10)).unwrap();
+                    (a.x, a.y, a.limited)
+                }
+            };
+            let mut p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
+            let a = advance(&Exp, &mut p, level(l, 50.0), &settings(1e-10)).unwrap();
+            assert_eq!(got, (a.x, a.y, a.limited), "level {l}");
+            assert!((a.x - l.ln()).abs() < 1e-9, "level {l}: {}", a.x);
+        }
+        assert!(read > 100, "{read} of {} read inside", levels.len());
     }
 
     #[test]
     fn non_finite_target_is_refused() {
         let mut p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
         assert!(matches!(
-            advance(&Exp, &mut p, f64::NAN, &settings(1e-9)),
+            advance(&Exp, &mut p, Target::At(f64::NAN), &settings(1e-9)),
             Err(PathError::NonFinite(_))
         ));
     }

@@ -1,20 +1,28 @@
 //! The compensator N^-1: desired magnetization u_d -> field command v.
 //!
-//! Paper eq. 9: `dH/dM = 1/F(H, M; delta)` integrated along the desired
-//! magnetization, delta = sign(dM) (F >= 0, so H and M move together).
+//! Paper eq. 9, `dH/dM = 1/F(H, M; delta)` along the desired magnetization,
+//! delta = sign(dM), describes the same curve in the (H, M) plane as the
+//! actuator's `dM/dH = F` (F >= 0, so H and M move together and delta is
+//! the same). The compensator integrates that curve in H, as the actuator
+//! does, and finds v where M reaches u_d on the dense output of the step
+//! that covers it. In H the curve is regular where its slope in M is not:
+//! where F vanishes (no reversible part after a reversal: the field jumps)
+//! and towards saturation (the field grows without bound, `a/(1 - M/Ms)` on
+//! the Langevin curve), and just after the switch, where H(M) has a
+//! square-root singularity that steps in M resolve only with many short
+//! steps. Steps are not cut at the demands, so the results do not depend on
+//! how finely u_d is sampled; the field limit is a level of H, read off the
+//! same steps.
 
-use super::exponential::Linear;
-use super::forward::Forward;
-use super::integrator::{self, Branch, EndPoint, Linearized, Path, PathError, PathOde, Settings};
+use super::forward::{field_settings, first_field_step, FieldOde};
+use super::integrator::{self, Path, PathError, Target};
 use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
 use super::params::{ParamError, ParamName};
-use super::roots;
-use super::susceptibility::{Direction, Model, SusceptibilityFraction};
+use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
 
-/// Where F vanishes (c = 0 on a reversible stretch, or deep saturation) the field
-/// must jump; the slope dH/dM is capped here so the jump is a steep, finite ramp
-/// that the switch or the field limit ends.
+/// Where F vanishes (c = 0 on a reversible stretch, or deep saturation) the
+/// slope dv/du_d the compensator reports is capped here.
 const MAX_INVERSE_SLOPE: f64 = 1e12;
 
 /// `1/F`, capped at [`MAX_INVERSE_SLOPE`].
@@ -27,77 +35,10 @@ fn reciprocal_slope(f: f64) -> f64 {
     }
 }
 
-/// `1/F` for `F = num/den` (`den > 0`), capped the same way, in one division.
-#[inline]
-fn reciprocal_of_fraction(f: &SusceptibilityFraction) -> f64 {
-    if f.num * MAX_INVERSE_SLOPE > f.den {
-        f.den / f.num
-    } else {
-        MAX_INVERSE_SLOPE
-    }
-}
-
-struct MagnetizationOde<'a> {
-    model: &'a Model,
-    dir: Direction,
-}
-
-impl PathOde for MagnetizationOde<'_> {
-    #[inline]
-    fn rhs(&self, m: f64, h: f64) -> f64 {
-        self.rhs_on(m, h, Branch::Own)
-    }
-    #[inline]
-    fn rhs_on(&self, m: f64, h: f64, branch: Branch) -> f64 {
-        let f = self
-            .model
-            .fraction_on(h, m, self.dir, branch.irreversible());
-        reciprocal_of_fraction(&f)
-    }
-    #[inline]
-    fn switch(&self, m: f64, h: f64) -> f64 {
-        self.model.switch(h, m, self.dir)
-    }
-    #[inline]
-    fn end_point(&self, m: f64, h: f64, branch: Branch) -> EndPoint {
-        let f = self
-            .model
-            .fraction_on(h, m, self.dir, branch.irreversible());
-        EndPoint {
-            rhs: reciprocal_of_fraction(&f),
-            switch: f.switch,
-            flagged: f.pole,
-        }
-    }
-    /// `1/F` with its derivatives `-(dF/dH)/F^2` and `-(dF/dM)/F^2`; where
-    /// the cap applies the slope is constant.
-    #[inline]
-    fn linearize(&self, m: f64, h: f64, branch: Branch) -> Option<Linearized> {
-        let l = self
-            .model
-            .linearization_on(h, m, self.dir, branch.irreversible())?;
-        let lin = if l.f * MAX_INVERSE_SLOPE > 1.0 {
-            let inv = 1.0 / l.f;
-            let inv2 = inv * inv;
-            Linear {
-                f: inv,
-                dy: -l.df_dh * inv2,
-                dx: -l.df_dm * inv2,
-            }
-        } else {
-            Linear {
-                f: MAX_INVERSE_SLOPE,
-                dy: 0.0,
-                dx: 0.0,
-            }
-        };
-        Some(Linearized {
-            lin,
-            switch: l.switch,
-            flagged: l.pole,
-        })
-    }
-}
+/// How close to u_d, as a fraction of the integration's tolerance, the
+/// magnetization on a step's dense output is brought at the field found: far
+/// below what the dense output itself is accurate to.
+const LEVEL_RESOLUTION: f64 = 1e-4;
 
 /// Inverse operator with committed state (v, M) and a field limit v_max.
 ///
@@ -190,15 +131,10 @@ impl Inverse {
         })
     }
 
-    fn settings(&self) -> Settings {
-        let p = &self.model.params;
-        Settings {
-            // A field error dv shows as F*dv in the actuator's output; F is at
-            // most about the anhysteretic susceptibility at the origin.
-            atol: self.tol * p.ms() / self.model.anhysteretic_susceptibility_max().max(1.0),
-            step_scale: 0.5 * p.ms(),
-            limit: Some(self.v_max),
-        }
+    /// How close to u_d the field found brings the dense output.
+    #[inline]
+    fn within(&self) -> f64 {
+        LEVEL_RESOLUTION * self.tol * self.model.params.ms()
     }
 
     /// The field that takes the model from the committed (v, M) to `u_d`; state unchanged.
@@ -218,15 +154,17 @@ impl Inverse {
             eval.set_kept(self.v, self.m, self.dir, self.saturated);
             return Ok(());
         };
-        if self.saturated && dir == self.dir {
+        // At the limit (or beyond it, after the limit was lowered) and
+        // pushing further: v stays.
+        if (self.saturated && dir == self.dir) || dir.sign() * self.v >= self.v_max {
             eval.set_kept(self.v, self.m, dir, true);
             return Ok(());
         }
-        if let Some(v) = self.read_inside(dir, u_d) {
-            eval.set_kept(v, u_d, dir, false);
+        if let Some((v, m, saturated)) = self.read_inside(dir, u_d) {
+            eval.set_kept(self.monotone(dir, v), m, dir, saturated);
             return Ok(());
         }
-        let ode = MagnetizationOde {
+        let ode = FieldOde {
             model: &self.model,
             dir,
         };
@@ -234,73 +172,37 @@ impl Inverse {
             &mut eval.path,
             &self.path,
             &ode,
-            (self.m, self.v),
+            (self.v, self.m),
             dir,
-            1e-3 * self.model.params.ms(),
+            first_field_step(&self.model),
         );
-        let adv = match integrator::advance(&ode, path, u_d, &self.settings()) {
-            Ok(adv) => adv,
-            // dH/dM is singular where F vanishes on an irreversible stretch
-            // (c = 0 right after the switch or at the virgin start, H ~ sqrt(M)):
-            // solve through the forward model, which is regular there. (The
-            // work of the failed attempt is not counted.)
-            Err(PathError::StepUnderflow { .. } | PathError::TooManySteps { .. }) => {
-                *eval = self.evaluate_through_forward(u_d, dir)?;
-                return Ok(());
-            }
-            Err(e) => return Err(e),
+        let settings = field_settings(&self.model, self.tol);
+        let target = Target::Level {
+            level: u_d,
+            limit: self.v_max,
+            within: self.within(),
         };
-        let (m, saturated) = match adv.limited_at {
-            Some(m_limit) => (m_limit, true),
-            None => (u_d, false),
-        };
-        eval.v = adv.y;
-        eval.m = m;
+        let adv = integrator::advance(&ode, path, target, &settings)?;
+        eval.v = self.monotone(dir, adv.x);
+        eval.m = adv.y;
         eval.dir = dir;
-        eval.saturated = saturated;
+        eval.saturated = adv.limited;
         eval.pole = adv.flagged;
         eval.evaluations = adv.evaluations.saturating_add(started);
         eval.keeps_path = false;
         Ok(())
     }
 
-    /// The inverse as a root of the forward model: the field v in the direction
-    /// of motion with `N(v) = u_d` from the committed state, by regula falsi
-    /// (Illinois) on a bracket that ends at the field limit.
-    fn evaluate_through_forward(&self, u_d: f64, dir: Direction) -> Result<InverseEval, PathError> {
-        let mut fwd = Forward::new(self.model, self.tol);
-        fwd.set_state(self.v, self.m);
-        let s = dir.sign();
-        let work = std::cell::Cell::new(0u32);
-        let miss = |v: f64| {
-            fwd.evaluate(v).map(|e| {
-                work.set(work.get().saturating_add(e.evaluations));
-                s * (e.m - u_d)
-            })
-        };
-        let fb = miss(s * self.v_max)?;
-        let done = |v: f64, m: f64, saturated| InverseEval {
-            v,
-            m,
-            dir,
-            saturated,
-            pole: false,
-            evaluations: work.get(),
-            path: None,
-            keeps_path: false,
-        };
-        if fb < 0.0 || s * self.v >= self.v_max {
-            return Ok(done(s * self.v_max, u_d + s * fb, true));
+    /// The field of a move in `dir` from the committed one: never behind it
+    /// (a level is found to within a small fraction of the tolerance on a
+    /// dense output that is monotone only to that tolerance).
+    #[inline]
+    fn monotone(&self, dir: Direction, v: f64) -> f64 {
+        if dir.sign() * (v - self.v) < 0.0 {
+            self.v
+        } else {
+            v
         }
-        let tol = 0.1 * self.tol * self.model.params.ms();
-        let v = roots::illinois(
-            miss,
-            (self.v, s * (self.m - u_d)),
-            (s * self.v_max, fb),
-            |_, miss_at, a, b| miss_at.abs() <= tol || a == b,
-            200,
-        )?;
-        Ok(done(v, u_d, false))
     }
 
     /// Makes an evaluation the committed state: only one that `evaluate` or
@@ -317,27 +219,28 @@ impl Inverse {
         }
     }
 
-    /// The common sample of a fine sampling: a move to `u_d` that ends
-    /// inside the kept step, read off it (see [`Path::read_inside`]); the
-    /// step ends at the field limit if it reached it, so `u_d` is reachable.
-    /// Not from a saturated state, which the path does not describe.
+    /// The common sample of a fine sampling: a move to `u_d` whose level (or
+    /// the field limit) the kept step reaches, read off it (see
+    /// [`Path::read_level_inside`]): `(v, M, saturated)`.
     #[inline]
-    fn read_inside(&self, dir: Direction, u_d: f64) -> Option<f64> {
-        if self.saturated {
-            return None;
-        }
-        self.path.as_ref()?.read_inside(dir, u_d)
+    fn read_inside(&self, dir: Direction, u_d: f64) -> Option<(f64, f64, bool)> {
+        self.path
+            .as_ref()?
+            .read_level_inside(dir, u_d, self.v_max, self.within())
     }
 
     /// Evaluate and commit in one go; returns v.
     pub fn step(&mut self, u_d: f64) -> Result<f64, PathError> {
         // As `Forward::step`: the common sample without a slot.
         if let Some(dir) = Direction::between(self.m, u_d) {
-            if let Some(v) = self.read_inside(dir, u_d) {
-                self.v = v;
-                self.m = u_d;
-                self.dir = dir;
-                return Ok(v);
+            if !self.saturated {
+                if let Some((v, m, saturated)) = self.read_inside(dir, u_d) {
+                    self.v = self.monotone(dir, v);
+                    self.m = m;
+                    self.dir = dir;
+                    self.saturated = saturated;
+                    return Ok(self.v);
+                }
             }
         }
         let mut e = InverseEval::EMPTY;

@@ -13,7 +13,7 @@
 //! | 4 | CRC-32 of the payload (u32) |
 //! | n | payload |
 //!
-//! The payload, version 3, in order (`f64` IEEE 754 binary64, `u8` codes;
+//! The payload, version 4, in order (`f64` IEEE 754 binary64, `u8` codes;
 //! booleans are 0 or 1, anything else is refused):
 //!
 //! | field | encoding |
@@ -40,10 +40,12 @@
 //! coefficients (f64 each), the last coefficient (bool present; if 1: f64),
 //! f(x1), next step (f64 each), direction, above the switch (bool).
 //!
-//! Version 3 added the dense output's last coefficient (the exponential
-//! step's Hermite interpolant cannot be recomputed from its ends where a step
-//! ends at the switch); version 2 states, of the build before that step, are
-//! refused.
+//! The compensator's path, like the actuator's, is a step of the field path:
+//! x is the field, y the magnetization. Version 4 made it so (the
+//! compensator integrated in the magnetization before, with x and y the other
+//! way round); version 3 added the dense output's last coefficient (the
+//! exponential step's Hermite interpolant cannot be recomputed from its ends
+//! where a step ends at the switch). States of earlier versions are refused.
 //!
 //! A buffer that is truncated, corrupt, of another format version or of
 //! another model interface is refused with a message; every value is checked
@@ -66,7 +68,7 @@ pub struct Snapshot {
 }
 
 const MAGIC: [u8; 8] = *b"JAFMUST\0";
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 const GUID_LEN: usize = 38;
 pub const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
 
