@@ -1419,6 +1419,49 @@ mod tests {
     }
 
     #[test]
+    fn a_level_is_found_to_its_resolution_on_any_step() {
+        // Steps of every shape the dense output can take (steep and flat
+        // ends, interiors bent to non-monotone, a flat stretch), each level
+        // between the ends: the field found is inside the step and the
+        // quintic there is within the resolution of the level.
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for i in 0..20_000 {
+            let r2 = 1.0 + 10.0 * uniform();
+            let bend = if i % 4 == 0 { 10.0 } else { 1.0 };
+            let r = [
+                5.0 * uniform(),
+                r2,
+                bend * r2 * (2.0 * uniform() - 1.0),
+                bend * r2 * (2.0 * uniform() - 1.0),
+                bend * r2 * (2.0 * uniform() - 1.0),
+            ];
+            let q = bend * r2 * (2.0 * uniform() - 1.0);
+            let seg = Segment {
+                x0: 2.0,
+                x1: 3.0,
+                r,
+                f1: 0.0,
+                q: Some(q),
+                end: None,
+            };
+            let level = r[0] + r2 * (1e-9 + (1.0 - 1e-9) * uniform());
+            let within = 1e-9 * r2;
+            let (x, y, limited) = seg.meet_level(q, 1.0, level, 10.0, within);
+            assert!(!limited);
+            assert_eq!(y, level);
+            assert!((2.0..=3.0).contains(&x), "case {i}: x = {x}");
+            let miss = (seg.at_theta(x - 2.0, q) - level).abs();
+            assert!(miss <= within + 1e-14 * r2, "case {i}: {miss:e}");
+        }
+    }
+
+    #[test]
     fn reading_a_level_inside_the_kept_step_is_what_advance_returns() {
         // Levels sampled finely, each move continuing the kept path, against
         // one move from the start to each (the same steps, so the same bits).
