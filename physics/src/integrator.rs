@@ -330,20 +330,26 @@ impl Segment {
     }
 
     /// Where such a move ([`Segment::covers_level`]) ends on this step,
-    /// with the interpolant's last coefficient `q`: `(x, y, limited)`, `y`
-    /// within `within` of `level` where it is reached. A function of the step
-    /// and the level alone.
+    /// with the interpolant's last coefficient `q` and the step's
+    /// [`LevelGuess`]: `(x, y, limited)`, `y` within `within` of `level`
+    /// where it is reached. A function of the step and the level alone.
     ///
-    /// The first guess is the cubic in `y` through the step's ends with the
-    /// reciprocals of the interpolant's slopes there (clamped to [0, 3] in
-    /// units of the chord's, which keeps it monotone); one Newton step from
-    /// it is taken when Taylor's bound, `max|y''|/2 * step^2`, puts it within
-    /// `within` (nearly always: the guess is good to the square of a step's
-    /// curvature); else Newton's method safeguarded by bisection goes on.
-    #[inline]
-    fn meet_level(&self, q: f64, s: f64, level: f64, limit: f64, within: f64) -> (f64, f64, bool) {
+    /// One Newton step from the guess is taken when Taylor's bound,
+    /// `max|y''|/2 * step^2`, puts it within `within` (nearly always: the
+    /// guess is good to the square of the step's curvature); else Newton's
+    /// method safeguarded by bisection goes on.
+    #[inline(always)]
+    fn meet_level(
+        &self,
+        q: f64,
+        guess: &LevelGuess,
+        s: f64,
+        level: f64,
+        limit: f64,
+        within: f64,
+    ) -> (f64, f64, bool) {
         let span = self.x1 - self.x0;
-        let [r1, r2, r3, r4, _] = self.r;
+        let [r1, r2, ..] = self.r;
         if s * self.x1 > limit && span != 0.0 {
             let t_end = (s * limit - self.x0) / span;
             let y_end = self.at_theta(t_end, q);
@@ -358,16 +364,13 @@ impl Segment {
         if s * (r1 - level) >= 0.0 || span == 0.0 {
             return (self.x0, level, false);
         }
-        let w = (level - r1) / r2;
-        let m0 = (r2 / (r2 + r3)).clamp(0.0, 3.0);
-        let m1 = (r2 / (r2 - r3 - r4)).clamp(0.0, 3.0);
+        let w = (level - r1) * guess.inverse_rise;
         let v = 1.0 - w;
-        let t = w * (v * v * m0 + w * (3.0 - 2.0 * w - v * m1));
+        let t = w * (v * v * guess.m0 + w * (3.0 - 2.0 * w - v * guess.m1));
         let (y, dy) = self.at_theta_with_slope(t, q);
         let newton = t - (y - level) / dy;
         let step = newton - t;
-        if newton > 0.0 && newton < 1.0 && 0.5 * curvature_bound(&self.r, q) * step * step <= within
-        {
+        if newton > 0.0 && newton < 1.0 && guess.half_curvature * step * step <= within {
             return (self.x0 + newton * span, level, false);
         }
         self.level_in(q, s, level, within, 1.0)
@@ -415,6 +418,38 @@ impl Segment {
             t = next;
         }
         (self.x0 + t * span, level, false)
+    }
+}
+
+/// What the search for a level on a step starts from, a function of the
+/// step alone (a caller that reads many levels off one step computes it
+/// once): the first guess is the cubic in `y` through the step's ends with
+/// the reciprocals of the interpolant's slopes there, each clamped to [0, 3]
+/// in units of the chord's (which keeps it monotone), and Taylor's bound
+/// needs the curvature's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LevelGuess {
+    /// `1/(y1 - y0)`.
+    inverse_rise: f64,
+    /// The cubic's slopes in `theta` per unit of `(y - y0)/(y1 - y0)`.
+    m0: f64,
+    m1: f64,
+    /// Half of [`curvature_bound`].
+    half_curvature: f64,
+}
+
+impl LevelGuess {
+    /// The guess for `seg` with the interpolant's last coefficient `q`.
+    pub fn of(seg: &Segment, q: f64) -> LevelGuess {
+        let [_, r2, r3, r4, _] = seg.r;
+        // The interpolant's slopes in theta at 0 and 1 (see `at_theta_with_slope`).
+        let (d0, d1) = (r2 + r3, r2 - r3 - r4);
+        LevelGuess {
+            inverse_rise: 1.0 / r2,
+            m0: (r2 / d0).clamp(0.0, 3.0),
+            m1: (r2 / d1).clamp(0.0, 3.0),
+            half_curvature: 0.5 * curvature_bound(&seg.r, q),
+        }
     }
 }
 
@@ -487,7 +522,8 @@ impl Path {
     }
 
     /// As [`Path::read_inside`] for a move to a level ([`Target::Level`]):
-    /// `(x, y, limited)`.
+    /// `(x, y, limited)`. `guess` is this step's [`LevelGuess`] if the caller
+    /// keeps it (else it is computed: the same values, so the same result).
     #[inline]
     pub fn read_level_inside(
         &self,
@@ -495,12 +531,23 @@ impl Path {
         level: f64,
         limit: f64,
         within: f64,
+        guess: Option<&LevelGuess>,
     ) -> Option<(f64, f64, bool)> {
         let s = dir.sign();
         if self.dir != dir || !self.seg.covers_level(s, level, limit) {
             return None;
         }
-        Some(self.seg.meet_level(self.seg.q?, s, level, limit, within))
+        let q = self.seg.q?;
+        let guess = match guess {
+            Some(g) => *g,
+            None => LevelGuess::of(&self.seg, q),
+        };
+        Some(self.seg.meet_level(q, &guess, s, level, limit, within))
+    }
+
+    /// The [`LevelGuess`] of the kept step, once its interpolant is complete.
+    pub fn level_guess(&self) -> Option<LevelGuess> {
+        Some(LevelGuess::of(&self.seg, self.seg.q?))
     }
 
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
@@ -932,7 +979,8 @@ pub fn advance<O: PathOde>(
                 within,
             } => p.seg.covers_level(s, level, limit).then(|| {
                 let q = p.seg.correction(ode, &mut evaluations);
-                p.seg.meet_level(q, s, level, limit, within)
+                p.seg
+                    .meet_level(q, &LevelGuess::of(&p.seg, q), s, level, limit, within)
             }),
         };
         if let Some((x, y, limited)) = reached {
@@ -1452,7 +1500,8 @@ mod tests {
             };
             let level = r[0] + r2 * (1e-9 + (1.0 - 1e-9) * uniform());
             let within = 1e-9 * r2;
-            let (x, y, limited) = seg.meet_level(q, 1.0, level, 10.0, within);
+            let (x, y, limited) =
+                seg.meet_level(q, &LevelGuess::of(&seg, q), 1.0, level, 10.0, within);
             assert!(!limited);
             assert_eq!(y, level);
             assert!((2.0..=3.0).contains(&x), "case {i}: x = {x}");
@@ -1469,7 +1518,7 @@ mod tests {
         let mut fine = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
         let mut read = 0;
         for &l in &levels {
-            let got = match fine.read_level_inside(Direction::Up, l, 50.0, 1e-15) {
+            let got = match fine.read_level_inside(Direction::Up, l, 50.0, 1e-15, None) {
                 Some(r) => {
                     read += 1;
                     r

@@ -15,7 +15,7 @@
 //! same steps.
 
 use super::forward::{field_settings, first_field_step, FieldOde};
-use super::integrator::{self, Path, PathError, Target};
+use super::integrator::{self, LevelGuess, Path, PathError, Target};
 use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
 use super::params::{ParamError, ParamName};
 use super::susceptibility::{Direction, Model};
@@ -55,6 +55,10 @@ pub struct Inverse {
     /// At the field limit in direction `dir`.
     saturated: bool,
     path: Option<Path>,
+    /// The kept step's [`LevelGuess`], derived from `path` (kept with it, so
+    /// that the samples read off one step do not each compute it).
+    #[serde(skip)]
+    level_guess: Option<LevelGuess>,
 }
 
 /// Result of [`Inverse::evaluate`].
@@ -128,6 +132,7 @@ impl Inverse {
             dir: Direction::Up,
             saturated: false,
             path: None,
+            level_guess: None,
         })
     }
 
@@ -215,8 +220,14 @@ impl Inverse {
         self.dir = eval.dir;
         self.saturated = eval.saturated;
         if !eval.keeps_path {
-            self.path = eval.path;
+            self.set_path(eval.path);
         }
+    }
+
+    /// The path to continue from, with its level guess.
+    fn set_path(&mut self, path: Option<Path>) {
+        self.path = path;
+        self.level_guess = path.as_ref().and_then(Path::level_guess);
     }
 
     /// The common sample of a fine sampling: a move to `u_d` whose level (or
@@ -224,9 +235,13 @@ impl Inverse {
     /// [`Path::read_level_inside`]): `(v, M, saturated)`.
     #[inline]
     fn read_inside(&self, dir: Direction, u_d: f64) -> Option<(f64, f64, bool)> {
-        self.path
-            .as_ref()?
-            .read_level_inside(dir, u_d, self.v_max, self.within())
+        self.path.as_ref()?.read_level_inside(
+            dir,
+            u_d,
+            self.v_max,
+            self.within(),
+            self.level_guess.as_ref(),
+        )
     }
 
     /// Evaluate and commit in one go; returns v.
@@ -295,7 +310,7 @@ impl Inverse {
     pub fn set_model(&mut self, model: Model) {
         if model != self.model {
             self.model = model;
-            self.path = None;
+            self.set_path(None);
             self.saturated = false;
         }
     }
@@ -317,7 +332,7 @@ impl Inverse {
     /// The operator with that memory, checked as the constructor would.
     pub fn from_memory(memory: &InverseMemory) -> Result<Inverse, MemoryError> {
         check_finite(&[memory.v, memory.m], "the compensator's state")?;
-        Ok(Inverse {
+        let mut inverse = Inverse {
             model: memory.model,
             tol: check_tolerance(memory.tolerance)?,
             v_max: check_field_limit(memory.v_max).map_err(|e| MemoryError(e.to_string()))?,
@@ -325,8 +340,11 @@ impl Inverse {
             m: memory.m,
             dir: memory.dir,
             saturated: memory.saturated,
-            path: memory.path.as_ref().map(Path::from_memory).transpose()?,
-        })
+            path: None,
+            level_guess: None,
+        };
+        inverse.set_path(memory.path.as_ref().map(Path::from_memory).transpose()?);
+        Ok(inverse)
     }
 
     pub fn field_limit(&self) -> f64 {
@@ -338,7 +356,7 @@ impl Inverse {
         let v_max = check_field_limit(v_max)?;
         if v_max != self.v_max {
             self.v_max = v_max;
-            self.path = None;
+            self.set_path(None);
             self.saturated = false;
         }
         Ok(())
@@ -352,7 +370,7 @@ impl Inverse {
         let tol = super::clamp_tolerance(tol);
         if tol != self.tol {
             self.tol = tol;
-            self.path = None;
+            self.set_path(None);
         }
     }
 }
