@@ -31,7 +31,7 @@ def test_the_first_example_runs_as_written_and_prints_what_the_readme_promises(f
     out = r.stdout + r.stderr
     assert r.returncode == 0, out
     assert "Warning" not in out and "warning" not in out, out
-    m = re.fullmatch(r"(\d+) rows, max \|M - u_d\| = ([0-9.]+) A/m \(([0-9.e+-]+) of the amplitude\)\n",
+    m = re.fullmatch(r"(\d+) rows, max \|M - u_d\| = ([0-9.e+-]+) A/m \(([0-9.e+-]+) of the amplitude\)\n",
                      r.stdout)
     assert m, r.stdout
     rows, err = int(m.group(1)), float(m.group(2))
