@@ -356,7 +356,10 @@ impl Segment {
             if s * (y_end - level) < 0.0 {
                 return (s * limit, y_end, true);
             }
-            return self.level_in(q, s, level, within, t_end);
+            // The level at or before the limit; rounding may put x a last
+            // bit beyond it.
+            let (x, y, _) = self.level_in(q, s, level, within, t_end);
+            return (s * (s * x).min(limit), y, false);
         }
         if s * (r1 + r2 - level) < 0.0 {
             return (self.x1, r1 + r2, true);
@@ -587,9 +590,11 @@ impl Path {
 pub enum Target {
     /// To this value of `x`.
     At(f64),
-    /// To the first `x` at which `y` reaches `level`, or to `limit` (a
-    /// magnitude, in the direction of motion) if `y` has not reached it
-    /// there. Found on the dense output of the step that covers it, to
+    /// To the `x` at which `y` reaches `level`, or to `limit` (a magnitude,
+    /// in the direction of motion) if `y` has not reached it there: on the
+    /// first step whose end reaches either, and there the first crossing
+    /// where the dense output is monotone (it is, to the tolerance; where it
+    /// is not, a crossing of the level). Found on that step's dense output, to
     /// within `within` of the level (far below the tolerance), by the same
     /// arithmetic however the move was sampled.
     Level { level: f64, limit: f64, within: f64 },
@@ -1035,6 +1040,13 @@ pub fn advance<O: PathOde>(
         // quarter of it: longer steps there cross the pinning switch too often
         // and leave M measurably above Ms.
         let max_step = set.step_scale.max(0.25 * x.abs());
+        // Outward, the step's end must stay finite (a target or limit near
+        // the largest f64 is reached exactly, not overflowed).
+        let max_step = if s * x > 0.0 {
+            max_step.min(f64::MAX - x.abs())
+        } else {
+            max_step
+        };
         let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
         // A stretch starts with a step of the problem's scale, which far out
         // (a reversal beyond ~4e14 A/m) is below what the position resolves:
@@ -1469,9 +1481,11 @@ mod tests {
     #[test]
     fn a_level_is_found_to_its_resolution_on_any_step() {
         // Steps of every shape the dense output can take (steep and flat
-        // ends, interiors bent to non-monotone, a flat stretch), each level
-        // between the ends: the field found is inside the step and the
-        // quintic there is within the resolution of the level.
+        // ends, interiors bent to non-monotone), in both directions, some
+        // cut by a limit inside: the field found lies on the step and within
+        // the limit, and either the quintic there is within the resolution of
+        // the level, or the level is not reached by the limit, which is then
+        // where the move stops.
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
         let mut uniform = || {
             seed ^= seed << 13;
@@ -1479,35 +1493,43 @@ mod tests {
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
-        for i in 0..20_000 {
-            let r2 = 1.0 + 10.0 * uniform();
-            let bend = if i % 4 == 0 { 10.0 } else { 1.0 };
-            let r = [
-                5.0 * uniform(),
-                r2,
-                bend * r2 * (2.0 * uniform() - 1.0),
-                bend * r2 * (2.0 * uniform() - 1.0),
-                bend * r2 * (2.0 * uniform() - 1.0),
-            ];
-            let q = bend * r2 * (2.0 * uniform() - 1.0);
+        let mut limited_cases = 0;
+        for i in 0..40_000 {
+            let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+            let rise = 1.0 + 10.0 * uniform();
+            let bend = if i % 8 < 2 { 10.0 } else { 1.0 };
+            let mut coefficient = || bend * rise * (2.0 * uniform() - 1.0);
+            let (r3, r4, r5, q) = (coefficient(), coefficient(), coefficient(), coefficient());
+            let r = [5.0 * uniform(), s * rise, r3, r4, r5];
             let seg = Segment {
-                x0: 2.0,
-                x1: 3.0,
+                x0: 2.0 * s,
+                x1: 3.0 * s,
                 r,
                 f1: 0.0,
                 q: Some(q),
                 end: None,
             };
-            let level = r[0] + r2 * (1e-9 + (1.0 - 1e-9) * uniform());
-            let within = 1e-9 * r2;
+            let level = r[0] + s * rise * (1e-9 + (1.0 - 1e-9) * uniform());
+            let limit = if i % 4 < 2 { 10.0 } else { 2.0 + uniform() };
+            let within = 1e-9 * rise;
             let (x, y, limited) =
-                seg.meet_level(q, &LevelGuess::of(&seg, q), 1.0, level, 10.0, within);
-            assert!(!limited);
-            assert_eq!(y, level);
-            assert!((2.0..=3.0).contains(&x), "case {i}: x = {x}");
-            let miss = (seg.at_theta(x - 2.0, q) - level).abs();
-            assert!(miss <= within + 1e-14 * r2, "case {i}: {miss:e}");
+                seg.meet_level(q, &LevelGuess::of(&seg, q), s, level, limit, within);
+            let theta = s * x - 2.0;
+            assert!(
+                (0.0..=1.0).contains(&theta) && s * x <= limit,
+                "case {i}: x = {x}, limit {limit}"
+            );
+            if limited {
+                limited_cases += 1;
+                assert_eq!(s * x, limit, "case {i}");
+                assert_eq!(y, seg.at_theta(theta, q), "case {i}");
+                assert!(s * (y - level) < 0.0, "case {i}: the level is reached");
+            } else {
+                let miss = (seg.at_theta(theta, q) - level).abs();
+                assert!(miss <= within + 1e-14 * rise, "case {i}: {miss:e}");
+            }
         }
+        assert!(limited_cases > 1000, "{limited_cases}");
     }
 
     #[test]
@@ -1521,6 +1543,11 @@ mod tests {
             let got = match fine.read_level_inside(Direction::Up, l, 50.0, 1e-15, None) {
                 Some(r) => {
                     read += 1;
+                    // The caller's kept guess gives the same bits.
+                    let guess = fine.level_guess();
+                    let kept =
+                        fine.read_level_inside(Direction::Up, l, 50.0, 1e-15, guess.as_ref());
+                    assert_eq!(kept, Some(r));
                     r
                 }
                 None => {

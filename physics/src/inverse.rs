@@ -351,7 +351,10 @@ impl Inverse {
         self.v_max
     }
 
-    /// Must be finite and > 0; on error nothing changes.
+    /// Must be finite and > 0; on error nothing changes. The state carries
+    /// over: a limit lowered below the present |v| holds v where it is while
+    /// the demand pushes further (saturated), and v moves back from there
+    /// when the demand turns.
     pub fn set_field_limit(&mut self, v_max: f64) -> Result<(), ParamError> {
         let v_max = check_field_limit(v_max)?;
         if v_max != self.v_max {

@@ -257,14 +257,6 @@ impl Model {
             pole,
         })
     }
-
-    /// Upper bound of the anhysteretic differential susceptibility dMan/dH
-    /// (at He = 0): the scale that converts field errors to magnetization errors.
-    pub fn anhysteretic_susceptibility_max(&self) -> f64 {
-        let p = &self.params;
-        let s = p.ms() / p.a() * self.curve.max_slope();
-        s / (1.0 - p.alpha() * s)
-    }
 }
 
 #[cfg(test)]

@@ -230,6 +230,68 @@ fn very_large_fields_are_reached_in_few_steps() {
 }
 
 #[test]
+fn the_largest_fields_and_field_limits_are_reached_not_overflowed() {
+    // Steps grow with the distance from the origin; near the largest f64 a
+    // step's end must not overflow (it would leave a NaN in the state). M
+    // there is Ms to the tolerance (the test above: within 1e-5 Ms).
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let model = Model::new(PAPER, curve).unwrap();
+        let mut fwd = Forward::new(model, DEFAULT_TOLERANCE);
+        for h in [f64::MAX, -f64::MAX, 1.7e308, 0.0] {
+            let m = fwd.step(h).unwrap();
+            assert!(
+                m.is_finite() && m.abs() < 1.00001 * PAPER.ms,
+                "{curve:?} {h}: {m}"
+            );
+        }
+        for v_max in [1.7e308, f64::MAX] {
+            let mut inv = Inverse::new(model, DEFAULT_TOLERANCE, v_max).unwrap();
+            assert_eq!(inv.step(2.0 * PAPER.ms).unwrap(), v_max, "{curve:?}");
+            let m = inv.m();
+            assert!(
+                inv.saturated() && m.is_finite() && m < 1.00001 * PAPER.ms,
+                "{m}"
+            );
+            let v = inv.step(-0.5 * PAPER.ms).unwrap();
+            assert!(
+                v.is_finite() && v < 0.0 && !inv.saturated(),
+                "{curve:?}: {v}"
+            );
+            assert_eq!(inv.m(), -0.5 * PAPER.ms);
+        }
+    }
+}
+
+#[test]
+fn a_field_limit_lowered_below_the_command_holds_it_until_the_demand_turns() {
+    // The state carries over a parameter change: v beyond the new limit stays
+    // where it is while the demand pushes on (saturated), and moves back
+    // from there, with no jump, when it turns.
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let model = Model::new(PAPER, curve).unwrap();
+        let mut inv = Inverse::new(model, DEFAULT_TOLERANCE, 1e6).unwrap();
+        let mut fwd = Forward::new(model, 1e-12);
+        let v0 = inv.step(0.8 * PAPER.ms).unwrap();
+        fwd.step(v0).unwrap();
+        inv.set_field_limit(0.2 * v0).unwrap();
+        assert_eq!(inv.step(0.85 * PAPER.ms).unwrap(), v0);
+        assert!(inv.saturated());
+        assert_eq!(inv.m(), 0.8 * PAPER.ms);
+        let mut last = v0;
+        for i in 1..=20 {
+            let u = (0.8 - 0.01 * i as f64) * PAPER.ms;
+            let v = inv.step(u).unwrap();
+            assert!(v <= last && !inv.saturated(), "{curve:?} {u}: {v}");
+            assert!(
+                (fwd.step(v).unwrap() - u).abs() < 1e-7 * PAPER.ms,
+                "{curve:?} {u}"
+            );
+            last = v;
+        }
+    }
+}
+
+#[test]
 fn motion_sliding_along_the_switch_is_integrated_in_few_steps() {
     // c -> 1 with a strong pinning (sets the fitter's optimizer visits): on
     // the virgin curve M follows Man with Man - M at the rounding's scale,
