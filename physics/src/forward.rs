@@ -308,11 +308,4 @@ impl Forward {
             path: memory.path.as_ref().map(Path::from_memory).transpose()?,
         })
     }
-
-    /// Sets the state directly (e.g. a non-demagnetized start); drops the cache.
-    pub fn set_state(&mut self, h: f64, m: f64) {
-        self.h = h;
-        self.m = m;
-        self.path = None;
-    }
 }
