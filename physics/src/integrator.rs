@@ -356,10 +356,14 @@ impl Segment {
             if s * (y_end - level) < 0.0 {
                 return (s * limit, y_end, true);
             }
+            let x = if s * (r1 - level) >= 0.0 {
+                self.x0
+            } else {
+                self.level_in(q, s, level, within, (t_end, y_end))
+            };
             // The level at or before the limit; rounding may put x a last
             // bit beyond it.
-            let (x, y, _) = self.level_in(q, s, level, within, t_end);
-            return (s * (s * x).min(limit), y, false);
+            return (s * (s * x).min(limit), level, false);
         }
         if s * (r1 + r2 - level) < 0.0 {
             return (self.x1, r1 + r2, true);
@@ -376,20 +380,22 @@ impl Segment {
         if newton > 0.0 && newton < 1.0 && guess.half_curvature * step * step <= within {
             return (self.x0 + newton * span, level, false);
         }
-        self.level_in(q, s, level, within, 1.0)
+        (
+            self.level_in(q, s, level, within, (1.0, r1 + r2)),
+            level,
+            false,
+        )
     }
 
-    /// The level inside `theta` in `(0, t_end]` (`y` below it at 0, not
-    /// below it at `t_end`, in direction `s`), by Newton's method safeguarded
-    /// by bisection, from the chord.
+    /// The `x` where `y` reaches `level` inside `theta` in `(0, t_end]`,
+    /// `y_end` being `y` at `t_end` (`y` below the level at 0, not below it
+    /// at `t_end`, in direction `s`): Newton's method safeguarded by
+    /// bisection, from the chord.
     #[cold]
-    fn level_in(&self, q: f64, s: f64, level: f64, within: f64, t_end: f64) -> (f64, f64, bool) {
+    fn level_in(&self, q: f64, s: f64, level: f64, within: f64, (t_end, y_end): (f64, f64)) -> f64 {
         let span = self.x1 - self.x0;
         let g0 = s * (self.r[0] - level);
-        let g_end = s * (self.at_theta(t_end, q) - level);
-        if g0 >= 0.0 {
-            return (self.x0, level, false);
-        }
+        let g_end = s * (y_end - level);
         let curvature = curvature_bound(&self.r, q);
         let (mut lo, mut hi) = (0.0, t_end);
         let mut t = t_end * g0 / (g0 - g_end);
@@ -420,7 +426,7 @@ impl Segment {
             }
             t = next;
         }
-        (self.x0 + t * span, level, false)
+        self.x0 + t * span
     }
 }
 
