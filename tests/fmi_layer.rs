@@ -227,6 +227,67 @@ fn non_finite_inputs_are_refused() {
 }
 
 #[test]
+fn a_step_calls_inputs_and_outputs_are_checked_like_any_other() {
+    // Several inputs in one call, as a master sets them each step: one bad
+    // value refuses the call whole, wherever it is, and changes nothing.
+    let stepping = || {
+        let fmu = Fmu::new();
+        fmu.initialize();
+        assert_eq!(fmu.set_real(&[vr::U_D, vr::H], &[1e5, 2e5]), fmi2OK);
+        fmu
+    };
+    let refused = [
+        (vec![vr::H, vr::U_D], vec![3e5, f64::NAN], "input u_d = NaN"),
+        (
+            vec![vr::U_D, vr::H],
+            vec![f64::INFINITY, 3e5],
+            "input u_d = inf",
+        ),
+        (vec![vr::U_D, vr::MS], vec![3e5, -1.0], "Ms = -1"),
+        (vec![vr::U_D, vr::M], vec![3e5, 1.0], "M is an output"),
+        (
+            vec![vr::H, vr::TIME],
+            vec![3e5, 1.0],
+            "the independent variable",
+        ),
+        (
+            vec![vr::H, 999],
+            vec![3e5, 1.0],
+            "unknown value reference 999",
+        ),
+    ];
+    for (refs, values, expected) in refused {
+        let fmu = stepping();
+        assert_eq!(fmu.set_real(&refs, &values), fmi2Error, "{refs:?}");
+        assert!(fmu.last_error().contains(expected), "{}", fmu.last_error());
+        assert_eq!((fmu.real(vr::U_D), fmu.real(vr::H)), (1e5, 2e5));
+    }
+    let fmu = stepping();
+    assert_eq!(fmu.step(0.0, 1e-3), fmi2OK);
+    // Outputs read together, alone, and with other variables agree.
+    let all = [vr::V, vr::M, vr::U_D, vr::H, vr::TIME, vr::MS];
+    let mut together = [f64::NAN; 6];
+    let s = unsafe { fmi2GetReal(fmu.c, all.as_ptr(), all.len(), together.as_mut_ptr()) };
+    assert_eq!(s, fmi2OK);
+    let alone: Vec<f64> = all.iter().map(|&r| fmu.real(r)).collect();
+    assert_eq!(together.to_vec(), alone);
+    assert_eq!(&together[2..], &[1e5, 2e5, 1e-3, 7.65e5]);
+    assert!(together[0] > 0.0 && together[1] > 0.0, "{together:?}");
+    // Up to the first unknown one, the values are written.
+    let refs = [vr::V, vr::M, 999];
+    let mut out = [f64::NAN; 3];
+    let s = unsafe { fmi2GetReal(fmu.c, refs.as_ptr(), 3, out.as_mut_ptr()) };
+    assert_eq!(s, fmi2Error);
+    assert!(fmu.last_error().contains("unknown value reference 999"));
+    assert_eq!(&out[..2], &together[..2]);
+    // After termination inputs cannot be set, alone or together.
+    let fmu = stepping();
+    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
+    assert_eq!(fmu.set_real(&[vr::U_D, vr::H], &[3e5, 4e5]), fmi2Error);
+    assert_eq!((fmu.real(vr::U_D), fmu.real(vr::H)), (1e5, 2e5));
+}
+
+#[test]
 fn invalid_parameters_name_the_condition_and_keep_the_old_value() {
     let cases: [(u32, f64, &str); 6] = [
         (vr::C, 1.0, "c = 1: must satisfy 0 <= c < 1"),

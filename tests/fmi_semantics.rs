@@ -135,9 +135,22 @@ fn unreachable_u_d_warns_once_and_saturates() {
         .filter(|m| m.status == fmi2Warning)
         .count();
     assert_eq!(warnings, 1);
+    let texts = |category: &str| -> Vec<String> {
+        let messages = fmu.messages();
+        let of_category = messages.iter().filter(|m| m.category == category);
+        of_category.map(|m| m.text.clone()).collect()
+    };
+    let expected = format!(
+        "t = {H}: u_d = 760000 is not reachable within |v| <= v_max = 20000; \
+         v saturates at 20000"
+    );
+    assert_eq!(texts("logStatusWarning"), [expected]);
     // Leaving and re-entering is a new excursion.
     fmu.set_real(&[vr::U_D], &[0.0]);
+    fmu.clear_log();
     assert_eq!(fmu.step(2.0 * H, H), fmi2OK);
+    let expected = format!("t = {}: u_d = 0 is reachable again", 3.0 * H);
+    assert_eq!(texts("logEvents"), [expected]);
     fmu.set_real(&[vr::U_D], &[7.6e5]);
     assert_eq!(fmu.step(3.0 * H, H), fmi2Warning);
 }

@@ -112,22 +112,27 @@ impl Instance {
         }
     }
 
+    #[inline(always)]
     fn report(&self, notices: Notices) -> Status {
         if notices.is_empty() {
             return Status::Ok;
         }
-        for n in notices.iter() {
+        self.log_notices(notices)
+    }
+
+    #[inline(never)]
+    #[cold]
+    fn log_notices(&self, notices: Notices) -> Status {
+        let mut status = Status::Ok;
+        for n in self.simulation.notices(notices) {
             if n.is_warning() {
                 self.log.warning(&n.text());
+                status = Status::Warning;
             } else {
                 self.log.event(&n.text());
             }
         }
-        if notices.warns() {
-            Status::Warning
-        } else {
-            Status::Ok
-        }
+        status
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
@@ -177,9 +182,7 @@ impl Instance {
     }
 
     pub fn get_reals(&mut self, refs: &[u32], values: &mut [f64], accessed_as: &str) -> Outcome {
-        for (r, v) in refs.iter().zip(values.iter_mut()) {
-            *v = self.simulation.get_real(*r, accessed_as)?;
-        }
+        self.simulation.get_reals(refs, values, accessed_as)?;
         Ok(Status::Ok)
     }
 
@@ -398,6 +401,7 @@ impl Instance {
 
     /// A communication step. A step that could not be integrated is
     /// discarded: nothing committed, state step failed, status Discard.
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepReport, String> {
         let status = match self.simulation.do_step(t, h) {
             Ok(notices) => self.report(notices),

@@ -65,29 +65,26 @@ pub enum ToleranceNote {
 }
 
 /// What one commit reports, in order: at most a pole event and a saturation
-/// warning or a reachable-again event.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Notices([Option<Notice>; 2]);
+/// warning or a reachable-again event. Only which of them happened: their
+/// texts are made from the committed simulation when there is something to
+/// report ([`Simulation::notices`]), so that the common step moves two bytes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Notices {
+    pole_began: bool,
+    saturation: Option<SaturationChange>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SaturationChange {
+    Began,
+    Ended,
+}
 
 impl Notices {
-    fn push(&mut self, n: Notice) {
-        if let Some(slot) = self.0.iter_mut().find(|s| s.is_none()) {
-            *slot = Some(n);
-        }
-    }
-
     /// Nothing to report (the common step).
+    #[inline(always)]
     pub fn is_empty(&self) -> bool {
-        self.0.iter().all(Option::is_none)
-    }
-
-    pub fn iter(&self) -> impl Iterator<Item = &Notice> {
-        self.0.iter().flatten()
-    }
-
-    /// A saturation began: the step's status is a warning.
-    pub fn warns(&self) -> bool {
-        self.iter().any(Notice::is_warning)
+        !self.pole_began && self.saturation.is_none()
     }
 }
 
@@ -165,33 +162,21 @@ impl Simulation {
         let eval = &self.step_evaluation;
         let saturated = eval.inverse.saturated;
         let pole = eval.inverse.pole || eval.forward.pole;
-        let (u_d, v) = (self.inputs.u_d, eval.inverse.v);
         if let Some(ops) = &mut self.committed {
             ops.inverse.commit(&eval.inverse);
             ops.forward.commit(&eval.forward);
         }
         self.cache = None;
         self.settled = true;
-        let mut notices = Notices::default();
-        if !(pole || saturated || self.pole || self.saturated) {
-            // Nothing began or ended: the common step reports nothing.
-            return notices;
-        }
-        let time = self.time;
-        if pole && !self.pole {
-            notices.push(Notice::Pole { time });
-        }
+        let notices = Notices {
+            pole_began: pole && !self.pole,
+            saturation: match (saturated, self.saturated) {
+                (true, false) => Some(SaturationChange::Began),
+                (false, true) => Some(SaturationChange::Ended),
+                _ => None,
+            },
+        };
         self.pole = pole;
-        if saturated && !self.saturated {
-            notices.push(Notice::Saturated {
-                time,
-                u_d,
-                v_max: self.v_max,
-                v,
-            });
-        } else if !saturated && self.saturated {
-            notices.push(Notice::Reachable { time, u_d });
-        }
         self.saturated = saturated;
         notices
     }
@@ -283,6 +268,29 @@ impl Simulation {
         e.inverse.pole |= at_t.inverse.pole;
         e.forward.pole |= at_t.forward.pole;
         Ok((ops, e))
+    }
+
+    /// The notices of the last commit, in order, with what they report read
+    /// from the state it committed.
+    pub fn notices(&self, notices: Notices) -> impl Iterator<Item = Notice> {
+        let time = self.time;
+        let pole = notices.pole_began.then_some(Notice::Pole { time });
+        let saturation = notices.saturation.map(|change| match change {
+            SaturationChange::Began => Notice::Saturated {
+                time,
+                u_d: self.inputs.u_d,
+                v_max: self.v_max,
+                v: self
+                    .committed
+                    .as_ref()
+                    .map_or(f64::NAN, |ops| ops.inverse.v()),
+            },
+            SaturationChange::Ended => Notice::Reachable {
+                time,
+                u_d: self.inputs.u_d,
+            },
+        });
+        pole.into_iter().chain(saturation)
     }
 
     /// Slopes of the inputs over the next step (fmi2SetRealInputDerivatives):

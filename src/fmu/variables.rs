@@ -59,6 +59,46 @@ fn set_input(inputs: &mut Inputs, input: RealInput, x: f64) {
 }
 
 impl Simulation {
+    /// `values[i]` = the variable `refs[i]`, in order up to the first error.
+    pub fn get_reals(
+        &mut self,
+        refs: &[u32],
+        values: &mut [f64],
+        accessed_as: &str,
+    ) -> Result<(), String> {
+        // What a master does every step: the outputs after a step, read off
+        // the committed state. Anything else takes the general path from the
+        // start (reading is free of side effects, so the results are the same).
+        if let Some(ops) = self.settled_operators() {
+            let outputs_only = refs.iter().zip(values.iter_mut()).all(|(&r, v)| {
+                *v = match Real::from_vr(r) {
+                    Some(Real::Output(RealOutput::V)) => ops.inverse.v(),
+                    Some(Real::Output(RealOutput::M)) => ops.forward.m(),
+                    _ => return false,
+                };
+                true
+            });
+            if outputs_only {
+                return Ok(());
+            }
+        }
+        self.get_reals_one_by_one(refs, values, accessed_as)
+    }
+
+    #[inline(never)]
+    #[cold]
+    fn get_reals_one_by_one(
+        &mut self,
+        refs: &[u32],
+        values: &mut [f64],
+        accessed_as: &str,
+    ) -> Result<(), String> {
+        for (&r, v) in refs.iter().zip(values.iter_mut()) {
+            *v = self.get_real(r, accessed_as)?;
+        }
+        Ok(())
+    }
+
     pub fn get_real(&mut self, r: u32, accessed_as: &str) -> Result<f64, String> {
         let p = &self.model.params;
         let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
@@ -96,27 +136,32 @@ impl Simulation {
     ) -> Result<(), String> {
         // What a master does every step: finite inputs only. Anything else
         // (parameters, errors) takes the general path, which checks again
-        // from the start, so its results and messages are the same.
-        let mut inputs = self.inputs;
-        let all_inputs = refs.iter().zip(values).all(|(&r, &x)| {
-            let Some(Real::Input(input)) = Real::from_vr(r) else {
-                return false;
-            };
-            let var = Real::Input(input);
-            if !x.is_finite() || settable(var.causality(), var.variability(), state).is_err() {
-                return false;
+        // from the start, so its results and messages are the same. Inputs
+        // are settable in a state or not whatever the input, so the state is
+        // checked once.
+        let input = Real::Input(RealInput::UD);
+        if settable(input.causality(), input.variability(), state).is_ok() {
+            let mut inputs = self.inputs;
+            let all_inputs = refs.iter().zip(values).all(|(&r, &x)| {
+                let Some(Real::Input(input)) = Real::from_vr(r) else {
+                    return false;
+                };
+                set_input(&mut inputs, input, x);
+                x.is_finite()
+            });
+            if all_inputs {
+                self.inputs = inputs;
+                self.invalidate();
+                return Ok(());
             }
-            set_input(&mut inputs, input, x);
-            true
-        });
-        if all_inputs {
-            self.inputs = inputs;
-            self.invalidate();
-            return Ok(());
         }
         self.set_reals_checked(refs, values, state, accessed_as)
     }
 
+    /// Every value checked in order; all or nothing. Out of line: the step's
+    /// path above should not pay for its frame.
+    #[inline(never)]
+    #[cold]
     fn set_reals_checked(
         &mut self,
         refs: &[u32],
