@@ -469,6 +469,45 @@ fn pole_is_not_reported_on_the_papers_loops() {
 }
 
 #[test]
+fn the_pole_rule_is_reported_once_per_excursion_with_its_time() {
+    // A nearly vertical anhysteretic curve (alpha at 99.5% of its Ising
+    // bound a/Ms) takes the susceptibility to its pole on a major loop; the
+    // fine sampling keeps it there for many steps of each excursion.
+    let fmu = Fmu::new();
+    fmu.setup();
+    fmu.enter();
+    assert_eq!(
+        fmu.set_real(&[vr::ALPHA], &[0.995 * 1.5e5 / 7.65e5]),
+        fmi2OK
+    );
+    assert_eq!(fmu.exit(), fmi2OK, "{}", fmu.last_error());
+    fmu.clear_log();
+    let mut t = 0.0;
+    let mut began = Vec::new();
+    for h in ja_physics::sampling::piecewise(&[0.0, 3e5, -3e5, 3e5], 5000) {
+        fmu.set_real(&[vr::H], &[h]);
+        fmu.clear_log();
+        assert_eq!(fmu.step(t, H), fmi2OK, "{}", fmu.last_error());
+        t += H;
+        let events: Vec<Message> = fmu
+            .messages()
+            .into_iter()
+            .filter(|m| m.category == "logEvents")
+            .collect();
+        if let Some(e) = events.first() {
+            assert_eq!(events.len(), 1, "{events:?}");
+            let expected = format!(
+                "t = {t}: the susceptibility reached its pole; the pole rule keeps it finite"
+            );
+            assert_eq!(e.text, expected);
+            began.push(t);
+        }
+    }
+    // Reached on each of the three branches at most once, and at least once.
+    assert!((1..=3).contains(&began.len()), "{began:?}");
+}
+
+#[test]
 fn debug_logging_with_categories_logs_only_those() {
     let fmu = Fmu::new();
     let cats = [c"logEvents".as_ptr()];
