@@ -280,7 +280,8 @@ fn a_step_calls_inputs_and_outputs_are_checked_like_any_other() {
     assert_eq!(s, fmi2Error);
     assert!(fmu.last_error().contains("unknown value reference 999"));
     assert_eq!(&out[..2], &together[..2]);
-    // After termination inputs cannot be set, alone or together.
+    // After termination inputs cannot be set, alone or together (the call
+    // table refuses the call before the variables are looked at).
     let fmu = stepping();
     assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
     assert_eq!(fmu.set_real(&[vr::U_D, vr::H], &[3e5, 4e5]), fmi2Error);

@@ -153,6 +153,18 @@ fn unreachable_u_d_warns_once_and_saturates() {
     assert_eq!(texts("logEvents"), [expected]);
     fmu.set_real(&[vr::U_D], &[7.6e5]);
     assert_eq!(fmu.step(3.0 * H, H), fmi2Warning);
+    // The other way, v saturates at -v_max (the text names v, not the limit).
+    fmu.set_real(&[vr::U_D], &[0.0]);
+    assert_eq!(fmu.step(4.0 * H, H), fmi2OK);
+    fmu.set_real(&[vr::U_D], &[-7.6e5]);
+    fmu.clear_log();
+    assert_eq!(fmu.step(5.0 * H, H), fmi2Warning);
+    let expected = format!(
+        "t = {}: u_d = -760000 is not reachable within |v| <= v_max = 20000; \
+         v saturates at -20000",
+        6.0 * H
+    );
+    assert_eq!(texts("logStatusWarning"), [expected]);
 }
 
 fn series_fmu() -> Fmu {
