@@ -805,7 +805,6 @@ fn inverse_fifth_root(x: f64) -> f64 {
         return if x >= 0.0 { 1e60 } else { 1.0 };
     }
     let bits = x.to_bits();
-    let exponent = ((bits >> 52) & 0x7ff) as i64 - 1023;
     let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
     // m in [1, 2): m^(-1/5) in (0.8706, 1]; Newton on y^-5 = m.
     let mut y = 1.129_449_436_703_875_8 - 0.129_449_436_703_875_8 * m;
@@ -813,9 +812,13 @@ fn inverse_fifth_root(x: f64) -> f64 {
         let y2 = y * y;
         y *= (6.0 - m * y2 * y2 * y) * 0.2;
     }
-    let (q, r) = (exponent.div_euclid(5), exponent.rem_euclid(5));
-    // 2^-q: |q| <= 205 for a normal x.
-    let scale = f64::from_bits(((1023 - q) as u64) << 52);
+    // x = m 2^e with e = biased - 1023 = 5 q + r, r in 0..5. Offset by
+    // 1025 = 5 * 205 the exponent is positive (a normal x has biased >= 1),
+    // so q and r come from an unsigned division by a constant: 2^-q is
+    // 2^(1228 - (biased + 2) / 5 - 1023).
+    let offset = ((bits >> 52) & 0x7ff) + 2;
+    let (q_offset, r) = (offset / 5, offset % 5);
+    let scale = f64::from_bits((1228 - q_offset) << 52);
     y * TWO_TO_MINUS_FIFTHS[r as usize] * scale
 }
 
@@ -1328,6 +1331,17 @@ mod tests {
             x *= 1.37;
         }
         assert_eq!(inverse_fifth_root(32.0), 0.5);
+        // Every exponent: a factor 32 in x is exactly a factor 1/2 (the same
+        // mantissa, the next q), from the smallest normal to the largest.
+        let mut x = f64::MIN_POSITIVE * 1.3;
+        while x * 32.0 < f64::MAX {
+            assert_eq!(
+                inverse_fifth_root(32.0 * x),
+                0.5 * inverse_fifth_root(x),
+                "{x:e}"
+            );
+            x *= 2.0;
+        }
         assert_eq!(inverse_fifth_root(0.0), 1e60);
         assert_eq!(inverse_fifth_root(f64::NAN), 1.0);
     }
