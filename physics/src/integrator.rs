@@ -531,8 +531,8 @@ impl Path {
     }
 
     /// As [`Path::read_inside`] for a move to a level ([`Target::Level`]):
-    /// `(x, y, limited)`. `guess` is this step's [`LevelGuess`] if the caller
-    /// keeps it (else it is computed: the same values, so the same result).
+    /// `(x, y, limited)`. `guess` is this path's [`Path::level_guess`], which
+    /// a caller reading many levels off one step keeps.
     #[inline]
     pub fn read_level_inside(
         &self,
@@ -540,18 +540,14 @@ impl Path {
         level: f64,
         limit: f64,
         within: f64,
-        guess: Option<&LevelGuess>,
+        guess: &LevelGuess,
     ) -> Option<(f64, f64, bool)> {
         let s = dir.sign();
         if self.dir != dir || !self.seg.covers_level(s, level, limit) {
             return None;
         }
         let q = self.seg.q?;
-        let guess = match guess {
-            Some(g) => *g,
-            None => LevelGuess::of(&self.seg, q),
-        };
-        Some(self.seg.meet_level(q, &guess, s, level, limit, within))
+        Some(self.seg.meet_level(q, guess, s, level, limit, within))
     }
 
     /// The [`LevelGuess`] of the kept step, once its interpolant is complete.
@@ -1560,14 +1556,10 @@ mod tests {
         let mut fine = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
         let mut read = 0;
         for &l in &levels {
-            let got = match fine.read_level_inside(Direction::Up, l, 50.0, 1e-15, None) {
+            let guess = fine.level_guess().expect("a complete step");
+            let got = match fine.read_level_inside(Direction::Up, l, 50.0, 1e-15, &guess) {
                 Some(r) => {
                     read += 1;
-                    // The caller's kept guess gives the same bits.
-                    let guess = fine.level_guess();
-                    let kept =
-                        fine.read_level_inside(Direction::Up, l, 50.0, 1e-15, guess.as_ref());
-                    assert_eq!(kept, Some(r));
                     r
                 }
                 None => {

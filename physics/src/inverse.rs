@@ -235,13 +235,11 @@ impl Inverse {
     /// [`Path::read_level_inside`]): `(v, M, saturated)`.
     #[inline]
     fn read_inside(&self, dir: Direction, u_d: f64) -> Option<(f64, f64, bool)> {
-        self.path.as_ref()?.read_level_inside(
-            dir,
-            u_d,
-            self.v_max,
-            self.within(),
-            self.level_guess.as_ref(),
-        )
+        // `level_guess` is there exactly when the path's step is complete.
+        let guess = self.level_guess.as_ref()?;
+        self.path
+            .as_ref()?
+            .read_level_inside(dir, u_d, self.v_max, self.within(), guess)
     }
 
     /// Evaluate and commit in one go; returns v.
