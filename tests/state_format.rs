@@ -1,5 +1,5 @@
-//! The serialized FMU state as a contract: `tests/data/fmu_state_v4.bin` is a
-//! state serialized by this format's version 4 (after the run of
+//! The serialized FMU state as a contract: `tests/data/fmu_state_v5.bin` is a
+//! state serialized by this format's version 5 (after the run of
 //! [`recorded_run`]), checked in. Whatever changes inside the code, that file
 //! must keep meaning what it meant: the values below are read back from it
 //! exactly, re-encoding it gives its bytes back, and continuing from it
@@ -21,10 +21,10 @@ use jiles_atherton::fmi2::types::*;
 use jiles_atherton::fmu::interface::{vr, GUID};
 use jiles_atherton::fmu::state_format::{FORMAT_VERSION, HEADER_LEN};
 
-const BLOB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v4.bin");
-/// The previous version's file (of the build whose compensator integrated in
-/// the magnetization): refused.
-const BLOB_V3: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v3.bin");
+const BLOB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v5.bin");
+/// The previous version's file (of the build without the series step):
+/// refused.
+const BLOB_V4: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v4.bin");
 
 /// The run the file was saved after: initialization at u_d = 1e5, H = -5e4
 /// with tolerance 1e-9 and k = 4000, steps up and back down (a reversal), a
@@ -56,8 +56,8 @@ fn recorded_run(f: &Fmu) {
 const RECORDED: [(u32, u64); 10] = [
     (vr::U_D, 0x4108_6a00_0000_0000),
     (vr::H, 0x4102_4f80_0000_0000),
-    (vr::V, 0x40dd_c7af_63b4_0bfa),
-    (vr::M, 0x4123_2152_a83d_c5f5),
+    (vr::V, 0x40dd_c7af_63ef_773f),
+    (vr::M, 0x4123_2152_a83e_d554),
     (vr::MS, 0x4127_5890_0000_0000),
     (vr::A, 0x4102_4f80_0000_0000),
     (vr::ALPHA, 0x3fa0_624d_d2f1_a9fc),
@@ -75,7 +75,7 @@ fn with_current_guid(mut bytes: Vec<u8>) -> Vec<u8> {
 }
 
 fn restored() -> (Fmu, Vec<u8>) {
-    let bytes = with_current_guid(std::fs::read(BLOB).expect("tests/data/fmu_state_v4.bin"));
+    let bytes = with_current_guid(std::fs::read(BLOB).expect("tests/data/fmu_state_v5.bin"));
     let f = Fmu::new();
     let (s, st) = f.deserialize(&bytes);
     assert_eq!(s, fmi2OK, "{}", f.last_error());
@@ -85,11 +85,11 @@ fn restored() -> (Fmu, Vec<u8>) {
 
 #[test]
 fn the_file_is_of_this_format_version() {
-    let bytes = std::fs::read(BLOB).expect("tests/data/fmu_state_v4.bin");
+    let bytes = std::fs::read(BLOB).expect("tests/data/fmu_state_v5.bin");
     assert_eq!(&bytes[..8], b"JAFMUST\0");
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 4);
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 5);
     assert_eq!(
-        FORMAT_VERSION, 4,
+        FORMAT_VERSION, 5,
         "a new version needs a new checked-in state"
     );
     assert!(bytes.len() > HEADER_LEN);
@@ -97,14 +97,14 @@ fn the_file_is_of_this_format_version() {
 
 #[test]
 fn the_previous_versions_file_is_refused_with_its_version_named() {
-    let bytes = with_current_guid(std::fs::read(BLOB_V3).expect("tests/data/fmu_state_v3.bin"));
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
+    let bytes = with_current_guid(std::fs::read(BLOB_V4).expect("tests/data/fmu_state_v4.bin"));
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 4);
     let f = Fmu::new();
     let (s, _) = f.deserialize(&bytes);
     assert_eq!(s, fmi2Error);
     let msg = f.last_error();
     assert!(
-        msg.contains("format version 3, this FMU reads version 4"),
+        msg.contains("format version 4, this FMU reads version 5"),
         "{msg}"
     );
 }
@@ -166,7 +166,7 @@ fn continuing_from_the_file_follows_the_recorded_run() {
 
 /// Not a check: writes the file, for a new format version.
 #[test]
-#[ignore = "writes tests/data/fmu_state_v4.bin"]
+#[ignore = "writes tests/data/fmu_state_v5.bin"]
 fn write_the_file() {
     let f = Fmu::new();
     recorded_run(&f);

@@ -2,9 +2,10 @@
 
 use super::exponential::Linear;
 use super::integrator::{
-    self, Branch, EndPoint, Linearized, Path, PathError, PathOde, Settings, Target,
+    self, Branch, EndPoint, Linearized, Path, PathError, PathOde, SeriesStep, Settings, Target,
 };
 use super::memory::{check_finite, check_tolerance, ForwardMemory, MemoryError};
+use super::series;
 use super::susceptibility::{Direction, Model};
 use serde::{Deserialize, Serialize};
 
@@ -56,6 +57,18 @@ impl PathOde for FieldOde<'_> {
             switch: l.switch,
             flagged: l.pole,
         })
+    }
+    #[inline]
+    fn series_step(
+        &self,
+        h: f64,
+        m: f64,
+        above: bool,
+        atol: f64,
+        max_len: f64,
+    ) -> Option<SeriesStep> {
+        // Above the switch (delta*D > 0) is the irreversible branch.
+        series::field_step(self.model, (h, m), self.dir, above, atol, max_len)
     }
 }
 

@@ -29,6 +29,7 @@
 
 use super::exponential::{exprb54s4, hermite, Linear, Step};
 use super::roots;
+use super::series::{self, SERIES_TERMS};
 use super::susceptibility::Direction;
 use serde::{Deserialize, Serialize};
 use std::convert::Infallible;
@@ -87,6 +88,35 @@ pub trait PathOde {
     fn linearize(&self, _x: f64, _y: f64, _branch: Branch) -> Option<Linearized> {
         None
     }
+    /// The step from `(x, y)` on the branch of the side `above` by the
+    /// solution's Taylor series, within `atol` and at most `max_len` long,
+    /// where the system has one there: it is then taken instead of the
+    /// exponential scheme's (see [`SeriesStep`]).
+    #[inline]
+    fn series_step(
+        &self,
+        _x: f64,
+        _y: f64,
+        _above: bool,
+        _atol: f64,
+        _max_len: f64,
+    ) -> Option<SeriesStep> {
+        None
+    }
+}
+
+/// What [`PathOde::series_step`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeriesStep {
+    /// `y(x + s) = sum y[n] s^n`.
+    pub y: [f64; SERIES_TERMS],
+    /// The step's length (magnitude), `> 0`: its end is within the tolerance.
+    pub len: f64,
+    /// Where the branch can end inside the step, the series of a positive
+    /// multiple of the switching function in the distance `d >= 0` moved
+    /// (`None`: it cannot, as on the irreversible branch, which moves away
+    /// from the switch).
+    pub watch: Option<[f64; SERIES_TERMS]>,
 }
 
 /// What [`PathOde::linearize`] returns.
@@ -158,6 +188,12 @@ const STAGE_NOISE: f64 = 1e-12;
 /// the end point's linearization (each about one evaluation of the curve);
 /// a step makes one more, the linearization at its start.
 pub const EXPONENTIAL_EVALUATIONS_PER_STEP: u32 = 4;
+
+/// The work of a step of the Taylor series ([`PathOde::series_step`]), in
+/// evaluations of `f`: it evaluates the curve once, and its coefficients'
+/// arithmetic costs about as much as this many more (instructions measured
+/// against one evaluation, docs/performance.md).
+pub const SERIES_EVALUATIONS_PER_STEP: u32 = 8;
 
 /// Evaluations of `f` that [`Path::start`] makes (its right-hand side and its
 /// switching function).
@@ -252,6 +288,22 @@ impl Segment {
         }
     }
 
+    /// The ends of a series step from `x0` to `x1` with the polynomial
+    /// `sum b[n] theta^n` (which [`Path::series`] keeps): the segment's own
+    /// dense output is not read.
+    fn ends_of_series(x0: f64, x1: f64, b: &[f64; SERIES_TERMS]) -> Segment {
+        let y0 = b[0];
+        let (y1, slope) = series::eval_with_slope(b, 1.0);
+        Segment {
+            x0,
+            x1,
+            r: [y0, y1 - y0, 0.0, 0.0, 0.0],
+            f1: slope / (x1 - x0),
+            q: Some(0.0),
+            end: None,
+        }
+    }
+
     pub fn y1(&self) -> f64 {
         self.r[0] + self.r[1]
     }
@@ -331,13 +383,7 @@ impl Segment {
 
     /// Where such a move ([`Segment::covers_level`]) ends on this step,
     /// with the interpolant's last coefficient `q` and the step's
-    /// [`LevelGuess`]: `(x, y, limited)`, `y` within `within` of `level`
-    /// where it is reached. A function of the step and the level alone.
-    ///
-    /// One Newton step from the guess is taken when Taylor's bound,
-    /// `max|y''|/2 * step^2`, puts it within `within` (nearly always: the
-    /// guess is good to the square of the step's curvature); else Newton's
-    /// method safeguarded by bisection goes on.
+    /// [`LevelGuess`]: see [`meet_level`].
     #[inline(always)]
     fn meet_level(
         &self,
@@ -348,86 +394,207 @@ impl Segment {
         limit: f64,
         within: f64,
     ) -> (f64, f64, bool) {
-        let span = self.x1 - self.x0;
-        let [r1, r2, ..] = self.r;
-        if s * self.x1 > limit && span != 0.0 {
-            let t_end = (s * limit - self.x0) / span;
-            let y_end = self.at_theta(t_end, q);
-            if s * (y_end - level) < 0.0 {
-                return (s * limit, y_end, true);
-            }
-            let x = if s * (r1 - level) >= 0.0 {
-                self.x0
-            } else {
-                self.level_in(q, s, level, within, (t_end, y_end))
-            };
-            // The level at or before the limit; rounding may put x a last
-            // bit beyond it.
-            return (s * (s * x).min(limit), level, false);
-        }
-        if s * (r1 + r2 - level) < 0.0 {
-            return (self.x1, r1 + r2, true);
-        }
-        if s * (r1 - level) >= 0.0 || span == 0.0 {
-            return (self.x0, level, false);
-        }
-        let w = (level - r1) * guess.inverse_rise;
-        let v = 1.0 - w;
-        let t = w * (v * v * guess.m0 + w * (3.0 - 2.0 * w - v * guess.m1));
-        let (y, dy) = self.at_theta_with_slope(t, q);
-        let newton = t - (y - level) / dy;
-        let step = newton - t;
-        if newton > 0.0 && newton < 1.0 && guess.half_curvature * step * step <= within {
-            return (self.x0 + newton * span, level, false);
-        }
-        (
-            self.level_in(q, s, level, within, (1.0, r1 + r2)),
-            level,
-            false,
-        )
+        meet_level(&Hermite { seg: self, q }, guess, s, level, limit, within)
     }
+}
 
-    /// The `x` where `y` reaches `level` inside `theta` in `(0, t_end]`,
-    /// `y_end` being `y` at `t_end` (`y` below the level at 0, not below it
-    /// at `t_end`, in direction `s`): Newton's method safeguarded by
-    /// bisection, from the chord.
-    #[cold]
-    fn level_in(&self, q: f64, s: f64, level: f64, within: f64, (t_end, y_end): (f64, f64)) -> f64 {
-        let span = self.x1 - self.x0;
-        let g0 = s * (self.r[0] - level);
-        let g_end = s * (y_end - level);
-        let curvature = curvature_bound(&self.r, q);
-        let (mut lo, mut hi) = (0.0, t_end);
-        let mut t = t_end * g0 / (g0 - g_end);
-        for _ in 0..LEVEL_ITERATIONS {
-            let (y, dy) = self.at_theta_with_slope(t, q);
-            let g = s * (y - level);
-            if g.abs() <= within {
-                break;
-            }
-            if g < 0.0 {
-                lo = t;
-            } else {
-                hi = t;
-            }
-            let newton = t - (y - level) / dy;
-            let next = if newton > lo && newton < hi {
-                let step = newton - t;
-                if 0.5 * curvature * step * step <= within {
-                    t = newton;
-                    break;
-                }
-                newton
-            } else {
-                0.5 * (lo + hi)
-            };
-            if next == t {
-                break;
-            }
-            t = next;
-        }
-        self.x0 + t * span
+/// `y(x)` on a series step (`x` in its interval), as [`Segment::read`].
+#[inline]
+fn read_series(seg: &Segment, b: &[f64; SERIES_TERMS], x: f64) -> f64 {
+    if x == seg.x1 {
+        return seg.y1();
     }
+    series::eval(b, (x - seg.x0) / (seg.x1 - seg.x0))
+}
+
+/// The dense output of a kept step, in `theta` over `[0, 1]`, as the level
+/// search reads it: the segment's own or a series'. `seg` gives the step's
+/// interval and its ends (`r1 = y0`, `r1 + r2 = y1`).
+trait Dense {
+    /// Where the first Newton step from the guess is not accepted, the search
+    /// goes on from it (else from the chord): a series step is long, and its
+    /// guess needs a second step or a third more often than not.
+    const ON_FROM_NEWTON: bool;
+    fn seg(&self) -> &Segment;
+    fn at(&self, t: f64) -> f64;
+    fn at_with_slope(&self, t: f64) -> (f64, f64);
+    /// The slopes in `theta` at 0 and 1.
+    fn end_slopes(&self) -> (f64, f64);
+    /// A bound on `|y''|` in `theta` over `[0, 1]`.
+    fn curvature_bound(&self) -> f64;
+}
+
+/// A segment's own dense output with its last coefficient `q`.
+struct Hermite<'a> {
+    seg: &'a Segment,
+    q: f64,
+}
+
+impl Dense for Hermite<'_> {
+    const ON_FROM_NEWTON: bool = false;
+    #[inline(always)]
+    fn seg(&self) -> &Segment {
+        self.seg
+    }
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        self.seg.at_theta(t, self.q)
+    }
+    #[inline(always)]
+    fn at_with_slope(&self, t: f64) -> (f64, f64) {
+        self.seg.at_theta_with_slope(t, self.q)
+    }
+    #[inline]
+    fn end_slopes(&self) -> (f64, f64) {
+        // See `at_theta_with_slope`.
+        let [_, r2, r3, r4, _] = self.seg.r;
+        (r2 + r3, r2 - r3 - r4)
+    }
+    #[inline]
+    fn curvature_bound(&self) -> f64 {
+        curvature_bound(&self.seg.r, self.q)
+    }
+}
+
+/// A series step's polynomial `sum b[n] theta^n` over its segment's ends.
+struct SeriesDense<'a> {
+    seg: &'a Segment,
+    b: &'a [f64; SERIES_TERMS],
+}
+
+impl Dense for SeriesDense<'_> {
+    const ON_FROM_NEWTON: bool = true;
+    #[inline(always)]
+    fn seg(&self) -> &Segment {
+        self.seg
+    }
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        series::eval(self.b, t)
+    }
+    #[inline(always)]
+    fn at_with_slope(&self, t: f64) -> (f64, f64) {
+        series::eval_with_slope(self.b, t)
+    }
+    #[inline]
+    fn end_slopes(&self) -> (f64, f64) {
+        (self.b[1], series::eval_with_slope(self.b, 1.0).1)
+    }
+    #[inline]
+    fn curvature_bound(&self) -> f64 {
+        series::curvature_bound(self.b)
+    }
+}
+
+/// Where a move in direction `s` to the first point where `y` reaches
+/// `level` within `|x| <= limit` ends on a step that covers it
+/// ([`Segment::covers_level`]), on its dense output `d` with the step's
+/// [`LevelGuess`]: `(x, y, limited)`, `y` within `within` of `level` where it
+/// is reached. A function of the step and the level alone.
+///
+/// One Newton step from the guess is taken when Taylor's bound,
+/// `max|y''|/2 * step^2`, puts it within `within` (nearly always on the
+/// segments: the guess is good to the square of the step's curvature); else
+/// Newton's method safeguarded by bisection goes on.
+#[inline(always)]
+fn meet_level<D: Dense>(
+    d: &D,
+    guess: &LevelGuess,
+    s: f64,
+    level: f64,
+    limit: f64,
+    within: f64,
+) -> (f64, f64, bool) {
+    let seg = d.seg();
+    let span = seg.x1 - seg.x0;
+    let [r1, r2, ..] = seg.r;
+    if s * seg.x1 > limit && span != 0.0 {
+        let t_end = (s * limit - seg.x0) / span;
+        let y_end = d.at(t_end);
+        if s * (y_end - level) < 0.0 {
+            return (s * limit, y_end, true);
+        }
+        let x = if s * (r1 - level) >= 0.0 {
+            seg.x0
+        } else {
+            level_in(d, s, level, within, (t_end, y_end), None)
+        };
+        // The level at or before the limit; rounding may put x a last
+        // bit beyond it.
+        return (s * (s * x).min(limit), level, false);
+    }
+    if s * (r1 + r2 - level) < 0.0 {
+        return (seg.x1, r1 + r2, true);
+    }
+    if s * (r1 - level) >= 0.0 || span == 0.0 {
+        return (seg.x0, level, false);
+    }
+    let w = (level - r1) * guess.inverse_rise;
+    let v = 1.0 - w;
+    let t = w * (v * v * guess.m0 + w * (3.0 - 2.0 * w - v * guess.m1));
+    let (y, dy) = d.at_with_slope(t);
+    let newton = t - (y - level) / dy;
+    let step = newton - t;
+    let inside = newton > 0.0 && newton < 1.0;
+    if inside && guess.half_curvature * step * step <= within {
+        return (seg.x0 + newton * span, level, false);
+    }
+    let start = (D::ON_FROM_NEWTON && inside).then_some(newton);
+    (
+        level_in(d, s, level, within, (1.0, r1 + r2), start),
+        level,
+        false,
+    )
+}
+
+/// The `x` where `y` reaches `level` inside `theta` in `(0, t_end]` of the
+/// dense output `d`, `y_end` being `y` at `t_end` (`y` below the level at 0,
+/// not below it at `t_end`, in direction `s`): Newton's method safeguarded by
+/// bisection, from `start` or else the chord.
+#[cold]
+fn level_in<D: Dense>(
+    d: &D,
+    s: f64,
+    level: f64,
+    within: f64,
+    (t_end, y_end): (f64, f64),
+    start: Option<f64>,
+) -> f64 {
+    let seg = d.seg();
+    let span = seg.x1 - seg.x0;
+    let g0 = s * (seg.r[0] - level);
+    let g_end = s * (y_end - level);
+    let curvature = d.curvature_bound();
+    let (mut lo, mut hi) = (0.0, t_end);
+    let mut t = start.unwrap_or(t_end * g0 / (g0 - g_end));
+    for _ in 0..LEVEL_ITERATIONS {
+        let (y, dy) = d.at_with_slope(t);
+        let g = s * (y - level);
+        if g.abs() <= within {
+            break;
+        }
+        if g < 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        let newton = t - (y - level) / dy;
+        let next = if newton > lo && newton < hi {
+            let step = newton - t;
+            if 0.5 * curvature * step * step <= within {
+                t = newton;
+                break;
+            }
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if next == t {
+            break;
+        }
+        t = next;
+    }
+    seg.x0 + t * span
 }
 
 /// What the search for a level on a step starts from, a function of the
@@ -443,21 +610,24 @@ pub struct LevelGuess {
     /// The cubic's slopes in `theta` per unit of `(y - y0)/(y1 - y0)`.
     m0: f64,
     m1: f64,
-    /// Half of [`curvature_bound`].
+    /// Half of the dense output's curvature bound.
     half_curvature: f64,
 }
 
 impl LevelGuess {
     /// The guess for `seg` with the interpolant's last coefficient `q`.
     pub fn of(seg: &Segment, q: f64) -> LevelGuess {
-        let [_, r2, r3, r4, _] = seg.r;
-        // The interpolant's slopes in theta at 0 and 1 (see `at_theta_with_slope`).
-        let (d0, d1) = (r2 + r3, r2 - r3 - r4);
+        LevelGuess::of_dense(&Hermite { seg, q })
+    }
+
+    fn of_dense<D: Dense>(d: &D) -> LevelGuess {
+        let r2 = d.seg().r[1];
+        let (d0, d1) = d.end_slopes();
         LevelGuess {
             inverse_rise: 1.0 / r2,
             m0: (r2 / d0).clamp(0.0, 3.0),
             m1: (r2 / d1).clamp(0.0, 3.0),
-            half_curvature: 0.5 * curvature_bound(&seg.r, q),
+            half_curvature: 0.5 * d.curvature_bound(),
         }
     }
 }
@@ -485,6 +655,11 @@ pub struct Path {
     pub step: f64,
     /// The side of the switching function the integration is on (`g > 0`).
     pub above: bool,
+    /// The last step was the Taylor series' ([`PathOde::series_step`]): its
+    /// polynomial in `theta`, `y = sum b[n] theta^n`, is the dense output
+    /// (`seg` then holds its interval and ends). Kept here, not in the
+    /// segment, which the exponential scheme's trials move about.
+    series: Option<[f64; SERIES_TERMS]>,
 }
 
 impl Path {
@@ -498,6 +673,7 @@ impl Path {
             dir: self.dir,
             step: self.step,
             above: self.above,
+            series: self.series,
         }
     }
 
@@ -515,6 +691,7 @@ impl Path {
             dir: m.dir,
             step: m.step,
             above: m.above,
+            series: m.series,
         })
     }
 
@@ -527,7 +704,10 @@ impl Path {
         if self.dir != dir || dir.sign() * (x - self.seg.x1) > 0.0 {
             return None;
         }
-        self.seg.read(x)
+        match &self.series {
+            Some(b) => Some(read_series(&self.seg, b, x)),
+            None => self.seg.read(x),
+        }
     }
 
     /// As [`Path::read_inside`] for a move to a level ([`Target::Level`]):
@@ -546,12 +726,19 @@ impl Path {
         if self.dir != dir || !self.seg.covers_level(s, level, limit) {
             return None;
         }
+        if let Some(b) = &self.series {
+            let d = SeriesDense { seg: &self.seg, b };
+            return Some(meet_level(&d, guess, s, level, limit, within));
+        }
         let q = self.seg.q?;
         Some(self.seg.meet_level(q, guess, s, level, limit, within))
     }
 
     /// The [`LevelGuess`] of the kept step, once its interpolant is complete.
     pub fn level_guess(&self) -> Option<LevelGuess> {
+        if let Some(b) = &self.series {
+            return Some(LevelGuess::of_dense(&SeriesDense { seg: &self.seg, b }));
+        }
         Some(LevelGuess::of(&self.seg, self.seg.q?))
     }
 
@@ -583,6 +770,7 @@ impl Path {
             dir,
             step: step0,
             above: ode.switch(x, y) > 0.0,
+            series: None,
         }
     }
 }
@@ -980,17 +1168,34 @@ pub fn advance<O: PathOde>(
     let mut idle_flips = 0u32;
     let mut flagged = false;
     loop {
-        let reached = match target {
-            Target::At(x) => (s * (x - p.seg.x1) <= 0.0)
+        let reached = match (target, &p.series) {
+            (Target::At(x), None) => (s * (x - p.seg.x1) <= 0.0)
                 .then(|| (x, p.seg.value(ode, x, &mut evaluations), false)),
-            Target::Level {
-                level,
-                limit,
-                within,
-            } => p.seg.covers_level(s, level, limit).then(|| {
+            (Target::At(x), Some(b)) => {
+                (s * (x - p.seg.x1) <= 0.0).then(|| (x, read_series(&p.seg, b, x), false))
+            }
+            (
+                Target::Level {
+                    level,
+                    limit,
+                    within,
+                },
+                None,
+            ) => p.seg.covers_level(s, level, limit).then(|| {
                 let q = p.seg.correction(ode, &mut evaluations);
                 p.seg
                     .meet_level(q, &LevelGuess::of(&p.seg, q), s, level, limit, within)
+            }),
+            (
+                Target::Level {
+                    level,
+                    limit,
+                    within,
+                },
+                Some(b),
+            ) => p.seg.covers_level(s, level, limit).then(|| {
+                let d = SeriesDense { seg: &p.seg, b };
+                meet_level(&d, &LevelGuess::of_dense(&d), s, level, limit, within)
             }),
         };
         if let Some((x, y, limited)) = reached {
@@ -1053,6 +1258,31 @@ pub fn advance<O: PathOde>(
             max_step
         };
         let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
+        if let Some(st) = ode
+            .series_step(x, y, p.above, set.atol, max_step)
+            .filter(|st| st.len >= min_step)
+        {
+            // The series' step: its length from its own last terms (no trial,
+            // no rejection), ended where the switching function turns.
+            evaluations = evaluations.saturating_add(SERIES_EVALUATIONS_PER_STEP);
+            let mut len = st.len;
+            let switch = st.watch.and_then(|g| series::first_rise(&g, len));
+            if let Some(d) = switch {
+                len = d;
+            }
+            if len >= min_step {
+                let x1 = x + s * len;
+                let b = series::scaled(&st.y, x1 - x);
+                p.seg = Segment::ends_of_series(x, x1, &b);
+                p.series = Some(b);
+                p.step = len;
+            }
+            if switch.is_some() {
+                p.above = !p.above;
+            }
+            idle_flips = 0;
+            continue;
+        }
         // A stretch starts with a step of the problem's scale, which far out
         // (a reversal beyond ~4e14 A/m) is below what the position resolves:
         // start from the smallest step it does.
@@ -1125,6 +1355,7 @@ pub fn advance<O: PathOde>(
         let Some(theta) = switch_at else {
             debug_assert!(!probe, "a probe crosses the switch");
             p.seg = seg;
+            p.series = None;
             if (g1 > 0.0) != p.above {
                 // On the switch to the last bit (g1 = 0): the next step
                 // starts as after a located switch, whose linearization is
@@ -1141,6 +1372,7 @@ pub fn advance<O: PathOde>(
             debug_assert!(!probe, "no probe after an idle flip");
             flagged |= trial.flagged;
             p.seg = seg;
+            p.series = None;
             p.step = next_step;
             p.above = g1 > 0.0;
             idle_flips = 0;
@@ -1173,6 +1405,7 @@ pub fn advance<O: PathOde>(
             }
             flagged |= to_event.flagged;
             p.seg = to_event.seg;
+            p.series = None;
             idle_flips = 0;
             if linearized && !at_switch(ode, &to_event.seg, set.atol, p.above, &mut evaluations) {
                 // Short of the switch by more than the tolerance (located on

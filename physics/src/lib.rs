@@ -27,6 +27,7 @@ pub mod parameter_file;
 pub mod params;
 pub mod roots;
 pub mod sampling;
+pub mod series;
 pub mod susceptibility;
 
 pub use anhysteretic::{Curve, CurveFraction};

@@ -31,6 +31,9 @@ pub struct PathMemory {
     pub step: f64,
     /// The side of the pinning switch the integration is on.
     pub above: bool,
+    /// A step of the Taylor series: its polynomial in the step's fraction
+    /// (then the dense output; `dense` holds its ends).
+    pub series: Option<[f64; crate::series::SERIES_TERMS]>,
 }
 
 /// The state of the actuator `N`: the committed (H, M) and how it got there.
@@ -91,6 +94,7 @@ impl PathMemory {
         let mut all = vec![self.x0, self.x1, self.f1, self.step];
         all.extend(self.dense);
         all.extend(self.interpolant);
+        all.extend(self.series.iter().flatten());
         check_finite(&all, "the integrator's cached step")?;
         if self.step > 0.0 {
             Ok(())

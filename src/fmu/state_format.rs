@@ -13,7 +13,7 @@
 //! | 4 | CRC-32 of the payload (u32) |
 //! | n | payload |
 //!
-//! The payload, version 4, in order (`f64` IEEE 754 binary64, `u8` codes;
+//! The payload, version 5, in order (`f64` IEEE 754 binary64, `u8` codes;
 //! booleans are 0 or 1, anything else is refused):
 //!
 //! | field | encoding |
@@ -38,10 +38,14 @@
 //! 1 down), saturated (bool), path. actuator: model, tolerance, H, M (f64),
 //! direction, path. path: present (bool); if 1: x0, x1, the 5 dense-output
 //! coefficients (f64 each), the last coefficient (bool present; if 1: f64),
-//! f(x1), next step (f64 each), direction, above the switch (bool).
+//! f(x1), next step (f64 each), direction, above the switch (bool), the
+//! Taylor series of a series step (bool present; if 1: its 13 coefficients,
+//! f64 each).
 //!
 //! The compensator's path, like the actuator's, is a step of the field path:
-//! x is the field, y the magnetization. Version 4 made it so (the
+//! x is the field, y the magnetization. Version 5 added the series step (the
+//! Ising curve's steps are its Taylor series, whose polynomial is the dense
+//! output). Version 4 made the compensator's path a step of the field path (the
 //! compensator integrated in the magnetization before, with x and y the other
 //! way round); version 3 added the dense output's last coefficient (the
 //! exponential step's Hermite interpolant cannot be recomputed from its ends
@@ -55,6 +59,7 @@
 use super::interface::GUID;
 use super::lifecycle::State;
 use super::simulation::{CurveChoice, Inputs, Operators, Simulation};
+use ja_physics::series::SERIES_TERMS;
 use ja_physics::{
     Anisotropy, Curve, Direction, Forward, ForwardMemory, Inverse, InverseMemory, Model,
     PathMemory, RawParams,
@@ -68,7 +73,7 @@ pub struct Snapshot {
 }
 
 const MAGIC: [u8; 8] = *b"JAFMUST\0";
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 const GUID_LEN: usize = 38;
 pub const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
 
@@ -144,6 +149,10 @@ impl Writer {
             self.f64(p.step);
             self.direction(p.dir);
             self.bool(p.above);
+            self.bool(p.series.is_some());
+            for x in p.series.iter().flatten() {
+                self.f64(*x);
+            }
         }
     }
 }
@@ -229,7 +238,18 @@ impl<'a> Reader<'a> {
             step: self.f64(what)?,
             dir: self.direction(what)?,
             above: self.bool(what)?,
+            series: self.series(what)?,
         }))
+    }
+    fn series(&mut self, what: &str) -> Result<Option<[f64; SERIES_TERMS]>, String> {
+        if !self.bool(what)? {
+            return Ok(None);
+        }
+        let mut b = [0.0; SERIES_TERMS];
+        for x in &mut b {
+            *x = self.f64(what)?;
+        }
+        Ok(Some(b))
     }
     fn optional_f64(&mut self, what: &str) -> Result<Option<f64>, String> {
         if self.bool(what)? {

@@ -1,0 +1,475 @@
+//! The Taylor series step of the Ising curve: the solution of `dM/dH = F`
+//! through a point, on one branch of the pinning switch, as its Taylor
+//! polynomial of degree [`SERIES_DEGREE`] in the field, with the offset
+//! `D = Man - M` (whose sign is the switch) alongside.
+//!
+//! The coefficients come from the equations by the recurrences of automatic
+//! differentiation, one order at a time: `z = (H + alpha M)/a`, `T = tanh z`
+//! with `T' = (1 - T^2) z'`, `Man = Ms T`, `Man' = (Ms/a)(1 - T^2)`, the
+//! pinning term `D/(k delta - alphat D)` and the quotient by
+//! `1 - c alpha Man'` each a series division, and `M' = F` closing the loop.
+//! One curve evaluation (tanh at the start) and ~250 multiply-adds give all
+//! thirteen coefficients, and the step they allow is several times longer
+//! than the exponential scheme's at the same tolerance (docs/performance.md).
+//!
+//! Where the series is not used, the integrator takes the exponential step:
+//! other curves, far out in saturation (`|z| > SERIES_Z_MAX`, where the
+//! pinning's relaxation limits a polynomial's reach and the exponential
+//! scheme takes steps growing with the distance), and near the pole, where
+//! the pole rule changes the formula.
+
+use super::anhysteretic::Curve;
+use super::integrator::SeriesStep;
+use super::susceptibility::{Direction, Model};
+
+/// Degree of the series.
+pub const SERIES_DEGREE: usize = 12;
+
+/// Coefficients of a series: orders 0 to [`SERIES_DEGREE`].
+pub const SERIES_TERMS: usize = SERIES_DEGREE + 1;
+
+/// Beyond this `|z|` (tanh is 1 - 4e-9 there) the series is not used.
+pub const SERIES_Z_MAX: f64 = 10.0;
+
+/// The series is used only where the pinning `k - alphat*delta*D` is at least
+/// this fraction of `k` at the step's start and end: the pole rule acts below
+/// 1% of it, and a pole of the pinning term near the step would make the
+/// series converge slowly.
+const PINNING_MARGIN: f64 = 0.5;
+
+/// Fraction of the step the last two terms allow that is taken: with it the
+/// errors on the paper's and the fitted materials' loops are 0.03 to 0.1 of
+/// the tolerance (docs/performance.md).
+const STEP_SAFETY: f64 = 0.8;
+
+/// The solution through `(H0, M0)` as `M(H0 + s) = sum y[n] s^n`, and the
+/// offset `D(H0 + s) = sum offset[n] s^n` on the same branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Expansion {
+    pub y: [f64; SERIES_TERMS],
+    pub offset: [f64; SERIES_TERMS],
+}
+
+/// `sum x[j] y[n - j]` over `j` in `0..x.len()`, with `y_end` the slice of
+/// `y` that ends at `y[n]` (`y_end` reversed against `x`).
+#[inline(always)]
+fn convolve(x: &[f64], y_end: &[f64]) -> f64 {
+    x.iter()
+        .zip(y_end.iter().rev())
+        .fold(0.0, |sum, (a, b)| sum + a * b)
+}
+
+/// The expansion of the Ising curve's solution through `(h0, m0)` moving in
+/// `dir`, on the irreversible branch (dtilde = 1) or the reversible one;
+/// `None` where the series is not used (see the module).
+pub fn expand(
+    model: &Model,
+    h0: f64,
+    m0: f64,
+    dir: Direction,
+    irreversible: bool,
+) -> Option<Expansion> {
+    if model.curve != Curve::Ising {
+        return None;
+    }
+    let p = &model.params;
+    let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
+    let delta = dir.sign();
+    let alphat = alpha / (1.0 - c);
+    let inv_a = 1.0 / a;
+    let z0 = (h0 + alpha * m0) * inv_a;
+    if !(z0.abs() <= SERIES_Z_MAX && m0.is_finite()) {
+        return None;
+    }
+    let point = model.curve.eval(z0);
+    let mut y = [0.0; SERIES_TERMS];
+    let mut offset = [0.0; SERIES_TERMS];
+    // n z_n, T_n, W_n = (1 - T^2)_n, Man'_n, the pinning term's and F's.
+    let mut nz = [0.0; SERIES_TERMS];
+    let mut t = [0.0; SERIES_TERMS];
+    let mut w = [0.0; SERIES_TERMS];
+    let mut slope = [0.0; SERIES_TERMS];
+    let mut pin = [0.0; SERIES_TERMS];
+    let mut f = [0.0; SERIES_TERMS];
+    y[0] = m0;
+    t[0] = point.value;
+    // sech^2 from the curve, not 1 - tanh^2 (which cancels towards saturation).
+    w[0] = point.slope;
+    slope[0] = ms * inv_a * w[0];
+    offset[0] = ms * t[0] - m0;
+    let pinning = k - alphat * delta * offset[0];
+    if irreversible && pinning < PINNING_MARGIN * k {
+        return None;
+    }
+    let inv_pinning_den = 1.0 / (delta * pinning);
+    let ca = c * alpha;
+    let inv_den = 1.0 / (1.0 - ca * slope[0]);
+    if irreversible {
+        pin[0] = offset[0] * inv_pinning_den;
+    }
+    f[0] = (pin[0] + c * slope[0]) * inv_den;
+    y[1] = f[0];
+    for n in 1..SERIES_TERMS {
+        let nf = n as f64;
+        // z_n = (H's + alpha M's): H = H0 + s contributes to z_1 only.
+        let zn = (if n == 1 { 1.0 } else { 0.0 } + alpha * y[n]) * inv_a;
+        nz[n] = nf * zn;
+        // T' = W z': n T_n = sum_{j=1..n} j z_j W_{n-j}.
+        t[n] = convolve(&nz[1..=n], &w[..n]) / nf;
+        offset[n] = ms * t[n] - y[n];
+        if n == SERIES_DEGREE {
+            break;
+        }
+        // W = 1 - T^2: W_n = -sum_j T_j T_{n-j}, each pair once.
+        let pairs = convolve(&t[..n.div_ceil(2)], &t[n / 2 + 1..=n]);
+        let middle = if n % 2 == 0 { t[n / 2] * t[n / 2] } else { 0.0 };
+        w[n] = -(2.0 * pairs + middle);
+        slope[n] = ms * inv_a * w[n];
+        if irreversible {
+            // pin * (k delta - alphat D) = D.
+            pin[n] = (offset[n] + alphat * convolve(&pin[..n], &offset[1..=n])) * inv_pinning_den;
+        }
+        // F * (1 - c alpha Man') = pin + c Man'.
+        f[n] = (pin[n] + c * slope[n] + ca * convolve(&f[..n], &slope[1..=n])) * inv_den;
+        y[n + 1] = f[n] / (nf + 1.0);
+    }
+    let all_finite = y.iter().chain(&offset).all(|x| x.is_finite());
+    all_finite.then_some(Expansion { y, offset })
+}
+
+/// `2^x` for `|x| <= 1000`, in basic arithmetic (no libm: step lengths must
+/// not follow a platform's last bits): the integer part by bits, the
+/// fraction by its Taylor series (within 1e-9 relative).
+fn exp2(x: f64) -> f64 {
+    let x = x.clamp(-1000.0, 1000.0);
+    let whole = x.floor();
+    let u = (x - whole) * std::f64::consts::LN_2;
+    // e^u, u in [0, ln 2): Horner on 1/n! to degree 10.
+    let frac = (1..=10).rev().fold(1.0, |acc, n| 1.0 + acc * u / n as f64);
+    // 2^whole as two factors, each a normal number.
+    let half = (whole * 0.5).floor();
+    let factor = |e: f64| f64::from_bits(((e as i64 + 1023) as u64) << 52);
+    frac * factor(half) * factor(whole - half)
+}
+
+/// `log2 x` for finite `x > 0` of normal size, in basic arithmetic (see
+/// [`exp2`]): the exponent by bits, the mantissa's by the series of
+/// `atanh((m - 1)/(m + 1))` (within 2e-6).
+fn log2(x: f64) -> f64 {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as f64 - 1023.0;
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let u = (m - 1.0) / (m + 1.0);
+    let u2 = u * u;
+    let atanh = u * (1.0 + u2 * (1.0 / 3.0 + u2 * (1.0 / 5.0 + u2 * (1.0 / 7.0 + u2 / 9.0))));
+    exponent + 2.0 * std::f64::consts::LOG2_E * atanh
+}
+
+/// The longest step (magnitude, in the field) on which the last two terms
+/// of `c` each stay within `atol`, times the safety factor: infinite when
+/// both vanish.
+fn reach(c: &[f64; SERIES_TERMS], atol: f64) -> f64 {
+    let log_atol = log2(atol);
+    let mut reach_log = f64::INFINITY;
+    for n in [SERIES_DEGREE - 1, SERIES_DEGREE] {
+        let size = c[n].abs();
+        if size >= f64::MIN_POSITIVE {
+            reach_log = reach_log.min((log_atol - log2(size)) / n as f64);
+        }
+    }
+    if reach_log.is_finite() {
+        STEP_SAFETY * exp2(reach_log)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The step the expansion allows: the solution's last terms within `atol`,
+/// and on the reversible branch the offset's too (its root is where the
+/// branch ends).
+pub fn step_length(e: &Expansion, irreversible: bool, atol: f64) -> f64 {
+    let of_y = reach(&e.y, atol);
+    if irreversible {
+        of_y
+    } else {
+        of_y.min(reach(&e.offset, atol))
+    }
+}
+
+/// `sum c[n] s^n`.
+#[inline]
+pub fn eval(c: &[f64; SERIES_TERMS], s: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &x| acc * s + x)
+}
+
+/// `sum c[n] s^n` and its derivative in `s`.
+#[inline]
+pub fn eval_with_slope(c: &[f64; SERIES_TERMS], s: f64) -> (f64, f64) {
+    c.iter()
+        .rev()
+        .fold((0.0, 0.0), |(y, dy), &x| (y * s + x, dy * s + y))
+}
+
+/// The series in `theta = s/span`: `b[n] = c[n] span^n`.
+pub fn scaled(c: &[f64; SERIES_TERMS], span: f64) -> [f64; SERIES_TERMS] {
+    let mut b = *c;
+    let mut power = 1.0;
+    for bn in &mut b {
+        *bn *= power;
+        power *= span;
+    }
+    b
+}
+
+/// A bound on the second derivative of `sum b[n] theta^n` over `[0, 1]`:
+/// `sum n (n - 1) |b[n]|`.
+pub fn curvature_bound(b: &[f64; SERIES_TERMS]) -> f64 {
+    b.iter()
+        .enumerate()
+        .skip(2)
+        .map(|(n, bn)| (n * (n - 1)) as f64 * bn.abs())
+        .sum()
+}
+
+/// The first distance `d` in `[0, len]` at which `g(d) = sum g[n] d^n`
+/// turns positive: `Some(0)` if it is at the start, `None` if it does not
+/// within `len`.
+pub fn first_rise(g: &[f64; SERIES_TERMS], len: f64) -> Option<f64> {
+    let at = |d: f64| eval(g, d);
+    let g0 = g[0];
+    if g0 > 0.0 {
+        return Some(0.0);
+    }
+    // The first sign change on a grid of quarters (a polynomial this close to
+    // the solution's switching function turns at most once on a step), then
+    // regula falsi to the last bits.
+    const PIECES: usize = 4;
+    let (mut lo, mut g_lo) = (0.0, g0);
+    for i in 1..=PIECES {
+        let hi = len * i as f64 / PIECES as f64;
+        let g_hi = at(hi);
+        if g_hi > 0.0 {
+            if g_lo == 0.0 {
+                return Some(lo);
+            }
+            let found: Result<f64, std::convert::Infallible> = super::roots::illinois(
+                |d| Ok(at(d)),
+                (lo, g_lo),
+                (hi, g_hi),
+                |_, _, a, b| (b - a).abs() <= 1e-15 * len,
+                100,
+            );
+            let root = found.unwrap_or_else(|never| match never {});
+            return Some(root);
+        }
+        (lo, g_lo) = (hi, g_hi);
+    }
+    None
+}
+
+/// The step of the field path `dM/dH = F` from `(h0, m0)` in `dir` on the
+/// irreversible branch or the reversible one, within `atol` and `max_len`:
+/// `None` where the series is not used (see the module). On the
+/// irreversible branch the pinning must keep its margin at the step's end
+/// (the step is halved up to four times for it).
+pub fn field_step(
+    model: &Model,
+    (h0, m0): (f64, f64),
+    dir: Direction,
+    irreversible: bool,
+    atol: f64,
+    max_len: f64,
+) -> Option<SeriesStep> {
+    let e = expand(model, h0, m0, dir, irreversible)?;
+    let delta = dir.sign();
+    let mut len = step_length(&e, irreversible, atol).min(max_len);
+    if irreversible {
+        let mut tries = 0;
+        while !pinning_holds(model, &e.offset, delta, len) {
+            tries += 1;
+            if tries > 4 {
+                return None;
+            }
+            len *= 0.5;
+        }
+    }
+    // The switching function delta*D in the distance d moved (s = delta*d).
+    let watch = (!irreversible).then(|| {
+        let mut g = e.offset;
+        let mut sign = delta;
+        for gn in &mut g {
+            *gn *= sign;
+            sign *= delta;
+        }
+        g
+    });
+    (len > 0.0 && len.is_finite()).then_some(SeriesStep { y: e.y, len, watch })
+}
+
+/// The pinning `k - alphat*delta*D` at distance `d` along the step is at
+/// least the margin: the series may be taken that far on the irreversible
+/// branch.
+pub fn pinning_holds(model: &Model, offset: &[f64; SERIES_TERMS], delta: f64, d: f64) -> bool {
+    let p = &model.params;
+    let alphat = p.alpha() / (1.0 - p.c());
+    let pinning = p.k() - alphat * delta * eval(offset, delta * d);
+    pinning >= PINNING_MARGIN * p.k()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Direction, Model, RawParams, PAPER};
+
+    fn paper() -> Model {
+        Model::new(PAPER, Curve::Ising).unwrap()
+    }
+
+    /// The solution through a point on one branch by a fine integration of
+    /// MODEL.md's F (classic RK4, 4096 steps): the reference the series must
+    /// follow.
+    fn reference_solution(
+        model: &Model,
+        h0: f64,
+        m0: f64,
+        dir: Direction,
+        irr: bool,
+        s: f64,
+    ) -> f64 {
+        let f = |h: f64, m: f64| {
+            let frac = model.fraction_on(h, m, dir, Some(irr));
+            frac.num / frac.den
+        };
+        let n = 4096;
+        let step = s / n as f64;
+        let (mut h, mut m) = (h0, m0);
+        for _ in 0..n {
+            let k1 = f(h, m);
+            let k2 = f(h + 0.5 * step, m + 0.5 * step * k1);
+            let k3 = f(h + 0.5 * step, m + 0.5 * step * k2);
+            let k4 = f(h + step, m + step * k3);
+            m += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            h += step;
+        }
+        m
+    }
+
+    #[test]
+    fn the_series_follows_the_solution_on_both_branches() {
+        let model = paper();
+        // Points on either side, in either direction, near and away from z = 0.
+        for (h0, m0, dir, irr) in [
+            (0.0, 0.0, Direction::Up, true),
+            // On the paper's major loop, ascending and descending.
+            (-2.5838e4, -1.78025e5, Direction::Up, true),
+            (1.46584e5, 6.22099e5, Direction::Down, true),
+            (3e5, 7.4e5, Direction::Down, false),
+            (-1e5, 1e5, Direction::Up, false),
+        ] {
+            let e = expand(&model, h0, m0, dir, irr).unwrap();
+            // Within the step the series allows at a tolerance, it is that
+            // close to the solution (the reference is ~1e-12 Ms close).
+            for tol in [1e-6, 1e-8, 1e-10] {
+                let len = step_length(&e, irr, tol * PAPER.ms);
+                assert!(len > 1e3, "({h0}, {m0}): {len}");
+                for s in [0.25 * len, 0.5 * len, len] {
+                    let got = eval(&e.y, dir.sign() * s);
+                    let want = reference_solution(&model, h0, m0, dir, irr, dir.sign() * s);
+                    assert!(
+                        (got - want).abs() <= tol * PAPER.ms,
+                        "({h0}, {m0}) {dir:?} irreversible {irr}, tol {tol}, s {s}: {got} vs {want}"
+                    );
+                }
+            }
+            // The offset's series is Man - M along the same solution.
+            let s = dir.sign() * step_length(&e, irr, 1e-8 * PAPER.ms);
+            let m = eval(&e.y, s);
+            let want = model.offset(h0 + s, m);
+            let got = eval(&e.offset, s);
+            assert!((got - want).abs() <= 1e-8 * PAPER.ms, "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn the_first_coefficients_are_the_models_slope_and_curvature() {
+        let model = paper();
+        let (h0, m0, dir) = (5e4, 2.4e5, Direction::Up);
+        let e = expand(&model, h0, m0, dir, true).unwrap();
+        let lin = model.linearization_on(h0, m0, dir, Some(true)).unwrap();
+        assert!((e.y[1] / lin.f - 1.0).abs() < 1e-14);
+        // y'' = dF/dH + dF/dM F.
+        let curvature = lin.df_dh + lin.df_dm * lin.f;
+        assert!(
+            (2.0 * e.y[2] / curvature - 1.0).abs() < 1e-12,
+            "{} vs {curvature}",
+            2.0 * e.y[2]
+        );
+    }
+
+    #[test]
+    fn the_series_is_not_used_where_it_does_not_apply() {
+        let model = paper();
+        // Far out in saturation, near the pole, and for another curve.
+        assert!(expand(&model, 1e7, 7.65e5, Direction::Up, true).is_none());
+        let near_pole = RawParams {
+            alpha: 0.1,
+            k: 1000.0,
+            ..PAPER
+        };
+        let m = Model::new(near_pole, Curve::Ising).unwrap();
+        // delta*D = 2e4 A/m: alphat*|D| = 2.4e3 > k/2.
+        assert!(expand(&m, 0.0, -2e4, Direction::Up, true).is_none());
+        assert!(expand(&m, 0.0, -2e4, Direction::Up, false).is_some());
+        let langevin = Model::new(PAPER, Curve::Langevin).unwrap();
+        assert!(expand(&langevin, 0.0, 0.0, Direction::Up, true).is_none());
+    }
+
+    #[test]
+    fn step_lengths_are_in_basic_arithmetic_and_close_to_the_root() {
+        for x in [1e-300, 3.7e-20, 0.5, 1.0, 1.9, 2.0, 1e10, 1e300] {
+            assert!((log2(x) - x.log2()).abs() < 3e-6, "{x}");
+        }
+        for x in [-999.5, -30.25, -1.0, -0.3, 0.0, 0.7, 12.9, 999.9] {
+            assert!((exp2(x) / x.exp2() - 1.0).abs() < 1e-7, "{x}");
+        }
+        let mut c = [0.0; SERIES_TERMS];
+        c[SERIES_DEGREE] = 1e-60;
+        c[SERIES_DEGREE - 1] = 1e-50;
+        let want = STEP_SAFETY
+            * (1e-8f64 / 1e-50)
+                .powf(1.0 / 11.0)
+                .min((1e-8f64 / 1e-60).powf(1.0 / 12.0));
+        assert!((reach(&c, 1e-8) / want - 1.0).abs() < 1e-5);
+        assert_eq!(reach(&[0.0; SERIES_TERMS], 1e-8), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_switch_is_found_on_the_offsets_series() {
+        let model = paper();
+        // After a reversal at the top of the paper's loop: reversible until
+        // Man meets M again.
+        let (h0, m0, dir) = (3e5, 7.43e5, Direction::Down);
+        let e = expand(&model, h0, m0, dir, false).unwrap();
+        let len = step_length(&e, false, 1e-8 * PAPER.ms);
+        // Step on until the switch is inside.
+        let (mut h, mut m, mut e) = (h0, m0, e);
+        let mut found = None;
+        for _ in 0..200 {
+            let st = field_step(&model, (h, m), dir, false, 1e-8 * PAPER.ms, 1e9).unwrap();
+            if let Some(d) = first_rise(&st.watch.unwrap(), st.len) {
+                found = Some((h - d, eval(&e.y, -d)));
+                break;
+            }
+            m = eval(&e.y, -len);
+            h -= len;
+            e = expand(&model, h, m, dir, false).unwrap();
+        }
+        let (hs, ms) = found.expect("the switch is reached");
+        assert!(len > 0.0);
+        assert!(
+            model.offset(hs, ms).abs() < 1e-6 * PAPER.ms,
+            "{}",
+            model.offset(hs, ms)
+        );
+    }
+}
