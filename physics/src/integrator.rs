@@ -1,16 +1,22 @@
 //! Adaptive path integrator for one scalar ODE `dy/dx = f(x, y)` along a
 //! monotone path in `x`.
 //!
-//! Two schemes, by what the system offers ([`PathOde::linearize`]): where `f`
+//! Three schemes, by what the system offers. Where it has the solution's
+//! Taylor series ([`PathOde::series_step`]: the Ising curve, away from deep
+//! saturation and the pole; [`crate::series`]), a step of that series, its
+//! length set by its last terms (no trial, no rejection) and its polynomial
+//! the dense output: steps ~5x longer than the next scheme's at the same
+//! tolerance. Else ([`PathOde::linearize`]) where `f`
 //! has its partial derivatives, the exponential Rosenbrock step exprb54s4
 //! ([`crate::exponential`]) with its quintic Hermite interpolant, which
 //! integrates the linear part (the pinning's fast relaxation) exactly and so
 //! takes steps ~3x longer, its interpolant judged against the scheme's own
 //! midpoint output; else the Dormand-Prince 5(4) pair with Shampine's dense
 //! output, corrected at the midpoint (one more evaluation: see [`Segment`]).
-//! Either way the error control covers the inside of a step as well as its
-//! end: results are read anywhere inside steps, so an interpolant worse than
-//! the end point would be the error the user sees. It integrates *ahead*: the
+//! Every scheme's error control covers the inside of a step as well as its
+//! end (the series' truncation error grows along the step to its end, where
+//! its last terms bound it): results are read anywhere inside steps, so an
+//! interpolant worse than the end point would be the error the user sees. It integrates *ahead*: the
 //! last accepted step is kept as a [`Segment`], and a later target that falls
 //! inside it is read off the dense output without a new evaluation. The step
 //! sequence therefore depends only on the path's reversal points, never on
@@ -190,10 +196,11 @@ const STAGE_NOISE: f64 = 1e-12;
 pub const EXPONENTIAL_EVALUATIONS_PER_STEP: u32 = 4;
 
 /// The work of a step of the Taylor series ([`PathOde::series_step`]), in
-/// evaluations of `f`: it evaluates the curve once, and its coefficients'
-/// arithmetic costs about as much as this many more (instructions measured
-/// against one evaluation, docs/performance.md).
-pub const SERIES_EVALUATIONS_PER_STEP: u32 = 8;
+/// evaluations of `f`: it evaluates the curve once, and the arithmetic of
+/// its coefficients and its length costs about as much as fifteen more
+/// (~2 000 instructions against ~126 for one evaluation of the Ising F,
+/// docs/performance.md).
+pub const SERIES_EVALUATIONS_PER_STEP: u32 = 16;
 
 /// Evaluations of `f` that [`Path::start`] makes (its right-hand side and its
 /// switching function).
@@ -411,10 +418,11 @@ fn read_series(seg: &Segment, b: &[f64; SERIES_TERMS], x: f64) -> f64 {
 /// search reads it: the segment's own or a series'. `seg` gives the step's
 /// interval and its ends (`r1 = y0`, `r1 + r2 = y1`).
 trait Dense {
-    /// Where the first Newton step from the guess is not accepted, the search
-    /// goes on from it (else from the chord): a series step is long, and its
-    /// guess needs a second step or a third more often than not.
-    const ON_FROM_NEWTON: bool;
+    /// A series step: long, so its guess is the inverse quintic Hermite
+    /// (the cubic's error grows as the step's fourth power), and where the
+    /// first Newton step from it is not accepted a second is taken and the
+    /// search goes on from the first (else from the chord).
+    const LONG: bool;
     fn seg(&self) -> &Segment;
     fn at(&self, t: f64) -> f64;
     fn at_with_slope(&self, t: f64) -> (f64, f64);
@@ -422,6 +430,8 @@ trait Dense {
     fn end_slopes(&self) -> (f64, f64);
     /// A bound on `|y''|` in `theta` over `[0, 1]`.
     fn curvature_bound(&self) -> f64;
+    /// `y''` in `theta` at 0 and 1 (read only where [`Dense::LONG`]).
+    fn end_curvatures(&self) -> (f64, f64);
 }
 
 /// A segment's own dense output with its last coefficient `q`.
@@ -431,7 +441,7 @@ struct Hermite<'a> {
 }
 
 impl Dense for Hermite<'_> {
-    const ON_FROM_NEWTON: bool = false;
+    const LONG: bool = false;
     #[inline(always)]
     fn seg(&self) -> &Segment {
         self.seg
@@ -454,6 +464,9 @@ impl Dense for Hermite<'_> {
     fn curvature_bound(&self) -> f64 {
         curvature_bound(&self.seg.r, self.q)
     }
+    fn end_curvatures(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
 }
 
 /// A series step's polynomial `sum b[n] theta^n` over its segment's ends.
@@ -463,7 +476,7 @@ struct SeriesDense<'a> {
 }
 
 impl Dense for SeriesDense<'_> {
-    const ON_FROM_NEWTON: bool = true;
+    const LONG: bool = true;
     #[inline(always)]
     fn seg(&self) -> &Segment {
         self.seg
@@ -483,6 +496,17 @@ impl Dense for SeriesDense<'_> {
     #[inline]
     fn curvature_bound(&self) -> f64 {
         series::curvature_bound(self.b)
+    }
+    #[inline]
+    fn end_curvatures(&self) -> (f64, f64) {
+        let at_one = self
+            .b
+            .iter()
+            .enumerate()
+            .skip(2)
+            .map(|(n, bn)| (n * (n - 1)) as f64 * bn)
+            .sum();
+        (2.0 * self.b[2], at_one)
     }
 }
 
@@ -531,7 +555,19 @@ fn meet_level<D: Dense>(
     }
     let w = (level - r1) * guess.inverse_rise;
     let v = 1.0 - w;
-    let t = w * (v * v * guess.m0 + w * (3.0 - 2.0 * w - v * guess.m1));
+    let t = if D::LONG {
+        // The quintic Hermite basis on [0, 1] for the value 1 at 1, the
+        // slopes and the curvatures at both ends.
+        let (w2, v2) = (w * w, v * v);
+        let w3 = w2 * w;
+        w3 * (10.0 - 15.0 * w + 6.0 * w2)
+            + guess.m0 * (w - w3 * (6.0 - 8.0 * w + 3.0 * w2))
+            + guess.m1 * (w3 * (-4.0 + 7.0 * w - 3.0 * w2))
+            + guess.k0 * (0.5 * w2 * v2 * v)
+            + guess.k1 * (0.5 * w3 * v2)
+    } else {
+        w * (v * v * guess.m0 + w * (3.0 - 2.0 * w - v * guess.m1))
+    };
     let (y, dy) = d.at_with_slope(t);
     let newton = t - (y - level) / dy;
     let step = newton - t;
@@ -539,7 +575,16 @@ fn meet_level<D: Dense>(
     if inside && guess.half_curvature * step * step <= within {
         return (seg.x0 + newton * span, level, false);
     }
-    let start = (D::ON_FROM_NEWTON && inside).then_some(newton);
+    if D::LONG && inside {
+        // A second Newton step, under the same bound.
+        let (y, dy) = d.at_with_slope(newton);
+        let second = newton - (y - level) / dy;
+        let step = second - newton;
+        if second > 0.0 && second < 1.0 && guess.half_curvature * step * step <= within {
+            return (seg.x0 + second * span, level, false);
+        }
+    }
+    let start = (D::LONG && inside).then_some(newton);
     (
         level_in(d, s, level, within, (1.0, r1 + r2), start),
         level,
@@ -612,6 +657,10 @@ pub struct LevelGuess {
     m1: f64,
     /// Half of the dense output's curvature bound.
     half_curvature: f64,
+    /// The inverse's curvatures at the ends, in the same units (a series
+    /// step's quintic guess; 0 where a slope was clamped).
+    k0: f64,
+    k1: f64,
 }
 
 impl LevelGuess {
@@ -623,11 +672,28 @@ impl LevelGuess {
     fn of_dense<D: Dense>(d: &D) -> LevelGuess {
         let r2 = d.seg().r[1];
         let (d0, d1) = d.end_slopes();
+        let (m0, m1) = (r2 / d0, r2 / d1);
+        let clamped = |m: f64| m.clamp(0.0, 3.0);
+        // theta'' = -Y'' theta'^3 with Y = (y - y0)/(y1 - y0) in theta.
+        let inverse_curvature = |m: f64, dd: f64| {
+            if D::LONG && clamped(m) == m {
+                -dd / r2 * m * m * m
+            } else {
+                0.0
+            }
+        };
+        let (dd0, dd1) = if D::LONG {
+            d.end_curvatures()
+        } else {
+            (0.0, 0.0)
+        };
         LevelGuess {
             inverse_rise: 1.0 / r2,
-            m0: (r2 / d0).clamp(0.0, 3.0),
-            m1: (r2 / d1).clamp(0.0, 3.0),
+            m0: clamped(m0),
+            m1: clamped(m1),
             half_curvature: 0.5 * d.curvature_bound(),
+            k0: inverse_curvature(m0, dd0),
+            k1: inverse_curvature(m1, dd1),
         }
     }
 }

@@ -82,59 +82,131 @@ pub fn expand(
         return None;
     }
     let point = model.curve.eval(z0);
-    let mut y = [0.0; SERIES_TERMS];
-    let mut offset = [0.0; SERIES_TERMS];
-    // n z_n, T_n, W_n = (1 - T^2)_n, Man'_n, the pinning term's and F's.
-    let mut nz = [0.0; SERIES_TERMS];
-    let mut t = [0.0; SERIES_TERMS];
-    let mut w = [0.0; SERIES_TERMS];
-    let mut slope = [0.0; SERIES_TERMS];
-    let mut pin = [0.0; SERIES_TERMS];
-    let mut f = [0.0; SERIES_TERMS];
-    y[0] = m0;
-    t[0] = point.value;
+    let mut r = Recurrence {
+        y: [0.0; SERIES_TERMS],
+        offset: [0.0; SERIES_TERMS],
+        nz: [0.0; SERIES_TERMS],
+        t: [0.0; SERIES_TERMS],
+        w: [0.0; SERIES_TERMS],
+        slope: [0.0; SERIES_TERMS],
+        pin: [0.0; SERIES_TERMS],
+        f: [0.0; SERIES_TERMS],
+        alpha,
+        inv_a,
+        ms,
+        ms_over_a: ms * inv_a,
+        alphat_over_pinning: 0.0,
+        inv_pinning_den: 0.0,
+        c,
+        ca_over_den: 0.0,
+        inv_den: 0.0,
+        irreversible,
+    };
+    r.y[0] = m0;
+    r.t[0] = point.value;
     // sech^2 from the curve, not 1 - tanh^2 (which cancels towards saturation).
-    w[0] = point.slope;
-    slope[0] = ms * inv_a * w[0];
-    offset[0] = ms * t[0] - m0;
-    let pinning = k - alphat * delta * offset[0];
+    r.w[0] = point.slope;
+    r.slope[0] = ms * inv_a * r.w[0];
+    r.offset[0] = ms * r.t[0] - m0;
+    let pinning = k - alphat * delta * r.offset[0];
     if irreversible && pinning < PINNING_MARGIN * k {
         return None;
     }
-    let inv_pinning_den = 1.0 / (delta * pinning);
+    r.inv_pinning_den = 1.0 / (delta * pinning);
+    r.alphat_over_pinning = alphat * r.inv_pinning_den;
     let ca = c * alpha;
-    let inv_den = 1.0 / (1.0 - ca * slope[0]);
+    r.inv_den = 1.0 / (1.0 - ca * r.slope[0]);
+    r.ca_over_den = ca * r.inv_den;
     if irreversible {
-        pin[0] = offset[0] * inv_pinning_den;
+        r.pin[0] = r.offset[0] * r.inv_pinning_den;
     }
-    f[0] = (pin[0] + c * slope[0]) * inv_den;
-    y[1] = f[0];
-    for n in 1..SERIES_TERMS {
-        let nf = n as f64;
-        // z_n = (H's + alpha M's): H = H0 + s contributes to z_1 only.
-        let zn = (if n == 1 { 1.0 } else { 0.0 } + alpha * y[n]) * inv_a;
-        nz[n] = nf * zn;
-        // T' = W z': n T_n = sum_{j=1..n} j z_j W_{n-j}.
-        t[n] = convolve(&nz[1..=n], &w[..n]) / nf;
-        offset[n] = ms * t[n] - y[n];
-        if n == SERIES_DEGREE {
-            break;
-        }
-        // W = 1 - T^2: W_n = -sum_j T_j T_{n-j}, each pair once.
-        let pairs = convolve(&t[..n.div_ceil(2)], &t[n / 2 + 1..=n]);
-        let middle = if n % 2 == 0 { t[n / 2] * t[n / 2] } else { 0.0 };
-        w[n] = -(2.0 * pairs + middle);
-        slope[n] = ms * inv_a * w[n];
-        if irreversible {
-            // pin * (k delta - alphat D) = D.
-            pin[n] = (offset[n] + alphat * convolve(&pin[..n], &offset[1..=n])) * inv_pinning_den;
-        }
-        // F * (1 - c alpha Man') = pin + c Man'.
-        f[n] = (pin[n] + c * slope[n] + ca * convolve(&f[..n], &slope[1..=n])) * inv_den;
-        y[n + 1] = f[n] / (nf + 1.0);
-    }
+    r.f[0] = (r.pin[0] + c * r.slope[0]) * r.inv_den;
+    r.y[1] = r.f[0];
+    // Each order with its length known to the compiler: the convolutions
+    // unrolled (a loop over n costs twice the arithmetic in its bookkeeping).
+    r.order::<1>();
+    r.order::<2>();
+    r.order::<3>();
+    r.order::<4>();
+    r.order::<5>();
+    r.order::<6>();
+    r.order::<7>();
+    r.order::<8>();
+    r.order::<9>();
+    r.order::<10>();
+    r.order::<11>();
+    r.last::<SERIES_DEGREE>();
+    let Recurrence { y, offset, .. } = r;
     let all_finite = y.iter().chain(&offset).all(|x| x.is_finite());
     all_finite.then_some(Expansion { y, offset })
+}
+
+/// The series of [`expand`] as they are built, order by order, with the
+/// constants of the recurrences: `n z_n`, `T_n`, `W_n = (1 - T^2)_n`,
+/// `Man'_n`, the pinning term's and F's.
+struct Recurrence {
+    y: [f64; SERIES_TERMS],
+    offset: [f64; SERIES_TERMS],
+    nz: [f64; SERIES_TERMS],
+    t: [f64; SERIES_TERMS],
+    w: [f64; SERIES_TERMS],
+    slope: [f64; SERIES_TERMS],
+    pin: [f64; SERIES_TERMS],
+    f: [f64; SERIES_TERMS],
+    alpha: f64,
+    inv_a: f64,
+    ms: f64,
+    ms_over_a: f64,
+    alphat_over_pinning: f64,
+    inv_pinning_den: f64,
+    c: f64,
+    ca_over_den: f64,
+    inv_den: f64,
+    irreversible: bool,
+}
+
+impl Recurrence {
+    /// `T_N` (from `z_1..z_N`, which `y_N` completes) and the offset's `D_N`.
+    #[inline(always)]
+    fn tanh_order<const N: usize>(&mut self) {
+        // z_n = (H's + alpha M's)/a: H = H0 + s contributes to z_1 only.
+        let h = if N == 1 { 1.0 } else { 0.0 };
+        self.nz[N] = N as f64 * ((h + self.alpha * self.y[N]) * self.inv_a);
+        // T' = W z': n T_n = sum_{j=1..n} j z_j W_{n-j}.
+        self.t[N] = convolve(&self.nz[1..=N], &self.w[..N]) * (1.0 / N as f64);
+        self.offset[N] = self.ms * self.t[N] - self.y[N];
+    }
+
+    /// Order `N < SERIES_DEGREE`: `T_N`, `D_N`, then `W_N`, `Man'_N`, the
+    /// pinning term's, `F_N` and `y_{N+1} = F_N/(N + 1)`.
+    #[inline(always)]
+    fn order<const N: usize>(&mut self) {
+        self.tanh_order::<N>();
+        // W = 1 - T^2: W_n = -sum_j T_j T_{n-j}, each pair once.
+        let pairs = convolve(&self.t[..N.div_ceil(2)], &self.t[N / 2 + 1..=N]);
+        let middle = if N.is_multiple_of(2) {
+            self.t[N / 2] * self.t[N / 2]
+        } else {
+            0.0
+        };
+        self.w[N] = -(2.0 * pairs + middle);
+        self.slope[N] = self.ms_over_a * self.w[N];
+        if self.irreversible {
+            // pin * (k delta - alphat D) = D.
+            self.pin[N] = self.offset[N] * self.inv_pinning_den
+                + self.alphat_over_pinning * convolve(&self.pin[..N], &self.offset[1..=N]);
+        }
+        // F * (1 - c alpha Man') = pin + c Man'.
+        self.f[N] = (self.pin[N] + self.c * self.slope[N]) * self.inv_den
+            + self.ca_over_den * convolve(&self.f[..N], &self.slope[1..=N]);
+        self.y[N + 1] = self.f[N] * (1.0 / (N + 1) as f64);
+    }
+
+    /// The last order: only `T_N` and `D_N` (`y_N` is the series' last).
+    #[inline(always)]
+    fn last<const N: usize>(&mut self) {
+        self.tanh_order::<N>();
+    }
 }
 
 /// `2^x` for `|x| <= 1000`, in basic arithmetic (no libm: step lengths must

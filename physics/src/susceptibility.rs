@@ -156,7 +156,7 @@ impl Model {
     /// when given, else on the point's own (`S > 0`): a branch continued past
     /// the switch, on which the integrator locates a switch without a kink
     /// inside the step it locates it on. `switch` is the point's `S` either way.
-    #[inline]
+    #[inline(always)]
     pub fn fraction_on(
         &self,
         h: f64,
