@@ -1794,6 +1794,80 @@ mod tests {
     }
 
     #[test]
+    fn a_level_is_found_to_its_resolution_on_any_series_step() {
+        // Series steps of the Ising curve from points anywhere in the loop's
+        // range, on their branch and in either direction, some cut by a
+        // limit: as for the segments, the field found lies on the step and
+        // within the limit, and the series there is within the resolution
+        // of the level, or the limit stops the move short of it.
+        let model = crate::Model::new(crate::PAPER, crate::Curve::Ising).unwrap();
+        let ms = crate::PAPER.ms;
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut cases, mut limited_cases) = (0, 0);
+        for i in 0..40_000 {
+            let dir = if i % 2 == 0 {
+                Direction::Up
+            } else {
+                Direction::Down
+            };
+            let s = dir.sign();
+            let h0 = 6e5 * uniform() - 3e5;
+            let m0 = ms * (1.9 * uniform() - 0.95);
+            let tol = [1e-6, 1e-8, 1e-10][i % 3];
+            // The point's own branch, as the integration takes it.
+            let irreversible = s * model.offset(h0, m0) > 0.0;
+            let Some(st) = series::field_step(&model, (h0, m0), dir, irreversible, tol * ms, 3e5)
+            else {
+                continue;
+            };
+            let x1 = h0 + s * st.len;
+            let b = series::scaled(&st.y, x1 - h0);
+            let seg = Segment::ends_of_series(h0, x1, &b);
+            let d = SeriesDense { seg: &seg, b: &b };
+            let rise = seg.r[1].abs();
+            if !(rise > 0.0) {
+                continue;
+            }
+            cases += 1;
+            let level = seg.r[0] + seg.r[1] * (1e-9 + (1.0 - 1e-9) * uniform());
+            let limit = if i % 8 < 4 {
+                1e9
+            } else {
+                s * h0 + st.len * uniform()
+            };
+            let within = 1e-4 * tol * ms;
+            let (x, y, limited) =
+                meet_level(&d, &LevelGuess::of_dense(&d), s, level, limit, within);
+            let theta = (x - h0) / (x1 - h0);
+            assert!(
+                (0.0..=1.0).contains(&theta) && s * x <= limit,
+                "case {i}: x = {x}, limit {limit}"
+            );
+            if limited {
+                limited_cases += 1;
+                assert_eq!(s * x, limit, "case {i}");
+                assert!(s * (y - level) < 0.0, "case {i}: the level is reached");
+            } else {
+                let miss = (series::eval(&b, theta) - level).abs();
+                assert!(
+                    miss <= within + 1e-14 * rise,
+                    "case {i}: {miss:e} of {within:e}"
+                );
+            }
+        }
+        assert!(
+            cases > 10_000 && limited_cases > 1000,
+            "{cases} {limited_cases}"
+        );
+    }
+
+    #[test]
     fn a_level_is_found_to_its_resolution_on_any_step() {
         // Steps of every shape the dense output can take (steep and flat
         // ends, interiors bent to non-monotone), in both directions, some
