@@ -1831,7 +1831,7 @@ mod tests {
             let seg = Segment::ends_of_series(h0, x1, &b);
             let d = SeriesDense { seg: &seg, b: &b };
             let rise = seg.r[1].abs();
-            if !(rise > 0.0) {
+            if rise == 0.0 || rise.is_nan() {
                 continue;
             }
             cases += 1;

@@ -48,7 +48,18 @@ const STEP_SAFETY: f64 = 0.8;
 pub struct Expansion {
     pub y: [f64; SERIES_TERMS],
     pub offset: [f64; SERIES_TERMS],
+    /// `|dF/dM|` at the start: the rate at which a perturbation of M
+    /// relaxes, which bounds the step (see [`STABLE_REACH`]).
+    pub relaxation: f64,
 }
+
+/// The largest `|h dF/dM|` a step takes. A perturbation of M at a step's
+/// start reaches its end multiplied by the series of `exp(h dF/dM)` cut at
+/// the degree, which damps it only on a bounded interval: 0.049 at -4.5 (the
+/// exponential 0.011), 0.15 at -5, but 1.46 at -6, where errors would grow
+/// from step to step and only the last terms' growth would stop them. Within
+/// it the steps are as long as their terms allow.
+pub const STABLE_REACH: f64 = 4.5;
 
 /// `sum x[j] y[n - j]` over `j` in `0..x.len()`, with `y_end` the slice of
 /// `y` that ends at `y[n]` (`y_end` reversed against `x`).
@@ -136,9 +147,24 @@ pub fn expand(
     r.order::<10>();
     r.order::<11>();
     r.last::<SERIES_DEGREE>();
+    // dF/dM = (dN/dM - F dQ/dM)/Q with N = pin + c Man', Q = 1 - c alpha Man',
+    // d/dM = alpha d/dHe on the curve, dD/dM = alpha Man' - 1, and
+    // d pin/dD = k delta/(k delta - alphat D)^2.
+    let curvature = -2.0 * ms * inv_a * inv_a * r.t[0] * r.w[0];
+    let dpin = if irreversible {
+        k * delta * r.inv_pinning_den * r.inv_pinning_den * (alpha * r.slope[0] - 1.0)
+    } else {
+        0.0
+    };
+    let relaxation =
+        ((dpin + c * alpha * curvature + r.f[0] * ca * alpha * curvature) * r.inv_den).abs();
     let Recurrence { y, offset, .. } = r;
     let all_finite = y.iter().chain(&offset).all(|x| x.is_finite());
-    all_finite.then_some(Expansion { y, offset })
+    (all_finite && relaxation.is_finite()).then_some(Expansion {
+        y,
+        offset,
+        relaxation,
+    })
 }
 
 /// The series of [`expand`] as they are built, order by order, with the
@@ -257,10 +283,10 @@ fn reach(c: &[f64; SERIES_TERMS], atol: f64) -> f64 {
 }
 
 /// The step the expansion allows: the solution's last terms within `atol`,
-/// and on the reversible branch the offset's too (its root is where the
-/// branch ends).
+/// within [`STABLE_REACH`], and on the reversible branch the offset's terms
+/// within `atol` too (its root is where the branch ends).
 pub fn step_length(e: &Expansion, irreversible: bool, atol: f64) -> f64 {
-    let of_y = reach(&e.y, atol);
+    let of_y = reach(&e.y, atol).min(STABLE_REACH / e.relaxation);
     if irreversible {
         of_y
     } else {
@@ -476,6 +502,17 @@ mod tests {
             "{} vs {curvature}",
             2.0 * e.y[2]
         );
+        // The relaxation rate is |dF/dM| on either branch.
+        for irr in [true, false] {
+            let e = expand(&model, h0, m0, dir, irr).unwrap();
+            let lin = model.linearization_on(h0, m0, dir, Some(irr)).unwrap();
+            assert!(
+                (e.relaxation / lin.df_dm.abs() - 1.0).abs() < 1e-12,
+                "{irr}: {} vs {}",
+                e.relaxation,
+                lin.df_dm
+            );
+        }
     }
 
     #[test]
