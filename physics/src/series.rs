@@ -297,15 +297,35 @@ pub fn step_length(e: &Expansion, irreversible: bool, atol: f64) -> f64 {
 /// `sum c[n] s^n`.
 #[inline]
 pub fn eval(c: &[f64; SERIES_TERMS], s: f64) -> f64 {
-    c.iter().rev().fold(0.0, |acc, &x| acc * s + x)
+    estrin(c, s)
+}
+
+/// A polynomial of degree 12 by Estrin's scheme: pairs, then pairs of pairs
+/// with `s^2`, `s^4`, `s^8`. Its longest chain of dependent operations is
+/// seven long where Horner's rule's is twenty-four, and a sample read off a
+/// step (or a Newton step of a level search) is mostly that chain; the terms
+/// of a step's series fall off fast enough that the rounding of either is
+/// far below the tolerance.
+#[inline(always)]
+fn estrin(c: &[f64; SERIES_TERMS], s: f64) -> f64 {
+    let [c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12] = *c;
+    let s2 = s * s;
+    let s4 = s2 * s2;
+    let s8 = s4 * s4;
+    let low = ((c0 + c1 * s) + s2 * (c2 + c3 * s)) + s4 * ((c4 + c5 * s) + s2 * (c6 + c7 * s));
+    let high = ((c8 + c9 * s) + s2 * (c10 + c11 * s)) + s4 * c12;
+    low + s8 * high
 }
 
 /// `sum c[n] s^n` and its derivative in `s`.
 #[inline]
 pub fn eval_with_slope(c: &[f64; SERIES_TERMS], s: f64) -> (f64, f64) {
-    c.iter()
-        .rev()
-        .fold((0.0, 0.0), |(y, dy), &x| (y * s + x, dy * s + y))
+    // The derivative's coefficients n c[n] at n - 1 (degree 11: the last 0).
+    let mut d = [0.0; SERIES_TERMS];
+    for n in 1..SERIES_TERMS {
+        d[n - 1] = n as f64 * c[n];
+    }
+    (estrin(c, s), estrin(&d, s))
 }
 
 /// The series in `theta = s/span`: `b[n] = c[n] span^n`.
