@@ -44,7 +44,7 @@ impl Curve {
     /// `f(z)` and `f'(z)` as [`CurveFraction`]: the same function as
     /// [`Curve::eval`] without its divisions (rounding may differ in the last
     /// bits). `den` lies in [0.86, 2].
-    #[inline]
+    #[inline(always)]
     pub fn fraction(self, z: f64) -> CurveFraction {
         match self {
             Curve::Ising => ising_fraction(z),

@@ -1,5 +1,6 @@
 //! The actuator model N: applied field H -> magnetization M.
 
+use super::anhysteretic::Curve;
 use super::exponential::Linear;
 use super::integrator::{
     self, Branch, EndPoint, Linearized, Path, PathError, PathOde, SeriesStep, Settings, Target,
@@ -67,6 +68,11 @@ impl PathOde for FieldOde<'_> {
         atol: f64,
         max_len: f64,
     ) -> Option<SeriesStep> {
+        // Only the Ising curve has one: the other curves' steps do not pay
+        // for the call.
+        if self.model.curve != Curve::Ising {
+            return None;
+        }
         // Above the switch (delta*D > 0) is the irreversible branch.
         series::field_step(self.model, (h, m), self.dir, above, atol, max_len)
     }
@@ -217,7 +223,12 @@ impl Forward {
         self.m = eval.m;
         self.dir = eval.dir;
         if !eval.keeps_path {
-            self.path = eval.path;
+            match &eval.path {
+                Some(p) => {
+                    p.copy_into(&mut self.path);
+                }
+                None => self.path = None,
+            }
         }
     }
 

@@ -315,7 +315,7 @@ impl Segment {
         self.r[0] + self.r[1]
     }
 
-    #[inline]
+    #[inline(always)]
     fn at_theta(&self, t: f64, q: f64) -> f64 {
         let [r1, r2, r3, r4, r5] = self.r;
         let u = 1.0 - t;
@@ -366,7 +366,7 @@ impl Segment {
     }
 
     /// [`Segment::at_theta`] with its derivative in `theta`.
-    #[inline]
+    #[inline(always)]
     fn at_theta_with_slope(&self, t: f64, q: f64) -> (f64, f64) {
         let [r1, r2, r3, r4, r5] = self.r;
         let u = 1.0 - t;
@@ -808,6 +808,22 @@ impl Path {
         Some(LevelGuess::of(&self.seg, self.seg.q?))
     }
 
+    /// `*slot = Some(*self)`, returning it, without moving a series' 13
+    /// coefficients where there are none: a path is copied on every move
+    /// that integrates (and on its commit), and a path of the other schemes
+    /// never has them.
+    #[inline]
+    pub fn copy_into<'a>(&self, slot: &'a mut Option<Path>) -> &'a mut Path {
+        let p = slot.insert(Path {
+            series: None,
+            ..*self
+        });
+        if self.series.is_some() {
+            p.series = self.series;
+        }
+        p
+    }
+
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
     /// the `kept` one if it runs that way, else a new stretch (see
     /// [`Path::start`]); returns it with the evaluations that made it.
@@ -820,7 +836,7 @@ impl Path {
         step0: f64,
     ) -> (&'a mut Path, u32) {
         match kept {
-            Some(p) if p.dir == dir => (slot.insert(*p), 0),
+            Some(p) if p.dir == dir => (p.copy_into(slot), 0),
             _ => (
                 slot.insert(Path::start(ode, x, y, dir, step0)),
                 EVALUATIONS_TO_START,

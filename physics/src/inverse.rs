@@ -220,7 +220,13 @@ impl Inverse {
         self.dir = eval.dir;
         self.saturated = eval.saturated;
         if !eval.keeps_path {
-            self.set_path(eval.path);
+            match &eval.path {
+                Some(p) => {
+                    p.copy_into(&mut self.path);
+                }
+                None => self.path = None,
+            }
+            self.level_guess = self.path.as_ref().and_then(Path::level_guess);
         }
     }
 
