@@ -411,7 +411,11 @@ fn read_series(seg: &Segment, b: &[f64; SERIES_TERMS], x: f64) -> f64 {
     if x == seg.x1 {
         return seg.y1();
     }
-    series::eval(b, (x - seg.x0) / (seg.x1 - seg.x0))
+    let span = seg.x1 - seg.x0;
+    if span == 0.0 {
+        return seg.r[0];
+    }
+    series::eval(b, (x - seg.x0) / span)
 }
 
 /// The dense output of a kept step, in `theta` over `[0, 1]`, as the level
@@ -1358,11 +1362,11 @@ pub fn advance<O: PathOde>(
                 p.seg = Segment::ends_of_series(x, x1, &b);
                 p.series = Some(b);
                 p.step = len;
+                idle_flips = 0;
             }
             if switch.is_some() {
                 p.above = !p.above;
             }
-            idle_flips = 0;
             continue;
         }
         // A stretch starts with a step of the problem's scale, which far out

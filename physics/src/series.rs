@@ -61,6 +61,28 @@ pub struct Expansion {
 /// it the steps are as long as their terms allow.
 pub const STABLE_REACH: f64 = 4.5;
 
+/// See [`step_length`]: on the paper's loop the terms allow at most 2.6x the
+/// stable step (median 1.4 at 1e-8), with a fifth of its pinning (k = 1000
+/// A/m) 4.4x in the median.
+const STIFF_RATIO: f64 = 3.0;
+
+/// See [`step_length`]: the paper's stable steps are 0.12-0.19 a.
+const MIN_STABLE_STEP: f64 = 0.1;
+
+/// The coefficients scale as `Ms/a^n` and a step's polynomial in its
+/// fraction as `(step/a)^n` with steps up to `2a`: both must stay normal
+/// numbers (the last terms set the step; an underflowed one would read as
+/// zero, an unbounded step), which holds for every material with `a` within
+/// 1e-20..1e20 A/m and `Ms/a^12` at least 1e-250. Other models take the
+/// exponential scheme.
+fn well_scaled(ms: f64, a: f64) -> bool {
+    let mut ms_over_a12 = ms;
+    for _ in 0..SERIES_DEGREE {
+        ms_over_a12 /= a;
+    }
+    (1e-20..=1e20).contains(&a) && ms_over_a12 >= 1e-250 && ms <= 1e250
+}
+
 /// `sum x[j] y[n - j]` over `j` in `0..x.len()`, with `y_end` the slice of
 /// `y` that ends at `y[n]` (`y_end` reversed against `x`).
 #[inline(always)]
@@ -89,7 +111,7 @@ pub fn expand(
     let alphat = alpha / (1.0 - c);
     let inv_a = 1.0 / a;
     let z0 = (h0 + alpha * m0) * inv_a;
-    if !(z0.abs() <= SERIES_Z_MAX && m0.is_finite()) {
+    if !(z0.abs() <= SERIES_Z_MAX && m0.is_finite() && well_scaled(ms, a)) {
         return None;
     }
     let point = model.curve.eval(z0);
@@ -283,15 +305,23 @@ fn reach(c: &[f64; SERIES_TERMS], atol: f64) -> f64 {
 }
 
 /// The step the expansion allows: the solution's last terms within `atol`,
-/// within [`STABLE_REACH`], and on the reversible branch the offset's terms
-/// within `atol` too (its root is where the branch ends).
-pub fn step_length(e: &Expansion, irreversible: bool, atol: f64) -> f64 {
-    let of_y = reach(&e.y, atol).min(STABLE_REACH / e.relaxation);
-    if irreversible {
+/// and on the reversible branch the offset's terms too (its root is where
+/// the branch ends), within [`STABLE_REACH`]. `None` where that bound would
+/// cut the step to less than a third of what the terms allow, or to less
+/// than a tenth of the anhysteretic width `a`: a stiff stretch (a pinning
+/// small against `a`), which the exponential scheme integrates with the
+/// relaxation exact in steps of the curve's scale, where the series' would
+/// be of the pinning's (k = 100 A/m on the paper's curve: 1 006 evaluations
+/// for 0 -> 3e5 A/m by the exponential scheme, 7 426 by the series).
+pub fn step_length(e: &Expansion, irreversible: bool, atol: f64, a: f64) -> Option<f64> {
+    let of_y = reach(&e.y, atol);
+    let terms = if irreversible {
         of_y
     } else {
         of_y.min(reach(&e.offset, atol))
-    }
+    };
+    let stable = STABLE_REACH / e.relaxation;
+    (terms <= STIFF_RATIO * stable && stable >= MIN_STABLE_STEP * a).then(|| terms.min(stable))
 }
 
 /// `sum c[n] s^n`.
@@ -400,10 +430,26 @@ pub fn field_step(
 ) -> Option<SeriesStep> {
     let e = expand(model, h0, m0, dir, irreversible)?;
     let delta = dir.sign();
-    let mut len = step_length(&e, irreversible, atol).min(max_len);
+    // On the reversible branch only clearly below the switch: within the
+    // tolerance of it the motion may slide along it (M held at Man by a stiff
+    // pinning, the steps' errors crossing it either way), which the
+    // exponential scheme's switch handling follows.
+    if !irreversible && delta * e.offset[0] > -atol {
+        return None;
+    }
+    let mut len = step_length(&e, irreversible, atol, model.params.a())?.min(max_len);
     if irreversible {
+        // The irreversible branch moves away from the switch (delta*D grows
+        // from 0), but a step's error can put M past Man: there, and if the
+        // step would end past it, the exponential scheme's switch handling
+        // takes over.
+        if delta * e.offset[0] < 0.0 {
+            return None;
+        }
         let mut tries = 0;
-        while !pinning_holds(model, &e.offset, delta, len) {
+        while !(pinning_holds(model, &e.offset, delta, len)
+            && delta * eval(&e.offset, delta * len) >= 0.0)
+        {
             tries += 1;
             if tries > 4 {
                 return None;
@@ -421,7 +467,12 @@ pub fn field_step(
         }
         g
     });
-    (len > 0.0 && len.is_finite()).then_some(SeriesStep { y: e.y, len, watch })
+    // The step's polynomial in its fraction has the terms y[n] len^n.
+    let mut power = 1.0f64;
+    for _ in 0..SERIES_DEGREE {
+        power *= len;
+    }
+    (len > 0.0 && power.is_finite()).then_some(SeriesStep { y: e.y, len, watch })
 }
 
 /// The pinning `k - alphat*delta*D` at distance `d` along the step is at
@@ -488,7 +539,7 @@ mod tests {
             // Within the step the series allows at a tolerance, it is that
             // close to the solution (the reference is ~1e-12 Ms close).
             for tol in [1e-6, 1e-8, 1e-10] {
-                let len = step_length(&e, irr, tol * PAPER.ms);
+                let len = step_length(&e, irr, tol * PAPER.ms, PAPER.a).unwrap();
                 assert!(len > 1e3, "({h0}, {m0}): {len}");
                 for s in [0.25 * len, 0.5 * len, len] {
                     let got = eval(&e.y, dir.sign() * s);
@@ -500,7 +551,7 @@ mod tests {
                 }
             }
             // The offset's series is Man - M along the same solution.
-            let s = dir.sign() * step_length(&e, irr, 1e-8 * PAPER.ms);
+            let s = dir.sign() * step_length(&e, irr, 1e-8 * PAPER.ms, PAPER.a).unwrap();
             let m = eval(&e.y, s);
             let want = model.offset(h0 + s, m);
             let got = eval(&e.offset, s);
@@ -576,25 +627,21 @@ mod tests {
     fn the_switch_is_found_on_the_offsets_series() {
         let model = paper();
         // After a reversal at the top of the paper's loop: reversible until
-        // Man meets M again.
-        let (h0, m0, dir) = (3e5, 7.43e5, Direction::Down);
-        let e = expand(&model, h0, m0, dir, false).unwrap();
-        let len = step_length(&e, false, 1e-8 * PAPER.ms);
-        // Step on until the switch is inside.
-        let (mut h, mut m, mut e) = (h0, m0, e);
+        // Man meets M again. Step on, each step as long as it may be, until
+        // the switch is inside one.
+        let (mut h, mut m, dir) = (3e5, 7.43e5, Direction::Down);
         let mut found = None;
         for _ in 0..200 {
             let st = field_step(&model, (h, m), dir, false, 1e-8 * PAPER.ms, 1e9).unwrap();
+            assert!(st.len > 0.0);
             if let Some(d) = first_rise(&st.watch.unwrap(), st.len) {
-                found = Some((h - d, eval(&e.y, -d)));
+                found = Some((h - d, eval(&st.y, -d)));
                 break;
             }
-            m = eval(&e.y, -len);
-            h -= len;
-            e = expand(&model, h, m, dir, false).unwrap();
+            m = eval(&st.y, -st.len);
+            h -= st.len;
         }
         let (hs, ms) = found.expect("the switch is reached");
-        assert!(len > 0.0);
         assert!(
             model.offset(hs, ms).abs() < 1e-6 * PAPER.ms,
             "{}",

@@ -89,3 +89,90 @@ fn near_the_pole_the_exponential_scheme_applies_the_rule() {
         "{series_steps} {exponential_steps}"
     );
 }
+
+/// On a monotone field path M moves with H (F >= 0): no sample may go the
+/// other way by more than rounding.
+fn assert_monotone(fwd: &mut Forward, path: &[f64], what: &str) {
+    let (mut h_prev, mut m_prev) = (fwd.h(), fwd.m());
+    for &h in path {
+        let m = fwd.step(h).unwrap_or_else(|e| panic!("{what} at {h}: {e}"));
+        assert!(m.is_finite(), "{what} at {h}: {m}");
+        let rounding = 1e-12 * m.abs().max(m_prev.abs()).max(f64::MIN_POSITIVE);
+        assert!(
+            (m - m_prev) * (h - h_prev).signum() >= -rounding,
+            "{what}: M goes {m_prev} -> {m} while H goes {h_prev} -> {h}"
+        );
+        (h_prev, m_prev) = (h, m);
+    }
+}
+
+/// A pinning far below the anhysteretic width makes the stretch stiff: the
+/// stable series step would be tiny against what its terms allow, and the
+/// exponential scheme takes it (it integrates the relaxation exactly).
+#[test]
+fn stiff_stretches_are_left_to_the_exponential_scheme() {
+    for (k, tol) in [
+        (1e-3, 1e-3),
+        (1e-2, 1e-8),
+        (1e-1, 1e-8),
+        (1.0, 1e-8),
+        (1.0, 1e-3),
+    ] {
+        let model = Model::new(RawParams { k, ..PAPER }, Curve::Ising).unwrap();
+        let e = Forward::new(model, tol)
+            .evaluate(3e5)
+            .unwrap_or_else(|e| panic!("k {k} tol {tol}: {e}"));
+        // The exponential scheme alone: 238 143 evaluations at k = 1e-3 and
+        // tolerance 1e-3, 73 710 at 1e-2, 16 010 at 0.1, 3 558 at 1 (1e-8);
+        // the series on these stretches took millions or failed.
+        assert!(
+            e.evaluations < 300_000,
+            "k {k} tol {tol}: {}",
+            e.evaluations
+        );
+        let mut fwd = Forward::new(model, tol);
+        let up: Vec<f64> = (1..=400).map(|i| 0.05 * i as f64).collect();
+        assert_monotone(&mut fwd, &up, &format!("k {k} tol {tol}"));
+    }
+}
+
+/// Materials whose coefficients would leave the normal numbers (a huge `a`,
+/// a tiny `Ms`) take the exponential scheme: finite results, monotone legs,
+/// and the same loop as at a tight tolerance.
+#[test]
+fn badly_scaled_materials_take_the_exponential_scheme() {
+    let scaled = |s: f64| RawParams {
+        ms: PAPER.ms * s,
+        a: PAPER.a * s,
+        k: PAPER.k * s,
+        ..PAPER
+    };
+    for (name, raw) in [
+        ("a = 1.5e30", scaled(1e25)),
+        ("a = 1.5e105", scaled(1e100)),
+        (
+            "Ms = 1e-300",
+            RawParams {
+                ms: 1e-300,
+                ..PAPER
+            },
+        ),
+    ] {
+        for tol in [1e-3, 1e-8] {
+            let model = Model::new(raw, Curve::Ising).unwrap();
+            let amp = 2.0 * raw.a;
+            let path = ja_physics::sampling::piecewise(&[0.0, amp, -amp, amp], 100);
+            let mut fwd = Forward::new(model, tol);
+            assert_monotone(&mut fwd, &path[..100], name);
+            let mut fwd = Forward::new(model, tol);
+            let mut tight = Forward::new(model, 1e-12);
+            for &h in &path {
+                let (m, m_tight) = (fwd.step(h).unwrap(), tight.step(h).unwrap());
+                assert!(
+                    (m - m_tight).abs() <= 10.0 * tol * raw.ms,
+                    "{name} tol {tol} at {h:e}: {m:e} vs {m_tight:e}"
+                );
+            }
+        }
+    }
+}
