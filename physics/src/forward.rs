@@ -67,6 +67,7 @@ impl PathOde for FieldOde<'_> {
         above: bool,
         atol: f64,
         max_len: f64,
+        after_series: bool,
     ) -> Option<SeriesStep> {
         // Only the Ising curve has one: the other curves' steps do not pay
         // for the call.
@@ -74,7 +75,15 @@ impl PathOde for FieldOde<'_> {
             return None;
         }
         // Above the switch (delta*D > 0) is the irreversible branch.
-        series::field_step(self.model, (h, m), self.dir, above, atol, max_len)
+        series::field_step(
+            self.model,
+            (h, m),
+            self.dir,
+            above,
+            atol,
+            max_len,
+            after_series,
+        )
     }
 }
 

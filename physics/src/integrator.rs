@@ -97,7 +97,9 @@ pub trait PathOde {
     /// The step from `(x, y)` on the branch of the side `above` by the
     /// solution's Taylor series, within `atol` and at most `max_len` long,
     /// where the system has one there: it is then taken instead of the
-    /// exponential scheme's (see [`SeriesStep`]).
+    /// exponential scheme's (see [`SeriesStep`]). `after_series`: the step
+    /// before was one too (else the exponential scheme has the stretch, and
+    /// may keep it where the choice is its to make, as at a switch).
     #[inline]
     fn series_step(
         &self,
@@ -106,6 +108,7 @@ pub trait PathOde {
         _above: bool,
         _atol: f64,
         _max_len: f64,
+        _after_series: bool,
     ) -> Option<SeriesStep> {
         None
     }
@@ -1345,7 +1348,7 @@ pub fn advance<O: PathOde>(
         };
         let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
         if let Some(st) = ode
-            .series_step(x, y, p.above, set.atol, max_step)
+            .series_step(x, y, p.above, set.atol, max_step, p.series.is_some())
             .filter(|st| st.len >= min_step)
         {
             // The series' step: its length from its own last terms (no trial,
@@ -1842,7 +1845,8 @@ mod tests {
             let tol = [1e-6, 1e-8, 1e-10][i % 3];
             // The point's own branch, as the integration takes it.
             let irreversible = s * model.offset(h0, m0) > 0.0;
-            let Some(st) = series::field_step(&model, (h0, m0), dir, irreversible, tol * ms, 3e5)
+            let Some(st) =
+                series::field_step(&model, (h0, m0), dir, irreversible, tol * ms, 3e5, true)
             else {
                 continue;
             };

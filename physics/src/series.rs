@@ -66,8 +66,9 @@ pub const STABLE_REACH: f64 = 4.5;
 /// A/m) 4.4x in the median.
 const STIFF_RATIO: f64 = 3.0;
 
-/// See [`step_length`]: the paper's stable steps are 0.12-0.19 a.
-const MIN_STABLE_STEP: f64 = 0.1;
+/// See [`step_length`]: the paper's stable steps are 0.12-0.19 a, a fifth of its
+/// pinning's 0.02-0.04 a.
+const MIN_STABLE_STEP: f64 = 0.05;
 
 /// The coefficients scale as `Ms/a^n` and a step's polynomial in its
 /// fraction as `(step/a)^n` with steps up to `2a`: both must stay normal
@@ -308,7 +309,7 @@ fn reach(c: &[f64; SERIES_TERMS], atol: f64) -> f64 {
 /// and on the reversible branch the offset's terms too (its root is where
 /// the branch ends), within [`STABLE_REACH`]. `None` where that bound would
 /// cut the step to less than a third of what the terms allow, or to less
-/// than a tenth of the anhysteretic width `a`: a stiff stretch (a pinning
+/// than a twentieth of the anhysteretic width `a`: a stiff stretch (a pinning
 /// small against `a`), which the exponential scheme integrates with the
 /// relaxation exact in steps of the curve's scale, where the series' would
 /// be of the pinning's (k = 100 A/m on the paper's curve: 1 006 evaluations
@@ -416,8 +417,9 @@ pub fn first_rise(g: &[f64; SERIES_TERMS], len: f64) -> Option<f64> {
 }
 
 /// The step of the field path `dM/dH = F` from `(h0, m0)` in `dir` on the
-/// irreversible branch or the reversible one, within `atol` and `max_len`:
-/// `None` where the series is not used (see the module). On the
+/// irreversible branch or the reversible one, within `atol` and `max_len`,
+/// `after_series` if the step before was one: `None` where the series is not
+/// used (see the module). On the
 /// irreversible branch the pinning must keep its margin at the step's end
 /// (the step is halved up to four times for it).
 pub fn field_step(
@@ -427,28 +429,31 @@ pub fn field_step(
     irreversible: bool,
     atol: f64,
     max_len: f64,
+    after_series: bool,
 ) -> Option<SeriesStep> {
     let e = expand(model, h0, m0, dir, irreversible)?;
     let delta = dir.sign();
-    // On the reversible branch only clearly below the switch: within the
-    // tolerance of it the motion may slide along it (M held at Man by a stiff
-    // pinning, the steps' errors crossing it either way), which the
-    // exponential scheme's switch handling follows.
-    if !irreversible && delta * e.offset[0] > -atol {
+    // Where the exponential scheme has the stretch, it keeps it on the
+    // reversible branch within the tolerance of the switch: there the motion
+    // may slide along it (M held at Man by a stiff pinning, the steps' errors
+    // crossing it either way), which its switch handling follows. After a
+    // series step the series finds the switch itself.
+    if !irreversible && !after_series && delta * e.offset[0] > -atol {
         return None;
     }
     let mut len = step_length(&e, irreversible, atol, model.params.a())?.min(max_len);
     if irreversible {
         // The irreversible branch moves away from the switch (delta*D grows
-        // from 0), but a step's error can put M past Man: there, and if the
-        // step would end past it, the exponential scheme's switch handling
-        // takes over.
-        if delta * e.offset[0] < 0.0 {
+        // from 0), but a step's error can put M past Man: by more than the
+        // tolerance there (at a located switch it is a matter of rounding),
+        // or if the step would end so, the exponential scheme's switch
+        // handling takes over.
+        if delta * e.offset[0] < -atol {
             return None;
         }
         let mut tries = 0;
         while !(pinning_holds(model, &e.offset, delta, len)
-            && delta * eval(&e.offset, delta * len) >= 0.0)
+            && delta * eval(&e.offset, delta * len) >= -atol)
         {
             tries += 1;
             if tries > 4 {
@@ -632,7 +637,7 @@ mod tests {
         let (mut h, mut m, dir) = (3e5, 7.43e5, Direction::Down);
         let mut found = None;
         for _ in 0..200 {
-            let st = field_step(&model, (h, m), dir, false, 1e-8 * PAPER.ms, 1e9).unwrap();
+            let st = field_step(&model, (h, m), dir, false, 1e-8 * PAPER.ms, 1e9, true).unwrap();
             assert!(st.len > 0.0);
             if let Some(d) = first_rise(&st.watch.unwrap(), st.len) {
                 found = Some((h - d, eval(&st.y, -d)));

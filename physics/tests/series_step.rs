@@ -176,3 +176,28 @@ fn badly_scaled_materials_take_the_exponential_scheme() {
         }
     }
 }
+
+/// The compensator and an actuator of the same tolerance integrate the same
+/// curve with the same steps, also where a step ends at the switch (whose
+/// position differs between them in the last bits): in series the actuator
+/// returns the demand to the resolution of the compensator's level search,
+/// far below the tolerance. The README's example: a triangle of 6e5 A/m at
+/// 1 ms for 2 s, and the same with 50 samples per leg.
+#[test]
+fn in_series_the_actuator_returns_the_demand_to_the_level_resolution() {
+    let model = Model::new(PAPER, Curve::Ising).unwrap();
+    for per_leg in [500, 50] {
+        let path = ja_physics::sampling::piecewise(&[0.0, 6e5, -6e5, 0.0], per_leg);
+        let mut inv = Inverse::new(model, 1e-8, DEFAULT_FIELD_LIMIT).unwrap();
+        let mut fwd = Forward::new(model, 1e-8);
+        let worst = path
+            .iter()
+            .map(|&u| (fwd.step(inv.step(u).unwrap()).unwrap() - u).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1e-11 * PAPER.ms,
+            "{per_leg} per leg: {:e} Ms",
+            worst / PAPER.ms
+        );
+    }
+}
