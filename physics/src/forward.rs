@@ -232,12 +232,7 @@ impl Forward {
         self.m = eval.m;
         self.dir = eval.dir;
         if !eval.keeps_path {
-            match &eval.path {
-                Some(p) => {
-                    p.copy_into(&mut self.path);
-                }
-                None => self.path = None,
-            }
+            Path::copy_option(&mut self.path, &eval.path);
         }
     }
 

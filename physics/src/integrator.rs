@@ -831,6 +831,18 @@ impl Path {
         p
     }
 
+    /// `*to = *from` by [`Path::copy_into`]: how an operator commits the path
+    /// of an evaluation.
+    #[inline]
+    pub fn copy_option(to: &mut Option<Path>, from: &Option<Path>) {
+        match from {
+            Some(p) => {
+                p.copy_into(to);
+            }
+            None => *to = None,
+        }
+    }
+
     /// Puts into `slot` the path a move from `(x, y)` in `dir` continues:
     /// the `kept` one if it runs that way, else a new stretch (see
     /// [`Path::start`]); returns it with the evaluations that made it.

@@ -220,20 +220,14 @@ impl Inverse {
         self.dir = eval.dir;
         self.saturated = eval.saturated;
         if !eval.keeps_path {
-            match &eval.path {
-                Some(p) => {
-                    p.copy_into(&mut self.path);
-                }
-                None => self.path = None,
-            }
-            self.level_guess = self.path.as_ref().and_then(Path::level_guess);
+            self.set_path(&eval.path);
         }
     }
 
     /// The path to continue from, with its level guess.
-    fn set_path(&mut self, path: Option<Path>) {
-        self.path = path;
-        self.level_guess = path.as_ref().and_then(Path::level_guess);
+    fn set_path(&mut self, path: &Option<Path>) {
+        Path::copy_option(&mut self.path, path);
+        self.level_guess = self.path.as_ref().and_then(Path::level_guess);
     }
 
     /// The common sample of a fine sampling: a move to `u_d` whose level (or
@@ -314,7 +308,7 @@ impl Inverse {
     pub fn set_model(&mut self, model: Model) {
         if model != self.model {
             self.model = model;
-            self.set_path(None);
+            self.set_path(&None);
             self.saturated = false;
         }
     }
@@ -347,7 +341,7 @@ impl Inverse {
             path: None,
             level_guess: None,
         };
-        inverse.set_path(memory.path.as_ref().map(Path::from_memory).transpose()?);
+        inverse.set_path(&memory.path.as_ref().map(Path::from_memory).transpose()?);
         Ok(inverse)
     }
 
@@ -363,7 +357,7 @@ impl Inverse {
         let v_max = check_field_limit(v_max)?;
         if v_max != self.v_max {
             self.v_max = v_max;
-            self.set_path(None);
+            self.set_path(&None);
             self.saturated = false;
         }
         Ok(())
@@ -377,7 +371,7 @@ impl Inverse {
         let tol = super::clamp_tolerance(tol);
         if tol != self.tol {
             self.tol = tol;
-            self.set_path(None);
+            self.set_path(&None);
         }
     }
 }
