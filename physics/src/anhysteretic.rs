@@ -258,11 +258,13 @@ const SERIES_TERMS: usize = 20;
 /// `t_1 = 1/3`, `(2m+1) t_m = -sum_{i=1}^{m-1} t_i t_{m-i}`.
 const COTH_SERIES: [f64; SERIES_TERMS] = coth_series();
 
-const fn coth_series() -> [f64; SERIES_TERMS] {
-    let mut t = [0.0; SERIES_TERMS];
+/// The first `N` of those `t[n]` (the Taylor series step's table of the
+/// Langevin slope takes more than the curve's own evaluation).
+pub(crate) const fn coth_series<const N: usize>() -> [f64; N] {
+    let mut t = [0.0; N];
     t[0] = 1.0 / 3.0;
     let mut m = 2;
-    while m <= SERIES_TERMS {
+    while m <= N {
         let mut sum = 0.0;
         let mut i = 1;
         while i < m {

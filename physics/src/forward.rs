@@ -1,6 +1,5 @@
 //! The actuator model N: applied field H -> magnetization M.
 
-use super::anhysteretic::Curve;
 use super::exponential::Linear;
 use super::integrator::{
     self, Branch, EndPoint, Linearized, Path, PathError, PathOde, SeriesStep, Settings, Target,
@@ -69,11 +68,9 @@ impl PathOde for FieldOde<'_> {
         max_len: f64,
         after_series: bool,
     ) -> Option<SeriesStep> {
-        // Only the Ising curve has one: the other curves' steps do not pay
-        // for the call.
-        if self.model.curve != Curve::Ising {
-            return None;
-        }
+        // Only the Ising and Langevin curves have one: the anisotropic
+        // curve's steps do not pay for the call.
+        series::SeriesCurve::of(self.model.curve)?;
         // Above the switch (delta*D > 0) is the irreversible branch.
         series::field_step(
             self.model,

@@ -1315,37 +1315,6 @@ pub fn advance<O: PathOde>(
         let x = p.seg.x1;
         let y = p.seg.y1();
         let f0 = p.seg.f1;
-        // The branch the step is made on: the point's own, except where the
-        // point's side is not the integration's (at a located switch, where
-        // it is a matter of rounding): there the step starts into the side
-        // the integration went on to, on its branch, so that its
-        // linearization and its stages agree (a linearization of one branch
-        // with stages on the other is an explicit scheme on a stiff problem).
-        // `own` is then the point's own linearization, for a step that slides
-        // along the switch (below).
-        let mut own = None;
-        let (mut at, mut branch) = match p.seg.end {
-            Some([dy, dx]) => (Some(Linear { f: f0, dy, dx }), Branch::Own),
-            None => match ode.linearize(x, y, Branch::Own) {
-                Some(point) if (point.switch > 0.0) == p.above => {
-                    evaluations = evaluations.saturating_add(1);
-                    (Some(point.lin), Branch::Own)
-                }
-                Some(point) => {
-                    evaluations = evaluations.saturating_add(2);
-                    own = Some(point.lin);
-                    let side = Branch::Side(p.above);
-                    (ode.linearize(x, y, side).map(|a| a.lin), side)
-                }
-                None => (None, Branch::Own),
-            },
-        };
-        // The switch handling below that evaluates a side's branch (the
-        // probe, the step to the switch on its side's, the check that it was
-        // reached) is the exponential scheme's; the pair's steps are on each
-        // point's branch (on a side's branch they cost the fitter's
-        // optimizer its patience on the anisotropic curve: ~2x the time).
-        let linearized = at.is_some();
         // Far out (deep saturation) steps may grow with the distance from the
         // origin, so that any finite target is reached in O(log) steps. A
         // quarter of it: longer steps there cross the pinning switch too often
@@ -1384,6 +1353,39 @@ pub fn advance<O: PathOde>(
             }
             continue;
         }
+        // Else the exponential scheme's step (its linearization only now: a
+        // series step has no use for it). The branch it is made on: the
+        // point's own, except where the point's side is not the
+        // integration's (at a located switch, where
+        // it is a matter of rounding): there the step starts into the side
+        // the integration went on to, on its branch, so that its
+        // linearization and its stages agree (a linearization of one branch
+        // with stages on the other is an explicit scheme on a stiff problem).
+        // `own` is then the point's own linearization, for a step that slides
+        // along the switch (below).
+        let mut own = None;
+        let (mut at, mut branch) = match p.seg.end {
+            Some([dy, dx]) => (Some(Linear { f: f0, dy, dx }), Branch::Own),
+            None => match ode.linearize(x, y, Branch::Own) {
+                Some(point) if (point.switch > 0.0) == p.above => {
+                    evaluations = evaluations.saturating_add(1);
+                    (Some(point.lin), Branch::Own)
+                }
+                Some(point) => {
+                    evaluations = evaluations.saturating_add(2);
+                    own = Some(point.lin);
+                    let side = Branch::Side(p.above);
+                    (ode.linearize(x, y, side).map(|a| a.lin), side)
+                }
+                None => (None, Branch::Own),
+            },
+        };
+        // The switch handling below that evaluates a side's branch (the
+        // probe, the step to the switch on its side's, the check that it was
+        // reached) is the exponential scheme's; the pair's steps are on each
+        // point's branch (on a side's branch they cost the fitter's
+        // optimizer its patience on the anisotropic curve: ~2x the time).
+        let linearized = at.is_some();
         // A stretch starts with a step of the problem's scale, which far out
         // (a reversal beyond ~4e14 A/m) is below what the position resolves:
         // start from the smallest step it does.

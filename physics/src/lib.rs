@@ -17,6 +17,7 @@
 pub mod anhysteretic;
 pub mod anisotropic;
 pub mod anisotropy;
+pub mod curve_series;
 pub mod exponential;
 pub mod forward;
 pub mod gauss;

@@ -1,24 +1,29 @@
-//! The Taylor series step of the Ising curve: the solution of `dM/dH = F`
-//! through a point, on one branch of the pinning switch, as its Taylor
-//! polynomial of degree [`SERIES_DEGREE`] in the field, with the offset
-//! `D = Man - M` (whose sign is the switch) alongside.
+//! The Taylor series step of the Ising and Langevin curves: the solution of
+//! `dM/dH = F` through a point, on one branch of the pinning switch, as its
+//! Taylor polynomial of degree [`SERIES_DEGREE`] in the field, with the
+//! offset `D = Man - M` (whose sign is the switch) alongside.
 //!
 //! The coefficients come from the equations by the recurrences of automatic
-//! differentiation, one order at a time: `z = (H + alpha M)/a`, `T = tanh z`
-//! with `T' = (1 - T^2) z'`, `Man = Ms T`, `Man' = (Ms/a)(1 - T^2)`, the
+//! differentiation, one order at a time: `z = (H + alpha M)/a`, the curve's
+//! value `T = f(z)` with `T' = W z'` and its slope `W = f'(z)` from the
+//! curve's own terms ([`crate::curve_series`]: `1 - T^2` for tanh; for the
+//! Langevin function `1 - T^2 - 2T/z`, or near `z = 0` its Taylor
+//! coefficients composed with `z(H)`), `Man = Ms T`, `Man' = (Ms/a) W`, the
 //! pinning term `D/(k delta - alphat D)` and the quotient by
 //! `1 - c alpha Man'` each a series division, and `M' = F` closing the loop.
-//! One curve evaluation (tanh at the start) and ~250 multiply-adds give all
-//! thirteen coefficients, and the step they allow is several times longer
-//! than the exponential scheme's at the same tolerance (docs/performance.md).
+//! One curve evaluation at the start and ~300 (Ising) to ~550 (Langevin near
+//! `z = 0`) multiply-adds give all thirteen coefficients, and the step they
+//! allow is several times longer than the exponential scheme's at the same
+//! tolerance (docs/performance.md).
 //!
 //! Where the series is not used, the integrator takes the exponential step:
-//! other curves, far out in saturation (`|z| > SERIES_Z_MAX`, where the
-//! pinning's relaxation limits a polynomial's reach and the exponential
+//! the anisotropic curve, far out in saturation (`|z| > SERIES_Z_MAX`, where
+//! the pinning's relaxation limits a polynomial's reach and the exponential
 //! scheme takes steps growing with the distance), and near the pole, where
 //! the pole rule changes the formula.
 
-use super::anhysteretic::Curve;
+use super::anhysteretic::{Curve, CurvePoint};
+use super::curve_series::{IsingSlope, LangevinAway, LangevinNear, SlopeTerms, NEAR_ZERO};
 use super::integrator::SeriesStep;
 use super::susceptibility::{Direction, Model};
 
@@ -51,6 +56,9 @@ pub struct Expansion {
     /// `|dF/dM|` at the start: the rate at which a perturbation of M
     /// relaxes, which bounds the step (see [`STABLE_REACH`]).
     pub relaxation: f64,
+    /// The longest step the series' arithmetic supports (see
+    /// [`SlopeTerms::reach`]).
+    pub reach: f64,
 }
 
 /// The largest `|h dF/dM|` a step takes. A perturbation of M at a step's
@@ -61,10 +69,13 @@ pub struct Expansion {
 /// it the steps are as long as their terms allow.
 pub const STABLE_REACH: f64 = 4.5;
 
-/// See [`step_length`]: on the paper's loop the terms allow at most 2.6x the
-/// stable step (median 1.4 at 1e-8), with a fifth of its pinning (k = 1000
-/// A/m) 4.4x in the median.
-const STIFF_RATIO: f64 = 3.0;
+/// See [`step_length`]: on the paper's loop the Ising curve's terms allow at
+/// most 2.6x the stable step (median 1.4 at 1e-8); the Langevin curve's,
+/// flatter, more, where the series still costs less than the exponential
+/// scheme (its forward operator at 1e-8: 395 instructions per sample with
+/// this bound, 435 with 3); with a fifth of the pinning (k = 1000 A/m) 4.4x
+/// in the median, where [`MIN_STABLE_STEP`] refuses it.
+const STIFF_RATIO: f64 = 6.0;
 
 /// See [`step_length`]: the paper's stable steps are 0.12-0.19 a, a fifth of its
 /// pinning's 0.02-0.04 a.
@@ -87,15 +98,36 @@ fn well_scaled(ms: f64, a: f64) -> bool {
 /// `sum x[j] y[n - j]` over `j` in `0..x.len()`, with `y_end` the slice of
 /// `y` that ends at `y[n]` (`y_end` reversed against `x`).
 #[inline(always)]
-fn convolve(x: &[f64], y_end: &[f64]) -> f64 {
+pub(crate) fn convolve(x: &[f64], y_end: &[f64]) -> f64 {
     x.iter()
         .zip(y_end.iter().rev())
         .fold(0.0, |sum, (a, b)| sum + a * b)
 }
 
-/// The expansion of the Ising curve's solution through `(h0, m0)` moving in
-/// `dir`, on the irreversible branch (dtilde = 1) or the reversible one;
-/// `None` where the series is not used (see the module).
+/// Which curves have a series step: Ising and Langevin (and the
+/// anisotropic curve where it is the Langevin function, bit for bit).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SeriesCurve {
+    Ising,
+    Langevin,
+}
+
+impl SeriesCurve {
+    #[inline]
+    pub fn of(curve: Curve) -> Option<SeriesCurve> {
+        match curve {
+            Curve::Ising => Some(SeriesCurve::Ising),
+            Curve::Langevin
+            | Curve::Anisotropic { beta: 0.0, .. }
+            | Curve::Anisotropic { t: 0.0, .. } => Some(SeriesCurve::Langevin),
+            Curve::Anisotropic { .. } => None,
+        }
+    }
+}
+
+/// The expansion of the solution through `(h0, m0)` moving in `dir`, on the
+/// irreversible branch (dtilde = 1) or the reversible one; `None` where the
+/// series is not used (see the module).
 pub fn expand(
     model: &Model,
     h0: f64,
@@ -103,97 +135,154 @@ pub fn expand(
     dir: Direction,
     irreversible: bool,
 ) -> Option<Expansion> {
-    if model.curve != Curve::Ising {
-        return None;
-    }
+    let kind = SeriesCurve::of(model.curve)?;
     let p = &model.params;
-    let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
-    let delta = dir.sign();
-    let alphat = alpha / (1.0 - c);
+    let (ms, a) = (p.ms(), p.a());
     let inv_a = 1.0 / a;
-    let z0 = (h0 + alpha * m0) * inv_a;
+    let z0 = (h0 + p.alpha() * m0) * inv_a;
     if !(z0.abs() <= SERIES_Z_MAX && m0.is_finite() && well_scaled(ms, a)) {
         return None;
     }
-    let point = model.curve.eval(z0);
-    let mut r = Recurrence {
-        y: [0.0; SERIES_TERMS],
-        offset: [0.0; SERIES_TERMS],
-        nz: [0.0; SERIES_TERMS],
-        t: [0.0; SERIES_TERMS],
-        w: [0.0; SERIES_TERMS],
-        slope: [0.0; SERIES_TERMS],
-        pin: [0.0; SERIES_TERMS],
-        f: [0.0; SERIES_TERMS],
-        alpha,
-        inv_a,
-        ms,
-        ms_over_a: ms * inv_a,
-        alphat_over_pinning: 0.0,
-        inv_pinning_den: 0.0,
-        c,
-        ca_over_den: 0.0,
-        inv_den: 0.0,
+    let start = Start {
+        model,
+        m0,
+        dir,
         irreversible,
     };
-    r.y[0] = m0;
-    r.t[0] = point.value;
-    // sech^2 from the curve, not 1 - tanh^2 (which cancels towards saturation).
-    r.w[0] = point.slope;
-    r.slope[0] = ms * inv_a * r.w[0];
-    r.offset[0] = ms * r.t[0] - m0;
-    let pinning = k - alphat * delta * r.offset[0];
-    if irreversible && pinning < PINNING_MARGIN * k {
-        return None;
+    match kind {
+        SeriesCurve::Ising => {
+            let point = model.curve.eval(z0);
+            // (tanh)'' = -2 tanh sech^2.
+            let curvature = -2.0 * ms * inv_a * inv_a * point.value * point.slope;
+            start.recur(point, Some(curvature), IsingSlope)
+        }
+        SeriesCurve::Langevin => {
+            let point = model.curve.eval(z0);
+            if z0.abs() <= NEAR_ZERO {
+                start.recur(point, None, LangevinNear::at(z0)?)
+            } else {
+                start.recur(point, None, LangevinAway::at(z0, point.value))
+            }
+        }
     }
-    r.inv_pinning_den = 1.0 / (delta * pinning);
-    r.alphat_over_pinning = alphat * r.inv_pinning_den;
-    let ca = c * alpha;
-    r.inv_den = 1.0 / (1.0 - ca * r.slope[0]);
-    r.ca_over_den = ca * r.inv_den;
-    if irreversible {
-        r.pin[0] = r.offset[0] * r.inv_pinning_den;
+}
+
+/// Where an expansion starts: the point, the direction and the branch.
+struct Start<'a> {
+    model: &'a Model,
+    m0: f64,
+    dir: Direction,
+    irreversible: bool,
+}
+
+impl Start<'_> {
+    /// The recurrences with the curve's slope terms `curve`, from the
+    /// curve's value and slope at `z0` (`point`) and `dMan'/dHe` there
+    /// (`None`: from the slope's first order, `W_1 = f''(z0) z_1`).
+    /// One function per curve's terms: inlined into one `expand`, the three
+    /// would exceed what the compiler unrolls and inlines in one body.
+    #[inline(never)]
+    fn recur<C: SlopeTerms>(
+        self,
+        point: CurvePoint,
+        curvature: Option<f64>,
+        curve: C,
+    ) -> Option<Expansion> {
+        let Start {
+            model,
+            m0,
+            dir,
+            irreversible,
+        } = self;
+        let p = &model.params;
+        let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
+        let delta = dir.sign();
+        let alphat = alpha / (1.0 - c);
+        let inv_a = 1.0 / a;
+        let mut r = Recurrence {
+            y: [0.0; SERIES_TERMS],
+            offset: [0.0; SERIES_TERMS],
+            nz: [0.0; SERIES_TERMS],
+            t: [0.0; SERIES_TERMS],
+            w: [0.0; SERIES_TERMS],
+            slope: [0.0; SERIES_TERMS],
+            pin: [0.0; SERIES_TERMS],
+            f: [0.0; SERIES_TERMS],
+            alpha,
+            inv_a,
+            ms,
+            ms_over_a: ms * inv_a,
+            alphat_over_pinning: 0.0,
+            inv_pinning_den: 0.0,
+            c,
+            ca_over_den: 0.0,
+            inv_den: 0.0,
+            irreversible,
+            curve,
+        };
+        r.y[0] = m0;
+        r.t[0] = point.value;
+        // The slope from the curve, not from the value (1 - tanh^2 cancels
+        // towards saturation).
+        r.w[0] = point.slope;
+        r.slope[0] = ms * inv_a * r.w[0];
+        r.offset[0] = ms * r.t[0] - m0;
+        let pinning = k - alphat * delta * r.offset[0];
+        if irreversible && pinning < PINNING_MARGIN * k {
+            return None;
+        }
+        r.inv_pinning_den = 1.0 / (delta * pinning);
+        r.alphat_over_pinning = alphat * r.inv_pinning_den;
+        let ca = c * alpha;
+        r.inv_den = 1.0 / (1.0 - ca * r.slope[0]);
+        r.ca_over_den = ca * r.inv_den;
+        if irreversible {
+            r.pin[0] = r.offset[0] * r.inv_pinning_den;
+        }
+        r.f[0] = (r.pin[0] + c * r.slope[0]) * r.inv_den;
+        r.y[1] = r.f[0];
+        // Each order with its length known to the compiler: the convolutions
+        // unrolled (a loop over n costs twice the arithmetic in its bookkeeping).
+        r.order::<1>();
+        r.order::<2>();
+        r.order::<3>();
+        r.order::<4>();
+        r.order::<5>();
+        r.order::<6>();
+        r.order::<7>();
+        r.order::<8>();
+        r.order::<9>();
+        r.order::<10>();
+        r.order::<11>();
+        r.last::<SERIES_DEGREE>();
+        // dF/dM = (dN/dM - F dQ/dM)/Q with N = pin + c Man', Q = 1 - c alpha Man',
+        // d/dM = alpha d/dHe on the curve, dD/dM = alpha Man' - 1, and
+        // d pin/dD = k delta/(k delta - alphat D)^2.
+        let curvature = curvature.unwrap_or(ms * inv_a * inv_a * r.w[1] / r.nz[1]);
+        let dpin = if irreversible {
+            k * delta * r.inv_pinning_den * r.inv_pinning_den * (alpha * r.slope[0] - 1.0)
+        } else {
+            0.0
+        };
+        let relaxation =
+            ((dpin + c * alpha * curvature + r.f[0] * ca * alpha * curvature) * r.inv_den).abs();
+        let reach = r.curve.reach(r.nz[1]);
+        let Recurrence { y, offset, .. } = r;
+        let all_finite = y.iter().chain(&offset).all(|x| x.is_finite());
+        (all_finite && relaxation.is_finite()).then_some(Expansion {
+            y,
+            offset,
+            relaxation,
+            reach,
+        })
     }
-    r.f[0] = (r.pin[0] + c * r.slope[0]) * r.inv_den;
-    r.y[1] = r.f[0];
-    // Each order with its length known to the compiler: the convolutions
-    // unrolled (a loop over n costs twice the arithmetic in its bookkeeping).
-    r.order::<1>();
-    r.order::<2>();
-    r.order::<3>();
-    r.order::<4>();
-    r.order::<5>();
-    r.order::<6>();
-    r.order::<7>();
-    r.order::<8>();
-    r.order::<9>();
-    r.order::<10>();
-    r.order::<11>();
-    r.last::<SERIES_DEGREE>();
-    // dF/dM = (dN/dM - F dQ/dM)/Q with N = pin + c Man', Q = 1 - c alpha Man',
-    // d/dM = alpha d/dHe on the curve, dD/dM = alpha Man' - 1, and
-    // d pin/dD = k delta/(k delta - alphat D)^2.
-    let curvature = -2.0 * ms * inv_a * inv_a * r.t[0] * r.w[0];
-    let dpin = if irreversible {
-        k * delta * r.inv_pinning_den * r.inv_pinning_den * (alpha * r.slope[0] - 1.0)
-    } else {
-        0.0
-    };
-    let relaxation =
-        ((dpin + c * alpha * curvature + r.f[0] * ca * alpha * curvature) * r.inv_den).abs();
-    let Recurrence { y, offset, .. } = r;
-    let all_finite = y.iter().chain(&offset).all(|x| x.is_finite());
-    (all_finite && relaxation.is_finite()).then_some(Expansion {
-        y,
-        offset,
-        relaxation,
-    })
 }
 
 /// The series of [`expand`] as they are built, order by order, with the
-/// constants of the recurrences: `n z_n`, `T_n`, `W_n = (1 - T^2)_n`,
-/// `Man'_n`, the pinning term's and F's.
-struct Recurrence {
+/// constants of the recurrences: `n z_n`, the curve's value `T_n` and slope
+/// `W_n` (in `z`), `Man'_n`, the pinning term's and F's; the curve's own
+/// terms in `curve`.
+struct Recurrence<C> {
     y: [f64; SERIES_TERMS],
     offset: [f64; SERIES_TERMS],
     nz: [f64; SERIES_TERMS],
@@ -212,12 +301,13 @@ struct Recurrence {
     ca_over_den: f64,
     inv_den: f64,
     irreversible: bool,
+    curve: C,
 }
 
-impl Recurrence {
+impl<C: SlopeTerms> Recurrence<C> {
     /// `T_N` (from `z_1..z_N`, which `y_N` completes) and the offset's `D_N`.
     #[inline(always)]
-    fn tanh_order<const N: usize>(&mut self) {
+    fn value_order<const N: usize>(&mut self) {
         // z_n = (H's + alpha M's)/a: H = H0 + s contributes to z_1 only.
         let h = if N == 1 { 1.0 } else { 0.0 };
         self.nz[N] = N as f64 * ((h + self.alpha * self.y[N]) * self.inv_a);
@@ -230,15 +320,8 @@ impl Recurrence {
     /// pinning term's, `F_N` and `y_{N+1} = F_N/(N + 1)`.
     #[inline(always)]
     fn order<const N: usize>(&mut self) {
-        self.tanh_order::<N>();
-        // W = 1 - T^2: W_n = -sum_j T_j T_{n-j}, each pair once.
-        let pairs = convolve(&self.t[..N.div_ceil(2)], &self.t[N / 2 + 1..=N]);
-        let middle = if N.is_multiple_of(2) {
-            self.t[N / 2] * self.t[N / 2]
-        } else {
-            0.0
-        };
-        self.w[N] = -(2.0 * pairs + middle);
+        self.value_order::<N>();
+        self.w[N] = self.curve.slope_order::<N>(&self.nz, &self.t);
         self.slope[N] = self.ms_over_a * self.w[N];
         if self.irreversible {
             // pin * (k delta - alphat D) = D.
@@ -254,7 +337,7 @@ impl Recurrence {
     /// The last order: only `T_N` and `D_N` (`y_N` is the series' last).
     #[inline(always)]
     fn last<const N: usize>(&mut self) {
-        self.tanh_order::<N>();
+        self.value_order::<N>();
     }
 }
 
@@ -307,8 +390,9 @@ fn reach(c: &[f64; SERIES_TERMS], atol: f64) -> f64 {
 
 /// The step the expansion allows: the solution's last terms within `atol`,
 /// and on the reversible branch the offset's terms too (its root is where
-/// the branch ends), within [`STABLE_REACH`]. `None` where that bound would
-/// cut the step to less than a third of what the terms allow, or to less
+/// the branch ends), within [`STABLE_REACH`] and the series' own reach
+/// ([`Expansion::reach`]). `None` where the stability bound would cut the
+/// step to less than a sixth of what the terms allow ([`STIFF_RATIO`]), or to less
 /// than a twentieth of the anhysteretic width `a`: a stiff stretch (a pinning
 /// small against `a`), which the exponential scheme integrates with the
 /// relaxation exact in steps of the curve's scale, where the series' would
@@ -322,7 +406,8 @@ pub fn step_length(e: &Expansion, irreversible: bool, atol: f64, a: f64) -> Opti
         of_y.min(reach(&e.offset, atol))
     };
     let stable = STABLE_REACH / e.relaxation;
-    (terms <= STIFF_RATIO * stable && stable >= MIN_STABLE_STEP * a).then(|| terms.min(stable))
+    (terms <= STIFF_RATIO * stable && stable >= MIN_STABLE_STEP * a)
+        .then(|| terms.min(stable).min(e.reach))
 }
 
 /// `sum c[n] s^n`.
@@ -528,40 +613,85 @@ mod tests {
         m
     }
 
-    #[test]
-    fn the_series_follows_the_solution_on_both_branches() {
-        let model = paper();
-        // Points on either side, in either direction, near and away from z = 0.
-        for (h0, m0, dir, irr) in [
-            (0.0, 0.0, Direction::Up, true),
-            // On the paper's major loop, ascending and descending.
-            (-2.5838e4, -1.78025e5, Direction::Up, true),
-            (1.46584e5, 6.22099e5, Direction::Down, true),
-            (3e5, 7.4e5, Direction::Down, false),
-            (-1e5, 1e5, Direction::Up, false),
-        ] {
-            let e = expand(&model, h0, m0, dir, irr).unwrap();
-            // Within the step the series allows at a tolerance, it is that
-            // close to the solution (the reference is ~1e-12 Ms close).
+    /// Within the step the series allows at a tolerance, it is that close to
+    /// the solution (the reference is ~1e-12 Ms close), and its offset's
+    /// series is Man - M along it. Returns how many points had a series
+    /// step at 1e-8 (where the stable step is short against `a` or the
+    /// terms', the exponential scheme takes the stretch).
+    fn follows_the_solution(model: &Model, points: &[(f64, f64, Direction, bool)]) -> usize {
+        let mut stepped = 0;
+        for &(h0, m0, dir, irr) in points {
+            let e = expand(model, h0, m0, dir, irr).unwrap();
             for tol in [1e-6, 1e-8, 1e-10] {
-                let len = step_length(&e, irr, tol * PAPER.ms, PAPER.a).unwrap();
+                let Some(len) = step_length(&e, irr, tol * PAPER.ms, PAPER.a) else {
+                    continue;
+                };
+                stepped += usize::from(tol == 1e-8);
                 assert!(len > 1e3, "({h0}, {m0}): {len}");
                 for s in [0.25 * len, 0.5 * len, len] {
                     let got = eval(&e.y, dir.sign() * s);
-                    let want = reference_solution(&model, h0, m0, dir, irr, dir.sign() * s);
+                    let want = reference_solution(model, h0, m0, dir, irr, dir.sign() * s);
                     assert!(
                         (got - want).abs() <= tol * PAPER.ms,
-                        "({h0}, {m0}) {dir:?} irreversible {irr}, tol {tol}, s {s}: {got} vs {want}"
+                        "{:?} ({h0}, {m0}) {dir:?} irreversible {irr}, tol {tol}, s {s}: {got} vs {want}",
+                        model.curve
                     );
                 }
             }
-            // The offset's series is Man - M along the same solution.
-            let s = dir.sign() * step_length(&e, irr, 1e-8 * PAPER.ms, PAPER.a).unwrap();
-            let m = eval(&e.y, s);
-            let want = model.offset(h0 + s, m);
-            let got = eval(&e.offset, s);
-            assert!((got - want).abs() <= 1e-8 * PAPER.ms, "{got} vs {want}");
+            if let Some(len) = step_length(&e, irr, 1e-8 * PAPER.ms, PAPER.a) {
+                let s = dir.sign() * len;
+                let m = eval(&e.y, s);
+                let want = model.offset(h0 + s, m);
+                let got = eval(&e.offset, s);
+                assert!((got - want).abs() <= 1e-8 * PAPER.ms, "{got} vs {want}");
+            }
         }
+        stepped
+    }
+
+    #[test]
+    fn the_series_follows_the_solution_on_both_branches() {
+        // Points on either side, in either direction, near and away from z = 0.
+        let points = 5;
+        let stepped = follows_the_solution(
+            &paper(),
+            &[
+                (0.0, 0.0, Direction::Up, true),
+                // On the paper's major loop, ascending and descending.
+                (-2.5838e4, -1.78025e5, Direction::Up, true),
+                (1.46584e5, 6.22099e5, Direction::Down, true),
+                (3e5, 7.4e5, Direction::Down, false),
+                (-1e5, 1e5, Direction::Up, false),
+            ],
+        );
+        assert_eq!(stepped, points);
+    }
+
+    #[test]
+    fn the_langevin_series_follows_the_solution_near_and_away_from_zero() {
+        // Points of the paper's loop (|z| <= ~2.1: both sides of the
+        // composition's |z0| <= 1 and of z = 0), on the branch they are on,
+        // and beyond it into saturation.
+        let model = Model::new(PAPER, Curve::Langevin).unwrap();
+        let mut fwd = crate::Forward::new(model, 1e-10);
+        let mut points = Vec::new();
+        let loop_and_beyond = crate::sampling::piecewise(&[0.0, 3e5, -3e5, 3e5, 1.2e6], 600);
+        for (i, &h) in loop_and_beyond.iter().enumerate() {
+            let m = fwd.step(h).unwrap();
+            // Every 37th sample and the first after each reversal.
+            if (i % 37 == 0 && i > 0) || i % 600 == 1 {
+                let dir = fwd.direction();
+                let irreversible = dir.sign() * model.offset(h, m) > 0.0;
+                points.push((h, m, dir, irreversible));
+            }
+        }
+        assert!(points.iter().any(|p| p.3) && points.iter().any(|p| !p.3));
+        let stepped = follows_the_solution(&model, &points);
+        assert!(
+            4 * stepped >= 3 * points.len(),
+            "{stepped} of {}",
+            points.len()
+        );
     }
 
     #[test]
@@ -594,7 +724,7 @@ mod tests {
     #[test]
     fn the_series_is_not_used_where_it_does_not_apply() {
         let model = paper();
-        // Far out in saturation, near the pole, and for another curve.
+        // Far out in saturation, near the pole, and for the anisotropic curve.
         assert!(expand(&model, 1e7, 7.65e5, Direction::Up, true).is_none());
         let near_pole = RawParams {
             alpha: 0.1,
@@ -605,8 +735,17 @@ mod tests {
         // delta*D = 2e4 A/m: alphat*|D| = 2.4e3 > k/2.
         assert!(expand(&m, 0.0, -2e4, Direction::Up, true).is_none());
         assert!(expand(&m, 0.0, -2e4, Direction::Up, false).is_some());
-        let langevin = Model::new(PAPER, Curve::Langevin).unwrap();
+        let anisotropic = Curve::Anisotropic { beta: 3.0, t: 1.0 };
+        let langevin = Model::new(PAPER, anisotropic).unwrap();
         assert!(expand(&langevin, 0.0, 0.0, Direction::Up, true).is_none());
+        // Without anisotropy it is the Langevin curve, series and all.
+        let plain = Curve::Anisotropic { beta: 0.0, t: 1.0 };
+        let plain = Model::new(PAPER, plain).unwrap();
+        let langevin = Model::new(PAPER, Curve::Langevin).unwrap();
+        assert_eq!(
+            expand(&plain, 1e5, 2e5, Direction::Up, true),
+            expand(&langevin, 1e5, 2e5, Direction::Up, true)
+        );
     }
 
     #[test]

@@ -1,6 +1,6 @@
-//! Where the Ising curve's Taylor series step is taken, and where the
-//! exponential scheme takes over: far out in saturation, near the pole, and
-//! on the other curves. Accuracy against the uncondensed model is
+//! Where the Taylor series step is taken (Ising and Langevin curves), and
+//! where the exponential scheme takes over: far out in saturation, near the
+//! pole, and on the anisotropic curve. Accuracy against the uncondensed model is
 //! `reference.rs`'s (both curves, every material), rate independence
 //! `properties.rs`'s.
 
@@ -14,7 +14,7 @@ fn series_kept(f: &Forward) -> bool {
 }
 
 #[test]
-fn the_ising_path_is_stepped_by_its_series_and_saturation_by_the_exponential_scheme() {
+fn the_loop_is_stepped_by_its_series_and_saturation_by_the_exponential_scheme() {
     let mut fwd = Forward::new(Model::new(PAPER, Curve::Ising).unwrap(), 1e-8);
     fwd.step(2e5).unwrap();
     assert!(series_kept(&fwd), "on the loop");
@@ -24,9 +24,18 @@ fn the_ising_path_is_stepped_by_its_series_and_saturation_by_the_exponential_sch
     // Back down the same leg's reversal: the series again once inside.
     fwd.step(-2e5).unwrap();
     assert!(series_kept(&fwd), "back on the loop");
+    // The Langevin curve's too, on either side of z = 0 (composed from its
+    // Taylor coefficients near it, divided by z away from it); the
+    // anisotropic curve's is the exponential scheme's.
     let mut langevin = Forward::new(Model::new(PAPER, Curve::Langevin).unwrap(), 1e-8);
-    langevin.step(2e5).unwrap();
-    assert!(!series_kept(&langevin));
+    langevin.step(2e4).unwrap();
+    assert!(series_kept(&langevin), "Langevin near z = 0");
+    langevin.step(3e5).unwrap();
+    assert!(series_kept(&langevin), "Langevin at z = 2");
+    let anisotropic = Curve::Anisotropic { beta: 3.0, t: 1.0 };
+    let mut anisotropic = Forward::new(Model::new(PAPER, anisotropic).unwrap(), 1e-8);
+    anisotropic.step(2e5).unwrap();
+    assert!(!series_kept(&anisotropic));
     // The compensator's path too.
     let mut inv = Inverse::new(
         Model::new(PAPER, Curve::Ising).unwrap(),
