@@ -2,9 +2,9 @@
 //! monotone path in `x`.
 //!
 //! Three schemes, by what the system offers. Where it has the solution's
-//! Taylor series ([`PathOde::series_step`]: the Ising curve, away from deep
-//! saturation and the pole; [`crate::series`]), a step of that series, its
-//! length set by its last terms (no trial, no rejection) and its polynomial
+//! Taylor series ([`PathOde::series_step`]: the Ising and Langevin curves,
+//! away from deep saturation and the pole; [`crate::series`]), a step of that
+//! series, its length set by its last terms (no trial, no rejection) and its polynomial
 //! the dense output: steps ~5x longer than the next scheme's at the same
 //! tolerance. Else ([`PathOde::linearize`]) where `f`
 //! has its partial derivatives, the exponential Rosenbrock step exprb54s4
