@@ -14,7 +14,7 @@
 //!   (computed at compile time from the curve's Maclaurin series), moved to
 //!   `z0` by a Taylor shift.
 
-use super::anhysteretic::coth_series;
+use super::anhysteretic::{coth_series, CurvePoint};
 use super::series::{convolve, SERIES_DEGREE, SERIES_TERMS};
 
 /// Where the Langevin slope is composed from its Taylor coefficients
@@ -87,6 +87,16 @@ impl LangevinAway {
             z: [0.0; SERIES_TERMS],
             q,
         }
+    }
+}
+
+impl LangevinAway {
+    /// `L''(z0)` from the curve's value and slope there, by the derivative
+    /// of `L' = 1 - L^2 - 2L/z` (its terms in `1/z` cancel near 0 only).
+    pub(crate) fn curvature(z0: f64, point: CurvePoint) -> f64 {
+        let (l, l1) = (point.value, point.slope);
+        let inv_z = 1.0 / z0;
+        -2.0 * l * l1 + 2.0 * inv_z * (l * inv_z - l1)
     }
 }
 
@@ -182,15 +192,32 @@ pub(crate) struct LangevinNear {
 }
 
 impl LangevinNear {
+    /// The table's coefficients nearest `z0` and the distance to them;
     /// `None` for `|z0| > NEAR_ZERO` (outside the table).
-    pub(crate) fn at(z0: f64) -> Option<LangevinNear> {
+    fn nearest(z0: f64) -> Option<(&'static [f64; GRID_TERMS], f64)> {
         if z0.is_nan() || z0.abs() > NEAR_ZERO {
             return None;
         }
         let g = (z0 * GRID_PER_UNIT).round();
         let at = (g + GRID_HALF as f64) as usize;
-        let mut c = *SLOPE_TAYLOR.get(at)?;
-        shift(&mut c, z0 - g / GRID_PER_UNIT, SERIES_DEGREE);
+        Some((SLOPE_TAYLOR.get(at)?, z0 - g / GRID_PER_UNIT))
+    }
+
+    /// `L''(z0)`: the derivative of the nearest grid point's polynomial.
+    pub(crate) fn curvature(z0: f64) -> Option<f64> {
+        let (c, d) = LangevinNear::nearest(z0)?;
+        let mut sum = 0.0;
+        for k in (1..GRID_TERMS).rev() {
+            sum = sum * d + k as f64 * c[k];
+        }
+        Some(sum)
+    }
+
+    /// `None` for `|z0| > NEAR_ZERO` (outside the table).
+    pub(crate) fn at(z0: f64) -> Option<LangevinNear> {
+        let (c, d) = LangevinNear::nearest(z0)?;
+        let mut c = *c;
+        shift(&mut c, d, SERIES_DEGREE);
         let mut pi = [0.0; SERIES_DEGREE];
         pi.copy_from_slice(&c[..SERIES_DEGREE]);
         Some(LangevinNear {
@@ -275,6 +302,25 @@ mod tests {
                 assert_eq!(c[k], sign * mirror[k], "{z}, order {k}");
             }
         }
+    }
+
+    /// `L''(z0)` of both formulations against the curve's own closed form
+    /// and series (`Curve::with_curvature`), on either side of their border.
+    #[test]
+    fn the_curvature_at_the_start_is_the_curves() {
+        for i in -400..=400 {
+            let z0 = i as f64 / 40.0 + 1e-3;
+            let (point, want) = Curve::Langevin.with_curvature(z0).unwrap();
+            let got = if z0.abs() <= NEAR_ZERO {
+                LangevinNear::curvature(z0).unwrap()
+            } else {
+                LangevinAway::curvature(z0, point)
+            };
+            // L'' is at most ~0.1 in size: an absolute bound.
+            assert!((got - want).abs() <= 4e-16, "{z0}: {got} vs {want}");
+        }
+        assert!(LangevinNear::curvature(1.5).is_none());
+        assert!(LangevinNear::curvature(f64::NAN).is_none());
     }
 
     /// The shifted coefficients against Cauchy's integral of the closed form

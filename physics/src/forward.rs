@@ -2,7 +2,8 @@
 
 use super::exponential::Linear;
 use super::integrator::{
-    self, Branch, EndPoint, Linearized, Path, PathError, PathOde, SeriesStep, Settings, Target,
+    self, Branch, EndPoint, Linearized, Path, PathError, PathOde, SeriesStep, Settings, StepStart,
+    Target,
 };
 use super::memory::{check_finite, check_tolerance, ForwardMemory, MemoryError};
 use super::series;
@@ -66,21 +67,13 @@ impl PathOde for FieldOde<'_> {
         above: bool,
         atol: f64,
         max_len: f64,
-        after_series: bool,
+        start: StepStart,
     ) -> Option<SeriesStep> {
         // Only the Ising and Langevin curves have one: the anisotropic
         // curve's steps do not pay for the call.
         series::SeriesCurve::of(self.model.curve)?;
         // Above the switch (delta*D > 0) is the irreversible branch.
-        series::field_step(
-            self.model,
-            (h, m),
-            self.dir,
-            above,
-            atol,
-            max_len,
-            after_series,
-        )
+        series::field_step(self.model, (h, m), self.dir, above, atol, max_len, start)
     }
 }
 

@@ -99,7 +99,8 @@ pub trait PathOde {
     /// where the system has one there: it is then taken instead of the
     /// exponential scheme's (see [`SeriesStep`]). `after_series`: the step
     /// before was one too (else the exponential scheme has the stretch, and
-    /// may keep it where the choice is its to make, as at a switch).
+    /// may keep it where the choice is its to make, as at a switch), with
+    /// what else is known at the start ([`StepStart`]).
     #[inline]
     fn series_step(
         &self,
@@ -108,10 +109,19 @@ pub trait PathOde {
         _above: bool,
         _atol: f64,
         _max_len: f64,
-        _after_series: bool,
+        _start: StepStart,
     ) -> Option<SeriesStep> {
         None
     }
+}
+
+/// What the integrator knows at a series step's start from the step before.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepStart {
+    /// The step before was a series step.
+    pub after_series: bool,
+    /// `|df/dy|` at the start, where the step before's linearization gives it.
+    pub rate: Option<f64>,
 }
 
 /// What [`PathOde::series_step`] returns.
@@ -1238,6 +1248,43 @@ fn at_switch<O: PathOde>(
     })
 }
 
+/// The linearization an exponential step starts from at the end of `p`'s
+/// segment (`f0` its `f`), the branch it is made on and the point's own
+/// linearization where that differs. The branch: the point's own, except
+/// where the point's side is not the integration's (at a located switch,
+/// where it is a matter of rounding): there the step starts into the side
+/// the integration went on to, on its branch, so that its linearization and
+/// its stages agree (a linearization of one branch with stages on the other
+/// is an explicit scheme on a stiff problem). The point's own linearization
+/// is then kept, for a step that slides along the switch.
+fn start_linearization<O: PathOde>(
+    ode: &O,
+    p: &Path,
+    f0: f64,
+    evaluations: &mut u32,
+) -> (Option<Linear>, Branch, Option<Linear>) {
+    let (x, y) = (p.seg.x1, p.seg.y1());
+    match p.seg.end {
+        Some([dy, dx]) => (Some(Linear { f: f0, dy, dx }), Branch::Own, None),
+        None => match ode.linearize(x, y, Branch::Own) {
+            Some(point) if (point.switch > 0.0) == p.above => {
+                *evaluations = evaluations.saturating_add(1);
+                (Some(point.lin), Branch::Own, None)
+            }
+            Some(point) => {
+                *evaluations = evaluations.saturating_add(2);
+                let side = Branch::Side(p.above);
+                (
+                    ode.linearize(x, y, side).map(|a| a.lin),
+                    side,
+                    Some(point.lin),
+                )
+            }
+            None => (None, Branch::Own, None),
+        },
+    }
+}
+
 /// Integrates from the end of `p.seg` until `target` is covered, returning
 /// `y(target)` from the dense output; `p` becomes the state to continue from
 /// (in place: the path is the largest part of an operator's state, and
@@ -1328,8 +1375,21 @@ pub fn advance<O: PathOde>(
             max_step
         };
         let min_step = 1e-13 * x.abs().max(set.step_scale * 1e-3);
+        // After an exponential step (or at a stretch's start) its
+        // linearization is at hand or needed anyway: its rate tells the
+        // series whether its stable step is too short before it expands (on
+        // a stiff stretch, every step). After a series step the series goes
+        // on without it. A function of the path's state either way.
+        let started = p
+            .series
+            .is_none()
+            .then(|| start_linearization(ode, p, f0, &mut evaluations));
+        let start = StepStart {
+            after_series: p.series.is_some(),
+            rate: started.as_ref().and_then(|l| l.0).map(|lin| lin.dy.abs()),
+        };
         if let Some(st) = ode
-            .series_step(x, y, p.above, set.atol, max_step, p.series.is_some())
+            .series_step(x, y, p.above, set.atol, max_step, start)
             .filter(|st| st.len >= min_step)
         {
             // The series' step: its length from its own last terms (no trial,
@@ -1353,33 +1413,9 @@ pub fn advance<O: PathOde>(
             }
             continue;
         }
-        // Else the exponential scheme's step (its linearization only now: a
-        // series step has no use for it). The branch it is made on: the
-        // point's own, except where the point's side is not the
-        // integration's (at a located switch, where
-        // it is a matter of rounding): there the step starts into the side
-        // the integration went on to, on its branch, so that its
-        // linearization and its stages agree (a linearization of one branch
-        // with stages on the other is an explicit scheme on a stiff problem).
-        // `own` is then the point's own linearization, for a step that slides
-        // along the switch (below).
-        let mut own = None;
-        let (mut at, mut branch) = match p.seg.end {
-            Some([dy, dx]) => (Some(Linear { f: f0, dy, dx }), Branch::Own),
-            None => match ode.linearize(x, y, Branch::Own) {
-                Some(point) if (point.switch > 0.0) == p.above => {
-                    evaluations = evaluations.saturating_add(1);
-                    (Some(point.lin), Branch::Own)
-                }
-                Some(point) => {
-                    evaluations = evaluations.saturating_add(2);
-                    own = Some(point.lin);
-                    let side = Branch::Side(p.above);
-                    (ode.linearize(x, y, side).map(|a| a.lin), side)
-                }
-                None => (None, Branch::Own),
-            },
-        };
+        // Else the exponential scheme's step.
+        let (mut at, mut branch, own) =
+            started.unwrap_or_else(|| start_linearization(ode, p, f0, &mut evaluations));
         // The switch handling below that evaluates a side's branch (the
         // probe, the step to the switch on its side's, the check that it was
         // reached) is the exponential scheme's; the pair's steps are on each
@@ -1859,9 +1895,18 @@ mod tests {
             let tol = [1e-6, 1e-8, 1e-10][i % 3];
             // The point's own branch, as the integration takes it.
             let irreversible = s * model.offset(h0, m0) > 0.0;
-            let Some(st) =
-                series::field_step(&model, (h0, m0), dir, irreversible, tol * ms, 3e5, true)
-            else {
+            let Some(st) = series::field_step(
+                &model,
+                (h0, m0),
+                dir,
+                irreversible,
+                tol * ms,
+                3e5,
+                StepStart {
+                    after_series: true,
+                    rate: None,
+                },
+            ) else {
                 continue;
             };
             let x1 = h0 + s * st.len;

@@ -24,7 +24,7 @@
 
 use super::anhysteretic::{Curve, CurvePoint};
 use super::curve_series::{IsingSlope, LangevinAway, LangevinNear, SlopeTerms, NEAR_ZERO};
-use super::integrator::SeriesStep;
+use super::integrator::{SeriesStep, StepStart};
 use super::susceptibility::{Direction, Model};
 
 /// Degree of the series.
@@ -41,6 +41,11 @@ pub const SERIES_Z_MAX: f64 = 10.0;
 /// 1% of it, and a pole of the pinning term near the step would make the
 /// series converge slowly.
 const PINNING_MARGIN: f64 = 0.5;
+
+/// The largest error of a series step on the irreversible branch, as a
+/// fraction of the distance `k/|alphat|` in D from the switch to the
+/// pinning term's pole (see [`field_step`]).
+const POLE_DISTANCE_ERROR: f64 = 0.1;
 
 /// Fraction of the step the last two terms allow that is taken: with it the
 /// errors on the paper's and the fitted materials' loops are 0.03 to 0.1 of
@@ -72,9 +77,9 @@ pub const STABLE_REACH: f64 = 4.5;
 /// See [`step_length`]: on the paper's loop the Ising curve's terms allow at
 /// most 2.6x the stable step (median 1.4 at 1e-8); the Langevin curve's,
 /// flatter, more, where the series still costs less than the exponential
-/// scheme (its forward operator at 1e-8: 395 instructions per sample with
-/// this bound, 435 with 3); with a fifth of the pinning (k = 1000 A/m) 4.4x
-/// in the median, where [`MIN_STABLE_STEP`] refuses it.
+/// scheme (instructions per sample with this bound and with 3: forward 356
+/// and 402 at 1e-8, compensator 795 and 884); with a fifth of the pinning
+/// (k = 1000 A/m) 4.4x in the median, where [`MIN_STABLE_STEP`] refuses it.
 const STIFF_RATIO: f64 = 6.0;
 
 /// See [`step_length`]: the paper's stable steps are 0.12-0.19 a, a fifth of its
@@ -88,11 +93,10 @@ const MIN_STABLE_STEP: f64 = 0.05;
 /// 1e-20..1e20 A/m and `Ms/a^12` at least 1e-250. Other models take the
 /// exponential scheme.
 fn well_scaled(ms: f64, a: f64) -> bool {
-    let mut ms_over_a12 = ms;
-    for _ in 0..SERIES_DEGREE {
-        ms_over_a12 /= a;
-    }
-    (1e-20..=1e20).contains(&a) && ms_over_a12 >= 1e-250 && ms <= 1e250
+    // a^12 by multiplications (a division per order would be a chain of
+    // twelve on every step); within the range of a it is a normal number.
+    let a4 = (a * a) * (a * a);
+    (1e-20..=1e20).contains(&a) && ms / (a4 * a4 * a4) >= 1e-250 && ms <= 1e250
 }
 
 /// `sum x[j] y[n - j]` over `j` in `0..x.len()`, with `y_end` the slice of
@@ -121,6 +125,21 @@ impl SeriesCurve {
             | Curve::Anisotropic { beta: 0.0, .. }
             | Curve::Anisotropic { t: 0.0, .. } => Some(SeriesCurve::Langevin),
             Curve::Anisotropic { .. } => None,
+        }
+    }
+
+    /// The loosest tolerance (of Ms) at which the series steps: its steps
+    /// are mostly set by the stability bound, which the tolerance does not
+    /// move, where the exponential scheme's grow as tolerance^(1/5). On the
+    /// paper's material (a +-2a loop with minor loops, instructions per
+    /// sample, series against exponential) the Ising forward operator 595 /
+    /// 440 at 1e-4, 597 / 561 at 1e-5, 621 / 784 at 1e-6; the Langevin
+    /// forward 772 / 570 at 1e-6, 801 / 772 at 1e-7, 853 / 1 087 at 1e-8,
+    /// its compensator 1 109 / 978 at 1e-7.
+    pub fn loosest_tolerance(self) -> f64 {
+        match self {
+            SeriesCurve::Ising => 3e-6,
+            SeriesCurve::Langevin => 3e-8,
         }
     }
 }
@@ -154,14 +173,17 @@ pub fn expand(
             let point = model.curve.eval(z0);
             // (tanh)'' = -2 tanh sech^2.
             let curvature = -2.0 * ms * inv_a * inv_a * point.value * point.slope;
-            start.recur(point, Some(curvature), IsingSlope)
+            start.recur(point, curvature, || Some(IsingSlope))
         }
         SeriesCurve::Langevin => {
             let point = model.curve.eval(z0);
+            let scale = ms * inv_a * inv_a;
             if z0.abs() <= NEAR_ZERO {
-                start.recur(point, None, LangevinNear::at(z0)?)
+                let curvature = scale * LangevinNear::curvature(z0)?;
+                start.recur(point, curvature, || LangevinNear::at(z0))
             } else {
-                start.recur(point, None, LangevinAway::at(z0, point.value))
+                let curvature = scale * LangevinAway::curvature(z0, point);
+                start.recur(point, curvature, || Some(LangevinAway::at(z0, point.value)))
             }
         }
     }
@@ -176,17 +198,17 @@ struct Start<'a> {
 }
 
 impl Start<'_> {
-    /// The recurrences with the curve's slope terms `curve`, from the
-    /// curve's value and slope at `z0` (`point`) and `dMan'/dHe` there
-    /// (`None`: from the slope's first order, `W_1 = f''(z0) z_1`).
+    /// The recurrences with the curve's slope terms (made by `curve` once
+    /// the point's stable step is known to be long enough), from the curve's
+    /// value and slope at `z0` (`point`) and `dMan'/dHe` there.
     /// One function per curve's terms: inlined into one `expand`, the three
     /// would exceed what the compiler unrolls and inlines in one body.
     #[inline(never)]
     fn recur<C: SlopeTerms>(
         self,
         point: CurvePoint,
-        curvature: Option<f64>,
-        curve: C,
+        curvature: f64,
+        curve: impl FnOnce() -> Option<C>,
     ) -> Option<Expansion> {
         let Start {
             model,
@@ -199,6 +221,40 @@ impl Start<'_> {
         let delta = dir.sign();
         let alphat = alpha / (1.0 - c);
         let inv_a = 1.0 / a;
+        // Order 0: the point's F and its relaxation rate.
+        // The slope from the curve, not from the value (1 - tanh^2 cancels
+        // towards saturation).
+        let slope0 = ms * inv_a * point.slope;
+        let offset0 = ms * point.value - m0;
+        let pinning = k - alphat * delta * offset0;
+        if irreversible && pinning < PINNING_MARGIN * k {
+            return None;
+        }
+        let inv_pinning_den = 1.0 / (delta * pinning);
+        let ca = c * alpha;
+        let inv_den = 1.0 / (1.0 - ca * slope0);
+        let pin0 = if irreversible {
+            offset0 * inv_pinning_den
+        } else {
+            0.0
+        };
+        let f0 = (pin0 + c * slope0) * inv_den;
+        // dF/dM = (dN/dM - F dQ/dM)/Q with N = pin + c Man', Q = 1 - c alpha Man',
+        // d/dM = alpha d/dHe on the curve, dD/dM = alpha Man' - 1, and
+        // d pin/dD = k delta/(k delta - alphat D)^2.
+        let dpin = if irreversible {
+            k * delta * inv_pinning_den * inv_pinning_den * (alpha * slope0 - 1.0)
+        } else {
+            0.0
+        };
+        let relaxation =
+            ((dpin + c * alpha * curvature + f0 * ca * alpha * curvature) * inv_den).abs();
+        // A stable step too short for the series ([`step_length`]) is known
+        // here: on a stiff stretch, where that is every step, none of the
+        // orders is computed.
+        if !stable_enough(relaxation, a) {
+            return None;
+        }
         let mut r = Recurrence {
             y: [0.0; SERIES_TERMS],
             offset: [0.0; SERIES_TERMS],
@@ -212,35 +268,22 @@ impl Start<'_> {
             inv_a,
             ms,
             ms_over_a: ms * inv_a,
-            alphat_over_pinning: 0.0,
-            inv_pinning_den: 0.0,
+            alphat_over_pinning: alphat * inv_pinning_den,
+            inv_pinning_den,
             c,
-            ca_over_den: 0.0,
-            inv_den: 0.0,
+            ca_over_den: ca * inv_den,
+            inv_den,
             irreversible,
-            curve,
+            curve: curve()?,
         };
         r.y[0] = m0;
         r.t[0] = point.value;
-        // The slope from the curve, not from the value (1 - tanh^2 cancels
-        // towards saturation).
         r.w[0] = point.slope;
-        r.slope[0] = ms * inv_a * r.w[0];
-        r.offset[0] = ms * r.t[0] - m0;
-        let pinning = k - alphat * delta * r.offset[0];
-        if irreversible && pinning < PINNING_MARGIN * k {
-            return None;
-        }
-        r.inv_pinning_den = 1.0 / (delta * pinning);
-        r.alphat_over_pinning = alphat * r.inv_pinning_den;
-        let ca = c * alpha;
-        r.inv_den = 1.0 / (1.0 - ca * r.slope[0]);
-        r.ca_over_den = ca * r.inv_den;
-        if irreversible {
-            r.pin[0] = r.offset[0] * r.inv_pinning_den;
-        }
-        r.f[0] = (r.pin[0] + c * r.slope[0]) * r.inv_den;
-        r.y[1] = r.f[0];
+        r.slope[0] = slope0;
+        r.offset[0] = offset0;
+        r.pin[0] = pin0;
+        r.f[0] = f0;
+        r.y[1] = f0;
         // Each order with its length known to the compiler: the convolutions
         // unrolled (a loop over n costs twice the arithmetic in its bookkeeping).
         r.order::<1>();
@@ -255,17 +298,6 @@ impl Start<'_> {
         r.order::<10>();
         r.order::<11>();
         r.last::<SERIES_DEGREE>();
-        // dF/dM = (dN/dM - F dQ/dM)/Q with N = pin + c Man', Q = 1 - c alpha Man',
-        // d/dM = alpha d/dHe on the curve, dD/dM = alpha Man' - 1, and
-        // d pin/dD = k delta/(k delta - alphat D)^2.
-        let curvature = curvature.unwrap_or(ms * inv_a * inv_a * r.w[1] / r.nz[1]);
-        let dpin = if irreversible {
-            k * delta * r.inv_pinning_den * r.inv_pinning_den * (alpha * r.slope[0] - 1.0)
-        } else {
-            0.0
-        };
-        let relaxation =
-            ((dpin + c * alpha * curvature + r.f[0] * ca * alpha * curvature) * r.inv_den).abs();
         let reach = r.curve.reach(r.nz[1]);
         let Recurrence { y, offset, .. } = r;
         let all_finite = y.iter().chain(&offset).all(|x| x.is_finite());
@@ -388,6 +420,13 @@ fn reach(c: &[f64; SERIES_TERMS], atol: f64) -> f64 {
     }
 }
 
+/// The stable step at the relaxation rate `relaxation` is at least
+/// [`MIN_STABLE_STEP`] of `a` (false for a rate that is not finite).
+#[inline]
+fn stable_enough(relaxation: f64, a: f64) -> bool {
+    STABLE_REACH / relaxation >= MIN_STABLE_STEP * a
+}
+
 /// The step the expansion allows: the solution's last terms within `atol`,
 /// and on the reversible branch the offset's terms too (its root is where
 /// the branch ends), within [`STABLE_REACH`] and the series' own reach
@@ -406,7 +445,7 @@ pub fn step_length(e: &Expansion, irreversible: bool, atol: f64, a: f64) -> Opti
         of_y.min(reach(&e.offset, atol))
     };
     let stable = STABLE_REACH / e.relaxation;
-    (terms <= STIFF_RATIO * stable && stable >= MIN_STABLE_STEP * a)
+    (terms <= STIFF_RATIO * stable && stable_enough(e.relaxation, a))
         .then(|| terms.min(stable).min(e.reach))
 }
 
@@ -503,7 +542,8 @@ pub fn first_rise(g: &[f64; SERIES_TERMS], len: f64) -> Option<f64> {
 
 /// The step of the field path `dM/dH = F` from `(h0, m0)` in `dir` on the
 /// irreversible branch or the reversible one, within `atol` and `max_len`,
-/// `after_series` if the step before was one: `None` where the series is not
+/// `after_series` if the step before was one, `rate` the relaxation rate
+/// `|dF/dM|` there if known ([`StepStart`]): `None` where the series is not
 /// used (see the module). On the
 /// irreversible branch the pinning must keep its margin at the step's end
 /// (the step is halved up to four times for it).
@@ -514,10 +554,31 @@ pub fn field_step(
     irreversible: bool,
     atol: f64,
     max_len: f64,
-    after_series: bool,
+    StepStart { after_series, rate }: StepStart,
 ) -> Option<SeriesStep> {
+    // A tolerance the exponential scheme's steps outgrow, or a relaxation
+    // rate known at the point that makes the stable step too short: the
+    // series is not expanded ([`step_length`] would refuse the latter).
+    let p = &model.params;
+    let kind = SeriesCurve::of(model.curve)?;
+    if atol > kind.loosest_tolerance() * p.ms() || rate.is_some_and(|r| !stable_enough(r, p.a())) {
+        return None;
+    }
     let e = expand(model, h0, m0, dir, irreversible)?;
     let delta = dir.sign();
+    // On the irreversible branch the pinning term's pole lies k/|alphat|
+    // from the switch in D (past it for a negative alphat, where a
+    // tolerance's error in M puts it): the series keeps its error a tenth
+    // of that, so that the margin below is not crossed by the errors it
+    // allows (alpha = -2.9, c = 0.99 at tolerance 1e-4: the pole 17 A/m
+    // away, the tolerance 77 A/m; nearly every step halved, 20x the work of
+    // tolerance 1e-5).
+    let atol = if irreversible {
+        let alphat = p.alpha() / (1.0 - p.c());
+        atol.min(POLE_DISTANCE_ERROR * p.k() / alphat.abs())
+    } else {
+        atol
+    };
     // Where the exponential scheme has the stretch, it keeps it on the
     // reversible branch within the tolerance of the switch: there the motion
     // may slide along it (M held at Man by a stiff pinning, the steps' errors
@@ -621,7 +682,10 @@ mod tests {
     fn follows_the_solution(model: &Model, points: &[(f64, f64, Direction, bool)]) -> usize {
         let mut stepped = 0;
         for &(h0, m0, dir, irr) in points {
-            let e = expand(model, h0, m0, dir, irr).unwrap();
+            // None where the stable step is short against a.
+            let Some(e) = expand(model, h0, m0, dir, irr) else {
+                continue;
+            };
             for tol in [1e-6, 1e-8, 1e-10] {
                 let Some(len) = step_length(&e, irr, tol * PAPER.ms, PAPER.a) else {
                     continue;
@@ -776,7 +840,19 @@ mod tests {
         let (mut h, mut m, dir) = (3e5, 7.43e5, Direction::Down);
         let mut found = None;
         for _ in 0..200 {
-            let st = field_step(&model, (h, m), dir, false, 1e-8 * PAPER.ms, 1e9, true).unwrap();
+            let st = field_step(
+                &model,
+                (h, m),
+                dir,
+                false,
+                1e-8 * PAPER.ms,
+                1e9,
+                StepStart {
+                    after_series: true,
+                    rate: None,
+                },
+            )
+            .unwrap();
             assert!(st.len > 0.0);
             if let Some(d) = first_rise(&st.watch.unwrap(), st.len) {
                 found = Some((h - d, eval(&st.y, -d)));

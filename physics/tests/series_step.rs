@@ -210,3 +210,86 @@ fn in_series_the_actuator_returns_the_demand_to_the_level_resolution() {
         );
     }
 }
+
+/// Where the stable step is too short for the series (a pinning small
+/// against `a`), none of its orders is computed: `expand` refuses at the
+/// start, on both curves (else every step of a stiff stretch would pay for
+/// an expansion it then throws away).
+#[test]
+fn a_stiff_point_is_refused_before_it_is_expanded() {
+    use ja_physics::series::expand;
+    for curve in [Curve::Ising, Curve::Langevin] {
+        let paper = Model::new(PAPER, curve).unwrap();
+        let stiff = Model::new(RawParams { k: 300.0, ..PAPER }, curve).unwrap();
+        for (model, expanded) in [(paper, true), (stiff, false)] {
+            let mut fwd = Forward::new(model, 1e-8);
+            let m = fwd.step(1e5).unwrap();
+            let irreversible = model.offset(1e5, m) > 0.0;
+            let e = expand(&model, 1e5, m, fwd.direction(), irreversible);
+            assert_eq!(e.is_some(), expanded, "{curve:?}, k {}", model.params.k());
+        }
+    }
+}
+
+/// Above the tolerance at which the exponential scheme's steps outgrow the
+/// series' (`SeriesCurve::loosest_tolerance`), the exponential scheme steps.
+#[test]
+fn at_a_loose_tolerance_the_exponential_scheme_steps() {
+    use ja_physics::series::SeriesCurve;
+    for (curve, kind) in [
+        (Curve::Ising, SeriesCurve::Ising),
+        (Curve::Langevin, SeriesCurve::Langevin),
+    ] {
+        let model = Model::new(PAPER, curve).unwrap();
+        let loosest = kind.loosest_tolerance();
+        for (tol, series) in [(0.5 * loosest, true), (2.0 * loosest, false)] {
+            let mut fwd = Forward::new(model, tol);
+            fwd.step(2e5).unwrap();
+            assert_eq!(series_kept(&fwd), series, "{curve:?} at {tol:e}");
+        }
+    }
+}
+
+/// With a negative coupling and c near 1 the pinning's pole lies a few A/m
+/// past the switch (alphat = alpha/(1 - c) large and negative), closer than
+/// a loose tolerance: the series' errors are kept within a tenth of that
+/// distance, so that a looser tolerance does not cost more work than a
+/// tighter one (before: 2.6x the evaluations of the tolerance 100x
+/// tighter, Ising; 1.9x, Langevin).
+#[test]
+fn a_pole_near_the_switch_does_not_make_loose_tolerances_costly() {
+    let tips: Vec<f64> = [
+        0.0, 0.3, 0.05, 0.6, -0.6, 0.9, 0.2, -0.95, 0.001, -0.001, 0.97, -0.2,
+    ]
+    .iter()
+    .map(|u| u * PAPER.ms)
+    .collect();
+    let demands = ja_physics::sampling::piecewise(&tips, 20);
+    for (curve, c, loose) in [
+        (Curve::Ising, 0.9999, 2e-6),
+        (Curve::Langevin, 0.999999, 2e-8),
+    ] {
+        let raw = RawParams {
+            alpha: -2.94,
+            c,
+            ..PAPER
+        };
+        let model = Model::new(raw, curve).unwrap();
+        let work = |tol: f64| {
+            let mut inv = Inverse::new(model, tol, 1e300).unwrap();
+            let mut evaluations = 0u64;
+            for &u in &demands {
+                let e = inv.evaluate(u).unwrap();
+                evaluations += u64::from(e.evaluations);
+                inv.commit(&e);
+            }
+            evaluations
+        };
+        let (at_loose, at_tight) = (work(loose), work(0.01 * loose));
+        assert!(
+            at_loose as f64 <= 1.3 * at_tight as f64,
+            "{curve:?}: {at_loose} evaluations at {loose:e}, {at_tight} at {:e}",
+            0.01 * loose
+        );
+    }
+}
