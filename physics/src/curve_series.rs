@@ -88,9 +88,7 @@ impl LangevinAway {
             q,
         }
     }
-}
 
-impl LangevinAway {
     /// `L''(z0)` from the curve's value and slope there, by the derivative
     /// of `L' = 1 - L^2 - 2L/z` (its terms in `1/z` cancel near 0 only).
     pub(crate) fn curvature(z0: f64, point: CurvePoint) -> f64 {
@@ -226,6 +224,18 @@ impl LangevinNear {
             pow: [[0.0; SERIES_DEGREE - 1]; SERIES_DEGREE],
         })
     }
+
+    /// For `K <= N`: the order `N` of `w^K` and its term `pi_K (w^K)_N`
+    /// added to `sum`.
+    #[inline(always)]
+    fn power<const K: usize, const N: usize>(&mut self, sum: &mut f64) {
+        if K <= N {
+            let m = N - K;
+            let p = convolve(&self.z[1..=m + 1], &self.pow[K - 1][..=m]);
+            self.pow[K][m] = p;
+            *sum += self.pi[K] * p;
+        }
+    }
 }
 
 impl SlopeTerms for LangevinNear {
@@ -252,20 +262,6 @@ impl SlopeTerms for LangevinNear {
         self.power::<10, N>(&mut sum);
         self.power::<11, N>(&mut sum);
         sum
-    }
-}
-
-impl LangevinNear {
-    /// For `K <= N`: the order `N` of `w^K` and its term `pi_K (w^K)_N`
-    /// added to `sum`.
-    #[inline(always)]
-    fn power<const K: usize, const N: usize>(&mut self, sum: &mut f64) {
-        if K <= N {
-            let m = N - K;
-            let p = convolve(&self.z[1..=m + 1], &self.pow[K - 1][..=m]);
-            self.pow[K][m] = p;
-            *sum += self.pi[K] * p;
-        }
     }
 }
 

@@ -69,9 +69,6 @@ impl PathOde for FieldOde<'_> {
         max_len: f64,
         start: StepStart,
     ) -> Option<SeriesStep> {
-        // Only the Ising and Langevin curves have one: the anisotropic
-        // curve's steps do not pay for the call.
-        series::SeriesCurve::of(self.model.curve)?;
         // Above the switch (delta*D > 0) is the irreversible branch.
         series::field_step(self.model, (h, m), self.dir, above, atol, max_len, start)
     }

@@ -4,8 +4,8 @@
 //! Three schemes, by what the system offers. Where it has the solution's
 //! Taylor series ([`PathOde::series_step`]: the Ising and Langevin curves,
 //! away from deep saturation and the pole; [`crate::series`]), a step of that
-//! series, its length set by its last terms (no trial, no rejection) and its polynomial
-//! the dense output: steps ~5x longer than the next scheme's at the same
+//! series, its length set by its last terms (no trial, no rejection) and its
+//! polynomial the dense output: steps ~5x longer than the next scheme's at the same
 //! tolerance. Else ([`PathOde::linearize`]) where `f`
 //! has its partial derivatives, the exponential Rosenbrock step exprb54s4
 //! ([`crate::exponential`]) with its quintic Hermite interpolant, which
@@ -97,10 +97,10 @@ pub trait PathOde {
     /// The step from `(x, y)` on the branch of the side `above` by the
     /// solution's Taylor series, within `atol` and at most `max_len` long,
     /// where the system has one there: it is then taken instead of the
-    /// exponential scheme's (see [`SeriesStep`]). `after_series`: the step
-    /// before was one too (else the exponential scheme has the stretch, and
-    /// may keep it where the choice is its to make, as at a switch), with
-    /// what else is known at the start ([`StepStart`]).
+    /// exponential scheme's (see [`SeriesStep`]). `start`: what the step
+    /// before tells ([`StepStart`]): whether it was a series step too (else
+    /// the exponential scheme has the stretch, and may keep it where the
+    /// choice is its to make, as at a switch), and the relaxation rate.
     #[inline]
     fn series_step(
         &self,

@@ -219,7 +219,7 @@ impl Start<'_> {
         let p = &model.params;
         let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
         let delta = dir.sign();
-        let alphat = alpha / (1.0 - c);
+        let alphat = alphat(model);
         let inv_a = 1.0 / a;
         // Order 0: the point's F and its relaxation rate.
         // The slope from the curve, not from the value (1 - tanh^2 cancels
@@ -431,8 +431,8 @@ fn stable_enough(relaxation: f64, a: f64) -> bool {
 /// and on the reversible branch the offset's terms too (its root is where
 /// the branch ends), within [`STABLE_REACH`] and the series' own reach
 /// ([`Expansion::reach`]). `None` where the stability bound would cut the
-/// step to less than a sixth of what the terms allow ([`STIFF_RATIO`]), or to less
-/// than a twentieth of the anhysteretic width `a`: a stiff stretch (a pinning
+/// step to less than a sixth of what the terms allow ([`STIFF_RATIO`]), or
+/// to less than a twentieth of the anhysteretic width `a`: a stiff stretch (a pinning
 /// small against `a`), which the exponential scheme integrates with the
 /// relaxation exact in steps of the curve's scale, where the series' would
 /// be of the pinning's (k = 100 A/m on the paper's curve: 1 006 evaluations
@@ -574,8 +574,7 @@ pub fn field_step(
     // away, the tolerance 77 A/m; nearly every step halved, 20x the work of
     // tolerance 1e-5).
     let atol = if irreversible {
-        let alphat = p.alpha() / (1.0 - p.c());
-        atol.min(POLE_DISTANCE_ERROR * p.k() / alphat.abs())
+        atol.min(POLE_DISTANCE_ERROR * p.k() / alphat(model).abs())
     } else {
         atol
     };
@@ -626,13 +625,19 @@ pub fn field_step(
     (len > 0.0 && power.is_finite()).then_some(SeriesStep { y: e.y, len, watch })
 }
 
+/// `alphat = alpha/(1 - c)`, the coupling of the pinning term's denominator.
+#[inline]
+fn alphat(model: &Model) -> f64 {
+    let p = &model.params;
+    p.alpha() / (1.0 - p.c())
+}
+
 /// The pinning `k - alphat*delta*D` at distance `d` along the step is at
 /// least the margin: the series may be taken that far on the irreversible
 /// branch.
 pub fn pinning_holds(model: &Model, offset: &[f64; SERIES_TERMS], delta: f64, d: f64) -> bool {
     let p = &model.params;
-    let alphat = p.alpha() / (1.0 - p.c());
-    let pinning = p.k() - alphat * delta * eval(offset, delta * d);
+    let pinning = p.k() - alphat(model) * delta * eval(offset, delta * d);
     pinning >= PINNING_MARGIN * p.k()
 }
 
@@ -800,8 +805,8 @@ mod tests {
         assert!(expand(&m, 0.0, -2e4, Direction::Up, true).is_none());
         assert!(expand(&m, 0.0, -2e4, Direction::Up, false).is_some());
         let anisotropic = Curve::Anisotropic { beta: 3.0, t: 1.0 };
-        let langevin = Model::new(PAPER, anisotropic).unwrap();
-        assert!(expand(&langevin, 0.0, 0.0, Direction::Up, true).is_none());
+        let anisotropic = Model::new(PAPER, anisotropic).unwrap();
+        assert!(expand(&anisotropic, 0.0, 0.0, Direction::Up, true).is_none());
         // Without anisotropy it is the Langevin curve, series and all.
         let plain = Curve::Anisotropic { beta: 0.0, t: 1.0 };
         let plain = Model::new(PAPER, plain).unwrap();
