@@ -74,6 +74,24 @@ pub struct Expansion {
 /// it the steps are as long as their terms allow.
 pub const STABLE_REACH: f64 = 4.5;
 
+/// The largest `|h dF/dM|` a step on the irreversible branch takes, where
+/// its last two terms are multiplied by [`DAMPING`]: the step's factor on a
+/// perturbation is then `R(x) = sum_{n<=10} (-x)^n/n! + 0.8154 (-x)^11/11! +
+/// 0.3366 x^12/12!` at `x = h|dF/dM|`: within 0.3 of 0 for x in [2, 9.6]
+/// and below 1 up to 9.7, where the plain series' is 25 at 7.5 (the margin
+/// past the reach is the plain series', below 1 up to 5.8). In saturation,
+/// where the relaxation is the pinning's and the terms allow several stable
+/// steps, the steps are 1.67x as long.
+pub const DAMPED_REACH: f64 = 7.5;
+
+/// The factors on terms 11 and 12 of a step longer than [`STABLE_REACH`]
+/// (see [`DAMPED_REACH`]): the pair that keeps `|R(x)|` smallest over
+/// `[2, 9.6]`. They change the step's polynomial by at most `0.19` and `0.67`
+/// of those terms, each within `atol` times [`STEP_SAFETY`]'s power (0.086,
+/// 0.069): 0.06 of the tolerance, where the step is limited by its terms,
+/// and less where by its stability.
+const DAMPING: [f64; 2] = [0.815_407_49, 0.336_637_89];
+
 /// See [`step_length`]: on the paper's loop the Ising curve's terms allow at
 /// most 2.6x the stable step (median 1.4 at 1e-8); the Langevin curve's,
 /// flatter, more, where the series still costs less than the exponential
@@ -437,7 +455,7 @@ fn stable_enough(relaxation: f64, a: f64) -> bool {
 /// relaxation exact in steps of the curve's scale, where the series' would
 /// be of the pinning's (k = 100 A/m on the paper's curve: 1 006 evaluations
 /// for 0 -> 3e5 A/m by the exponential scheme, 7 426 by the series).
-pub fn step_length(e: &Expansion, irreversible: bool, atol: f64, a: f64) -> Option<f64> {
+pub fn step_length(e: &Expansion, irreversible: bool, atol: f64, a: f64) -> Option<StepLength> {
     let of_y = reach(&e.y, atol);
     let terms = if irreversible {
         of_y
@@ -445,8 +463,35 @@ pub fn step_length(e: &Expansion, irreversible: bool, atol: f64, a: f64) -> Opti
         of_y.min(reach(&e.offset, atol))
     };
     let stable = STABLE_REACH / e.relaxation;
-    (terms <= STIFF_RATIO * stable && stable_enough(e.relaxation, a))
-        .then(|| terms.min(stable).min(e.reach))
+    let bound = if irreversible {
+        DAMPED_REACH / e.relaxation
+    } else {
+        stable
+    };
+    (terms <= STIFF_RATIO * stable && stable_enough(e.relaxation, a)).then(|| StepLength {
+        len: terms.min(bound).min(e.reach),
+        stable,
+    })
+}
+
+/// What [`step_length`] allows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepLength {
+    pub len: f64,
+    /// The longest step the plain series is stable for: a longer one (on the
+    /// irreversible branch) takes the damped polynomial ([`damp`]).
+    pub stable: f64,
+}
+
+/// The polynomial of a step of length `len`: the series' own, or, past the
+/// plain series' stable step `stable`, with its last two terms damped
+/// ([`DAMPED_REACH`]).
+pub fn damp(mut y: [f64; SERIES_TERMS], len: f64, stable: f64) -> [f64; SERIES_TERMS] {
+    if len > stable {
+        y[SERIES_DEGREE - 1] *= DAMPING[0];
+        y[SERIES_DEGREE] *= DAMPING[1];
+    }
+    y
 }
 
 /// `sum c[n] s^n`.
@@ -586,7 +631,8 @@ pub fn field_step(
     if !irreversible && !after_series && delta * e.offset[0] > -atol {
         return None;
     }
-    let mut len = step_length(&e, irreversible, atol, model.params.a())?.min(max_len);
+    let allowed = step_length(&e, irreversible, atol, model.params.a())?;
+    let mut len = allowed.len.min(max_len);
     if irreversible {
         // The irreversible branch moves away from the switch (delta*D grows
         // from 0), but a step's error can put M past Man: by more than the
@@ -622,7 +668,11 @@ pub fn field_step(
     for _ in 0..SERIES_DEGREE {
         power *= len;
     }
-    (len > 0.0 && power.is_finite()).then_some(SeriesStep { y: e.y, len, watch })
+    (len > 0.0 && power.is_finite()).then(|| SeriesStep {
+        y: damp(e.y, len, allowed.stable),
+        len,
+        watch,
+    })
 }
 
 /// `alphat = alpha/(1 - c)`, the coupling of the pinning term's denominator.
@@ -683,22 +733,28 @@ mod tests {
     /// the solution (the reference is ~1e-12 Ms close), and its offset's
     /// series is Man - M along it. Returns how many points had a series
     /// step at 1e-8 (where the stable step is short against `a` or the
-    /// terms', the exponential scheme takes the stretch).
-    fn follows_the_solution(model: &Model, points: &[(f64, f64, Direction, bool)]) -> usize {
-        let mut stepped = 0;
+    /// terms', the exponential scheme takes the stretch), and how many steps
+    /// at any of the tolerances were damped ([`DAMPED_REACH`]).
+    fn follows_the_solution(
+        model: &Model,
+        points: &[(f64, f64, Direction, bool)],
+    ) -> (usize, usize) {
+        let (mut stepped, mut damped) = (0, 0);
         for &(h0, m0, dir, irr) in points {
             // None where the stable step is short against a.
             let Some(e) = expand(model, h0, m0, dir, irr) else {
                 continue;
             };
             for tol in [1e-6, 1e-8, 1e-10] {
-                let Some(len) = step_length(&e, irr, tol * PAPER.ms, PAPER.a) else {
+                let Some(allowed) = step_length(&e, irr, tol * PAPER.ms, PAPER.a) else {
                     continue;
                 };
+                let (len, y) = (allowed.len, damp(e.y, allowed.len, allowed.stable));
                 stepped += usize::from(tol == 1e-8);
+                damped += usize::from(allowed.len > allowed.stable);
                 assert!(len > 1e3, "({h0}, {m0}): {len}");
                 for s in [0.25 * len, 0.5 * len, len] {
-                    let got = eval(&e.y, dir.sign() * s);
+                    let got = eval(&y, dir.sign() * s);
                     let want = reference_solution(model, h0, m0, dir, irr, dir.sign() * s);
                     assert!(
                         (got - want).abs() <= tol * PAPER.ms,
@@ -707,22 +763,22 @@ mod tests {
                     );
                 }
             }
-            if let Some(len) = step_length(&e, irr, 1e-8 * PAPER.ms, PAPER.a) {
-                let s = dir.sign() * len;
+            if let Some(allowed) = step_length(&e, irr, 1e-8 * PAPER.ms, PAPER.a) {
+                let s = dir.sign() * allowed.len;
                 let m = eval(&e.y, s);
                 let want = model.offset(h0 + s, m);
                 let got = eval(&e.offset, s);
                 assert!((got - want).abs() <= 1e-8 * PAPER.ms, "{got} vs {want}");
             }
         }
-        stepped
+        (stepped, damped)
     }
 
     #[test]
     fn the_series_follows_the_solution_on_both_branches() {
         // Points on either side, in either direction, near and away from z = 0.
         let points = 5;
-        let stepped = follows_the_solution(
+        let (stepped, _) = follows_the_solution(
             &paper(),
             &[
                 (0.0, 0.0, Direction::Up, true),
@@ -755,12 +811,85 @@ mod tests {
             }
         }
         assert!(points.iter().any(|p| p.3) && points.iter().any(|p| !p.3));
-        let stepped = follows_the_solution(&model, &points);
+        let (stepped, damped) = follows_the_solution(&model, &points);
         assert!(
             4 * stepped >= 3 * points.len(),
             "{stepped} of {}",
             points.len()
         );
+        // In saturation the steps are the damped polynomial's.
+        assert!(damped >= 5, "{damped} damped steps");
+    }
+
+    /// `R(x)` of the module's polynomials: the factor a step of `x` relaxation
+    /// lengths puts on a perturbation, from the exponential's Taylor terms
+    /// with the last two multiplied by `last`.
+    fn perturbation_factor(x: f64, last: [f64; 2]) -> f64 {
+        let mut term = 1.0;
+        let mut sum = 1.0;
+        for n in 1..=SERIES_DEGREE {
+            term *= -x / n as f64;
+            sum += term
+                * match n {
+                    11 => last[0],
+                    12 => last[1],
+                    _ => 1.0,
+                };
+        }
+        sum
+    }
+
+    #[test]
+    fn the_damped_polynomial_damps_perturbations_to_its_reach_and_beyond() {
+        let plain = |x| perturbation_factor(x, [1.0, 1.0]);
+        let damped = |x| perturbation_factor(x, DAMPING);
+        for i in 0..=960 {
+            let x = 0.01 * i as f64;
+            assert!(damped(x).abs() <= 1.0, "{x}: {}", damped(x));
+            if x >= 2.0 {
+                assert!(damped(x).abs() <= 0.3, "{x}: {}", damped(x));
+            }
+            if x <= STABLE_REACH {
+                assert!(plain(x).abs() <= 1.0, "{x}: {}", plain(x));
+            }
+        }
+        // A margin of 28% against a relaxation that grows along the step, as
+        // the plain series' 5.8 against its 4.5.
+        assert!(damped(1.28 * DAMPED_REACH).abs() < 1.0);
+        assert!(plain(1.28 * STABLE_REACH).abs() < 1.0);
+        assert!(plain(DAMPED_REACH).abs() > 20.0);
+    }
+
+    #[test]
+    fn a_perturbation_of_m_shrinks_across_a_damped_step_as_across_the_exact_one() {
+        // Deep in the Langevin curve's saturation, on the irreversible
+        // branch: two starts 1e-6 Ms apart, stepped by the series and by the
+        // fine reference over the damped reach.
+        let model = Model::new(PAPER, Curve::Langevin).unwrap();
+        let (h0, dir) = (5e5, Direction::Up);
+        let mut fwd = crate::Forward::new(model, 1e-10);
+        let mut m0 = 0.0;
+        for h in crate::sampling::piecewise(&[0.0, h0], 100) {
+            m0 = fwd.step(h).unwrap();
+        }
+        let e = expand(&model, h0, m0, dir, true).unwrap();
+        let len = DAMPED_REACH / e.relaxation;
+        let allowed = step_length(&e, true, 1e-8 * PAPER.ms, PAPER.a).unwrap();
+        assert!(allowed.len > allowed.stable, "{allowed:?}");
+        let eps = 1e-6 * PAPER.ms;
+        let end = |m: f64, last: [f64; 2]| {
+            let mut y = expand(&model, h0, m, dir, true).unwrap().y;
+            y[SERIES_DEGREE - 1] *= last[0];
+            y[SERIES_DEGREE] *= last[1];
+            eval(&y, len)
+        };
+        let exact = reference_solution(&model, h0, m0 + eps, dir, true, len)
+            - reference_solution(&model, h0, m0, dir, true, len);
+        let damped = end(m0 + eps, DAMPING) - end(m0, DAMPING);
+        let plain = end(m0 + eps, [1.0, 1.0]) - end(m0, [1.0, 1.0]);
+        assert!(exact.abs() < 0.01 * eps, "{exact}");
+        assert!(damped.abs() < 0.3 * eps, "{damped}");
+        assert!(plain.abs() > 10.0 * eps, "{plain}");
     }
 
     #[test]
