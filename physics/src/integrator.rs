@@ -486,10 +486,13 @@ impl Dense for Hermite<'_> {
     }
 }
 
-/// A series step's polynomial `sum b[n] theta^n` over its segment's ends.
+/// A series step's polynomial `sum b[n] theta^n` over its segment's ends,
+/// with its derivative's coefficients `d` ([`series::derivative`]), which
+/// the step's [`LevelGuess`] keeps.
 struct SeriesDense<'a> {
     seg: &'a Segment,
     b: &'a [f64; SERIES_TERMS],
+    d: &'a [f64; SERIES_TERMS],
 }
 
 impl Dense for SeriesDense<'_> {
@@ -504,11 +507,11 @@ impl Dense for SeriesDense<'_> {
     }
     #[inline(always)]
     fn at_with_slope(&self, t: f64) -> (f64, f64) {
-        series::eval_with_slope(self.b, t)
+        (series::eval(self.b, t), series::eval(self.d, t))
     }
     #[inline]
     fn end_slopes(&self) -> (f64, f64) {
-        (self.b[1], series::eval_with_slope(self.b, 1.0).1)
+        (self.b[1], self.d.iter().sum())
     }
     #[inline]
     fn curvature_bound(&self) -> f64 {
@@ -571,19 +574,11 @@ fn meet_level<D: Dense>(
         return (seg.x0, level, false);
     }
     let w = (level - r1) * guess.inverse_rise;
-    let v = 1.0 - w;
+    let [g1, g2, g3, g4, g5] = guess.poly;
     let t = if D::LONG {
-        // The quintic Hermite basis on [0, 1] for the value 1 at 1, the
-        // slopes and the curvatures at both ends.
-        let (w2, v2) = (w * w, v * v);
-        let w3 = w2 * w;
-        w3 * (10.0 - 15.0 * w + 6.0 * w2)
-            + guess.m0 * (w - w3 * (6.0 - 8.0 * w + 3.0 * w2))
-            + guess.m1 * (w3 * (-4.0 + 7.0 * w - 3.0 * w2))
-            + guess.k0 * (0.5 * w2 * v2 * v)
-            + guess.k1 * (0.5 * w3 * v2)
+        w * (g1 + w * (g2 + w * (g3 + w * (g4 + w * g5))))
     } else {
-        w * (v * v * guess.m0 + w * (3.0 - 2.0 * w - v * guess.m1))
+        w * (g1 + w * (g2 + w * g3))
     };
     let (y, dy) = d.at_with_slope(t);
     let newton = t - (y - level) / dy;
@@ -669,24 +664,40 @@ fn level_in<D: Dense>(
 pub struct LevelGuess {
     /// `1/(y1 - y0)`.
     inverse_rise: f64,
-    /// The cubic's slopes in `theta` per unit of `(y - y0)/(y1 - y0)`.
-    m0: f64,
-    m1: f64,
+    /// The guess `theta = w (g1 + w (g2 + ...))` in the level's fraction
+    /// `w = (y - y0)/(y1 - y0)` of the rise: the inverse Hermite polynomial
+    /// (cubic on a segment, `g4 = g5 = 0`; quintic on a series step) in
+    /// powers of `w`, so that a read evaluates it by Horner's rule.
+    poly: [f64; 5],
     /// Half of the dense output's curvature bound.
     half_curvature: f64,
-    /// The inverse's curvatures at the ends, in the same units (a series
-    /// step's quintic guess; 0 where a slope was clamped).
-    k0: f64,
-    k1: f64,
+    /// A series step's derivative coefficients ([`SeriesDense`]; zeros on a
+    /// segment): the slope of every Newton step of a read.
+    slope: [f64; SERIES_TERMS],
 }
 
 impl LevelGuess {
     /// The guess for `seg` with the interpolant's last coefficient `q`.
     pub fn of(seg: &Segment, q: f64) -> LevelGuess {
-        LevelGuess::of_dense(&Hermite { seg, q })
+        LevelGuess::of_dense(&Hermite { seg, q }, [0.0; SERIES_TERMS])
     }
 
-    fn of_dense<D: Dense>(d: &D) -> LevelGuess {
+    /// The guess for a series step's polynomial `b` over `seg`.
+    fn of_series(seg: &Segment, b: &[f64; SERIES_TERMS]) -> LevelGuess {
+        let slope = series::derivative(b);
+        LevelGuess::of_dense(&SeriesDense { seg, b, d: &slope }, slope)
+    }
+
+    /// The dense output of the series step `b` over `seg` this guess is of.
+    fn dense<'a>(&'a self, seg: &'a Segment, b: &'a [f64; SERIES_TERMS]) -> SeriesDense<'a> {
+        SeriesDense {
+            seg,
+            b,
+            d: &self.slope,
+        }
+    }
+
+    fn of_dense<D: Dense>(d: &D, slope: [f64; SERIES_TERMS]) -> LevelGuess {
         let r2 = d.seg().r[1];
         let (d0, d1) = d.end_slopes();
         let (m0, m1) = (r2 / d0, r2 / d1);
@@ -704,13 +715,29 @@ impl LevelGuess {
         } else {
             (0.0, 0.0)
         };
+        // The curvatures first: 0 where a slope is clamped.
+        let (k0, k1) = (inverse_curvature(m0, dd0), inverse_curvature(m1, dd1));
+        let (m0, m1) = (clamped(m0), clamped(m1));
+        // The Hermite bases in powers of w (v = 1 - w): the cubic's
+        // w v^2 m0 + w^2 (3 - 2w - v m1), the quintic's w^3 (10 - 15w + 6w^2)
+        // + m0 (w - w^3 (6 - 8w + 3w^2)) + m1 w^3 (-4 + 7w - 3w^2)
+        // + k0 w^2 v^3/2 + k1 w^3 v^2/2.
+        let poly = if D::LONG {
+            [
+                m0,
+                0.5 * k0,
+                10.0 - 6.0 * m0 - 4.0 * m1 - 1.5 * k0 + 0.5 * k1,
+                -15.0 + 8.0 * m0 + 7.0 * m1 + 1.5 * k0 - k1,
+                6.0 - 3.0 * m0 - 3.0 * m1 - 0.5 * k0 + 0.5 * k1,
+            ]
+        } else {
+            [m0, 3.0 - m1 - 2.0 * m0, m0 + m1 - 2.0, 0.0, 0.0]
+        };
         LevelGuess {
             inverse_rise: 1.0 / r2,
-            m0: clamped(m0),
-            m1: clamped(m1),
+            poly,
             half_curvature: 0.5 * d.curvature_bound(),
-            k0: inverse_curvature(m0, dd0),
-            k1: inverse_curvature(m1, dd1),
+            slope,
         }
     }
 }
@@ -810,7 +837,7 @@ impl Path {
             return None;
         }
         if let Some(b) = &self.series {
-            let d = SeriesDense { seg: &self.seg, b };
+            let d = guess.dense(&self.seg, b);
             return Some(meet_level(&d, guess, s, level, limit, within));
         }
         let q = self.seg.q?;
@@ -820,7 +847,7 @@ impl Path {
     /// The [`LevelGuess`] of the kept step, once its interpolant is complete.
     pub fn level_guess(&self) -> Option<LevelGuess> {
         if let Some(b) = &self.series {
-            return Some(LevelGuess::of_dense(&SeriesDense { seg: &self.seg, b }));
+            return Some(LevelGuess::of_series(&self.seg, b));
         }
         Some(LevelGuess::of(&self.seg, self.seg.q?))
     }
@@ -1342,8 +1369,8 @@ pub fn advance<O: PathOde>(
                 },
                 Some(b),
             ) => p.seg.covers_level(s, level, limit).then(|| {
-                let d = SeriesDense { seg: &p.seg, b };
-                meet_level(&d, &LevelGuess::of_dense(&d), s, level, limit, within)
+                let guess = LevelGuess::of_series(&p.seg, b);
+                meet_level(&guess.dense(&p.seg, b), &guess, s, level, limit, within)
             }),
         };
         if let Some((x, y, limited)) = reached {
@@ -1912,7 +1939,8 @@ mod tests {
             let x1 = h0 + s * st.len;
             let b = series::scaled(&st.y, x1 - h0);
             let seg = Segment::ends_of_series(h0, x1, &b);
-            let d = SeriesDense { seg: &seg, b: &b };
+            let guess = LevelGuess::of_series(&seg, &b);
+            let d = guess.dense(&seg, &b);
             let rise = seg.r[1].abs();
             if rise == 0.0 || rise.is_nan() {
                 continue;
@@ -1925,8 +1953,7 @@ mod tests {
                 s * h0 + st.len * uniform()
             };
             let within = 1e-4 * tol * ms;
-            let (x, y, limited) =
-                meet_level(&d, &LevelGuess::of_dense(&d), s, level, limit, within);
+            let (x, y, limited) = meet_level(&d, &guess, s, level, limit, within);
             let theta = (x - h0) / (x1 - h0);
             assert!(
                 (0.0..=1.0).contains(&theta) && s * x <= limit,

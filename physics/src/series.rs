@@ -520,12 +520,17 @@ fn estrin(c: &[f64; SERIES_TERMS], s: f64) -> f64 {
 /// `sum c[n] s^n` and its derivative in `s`.
 #[inline]
 pub fn eval_with_slope(c: &[f64; SERIES_TERMS], s: f64) -> (f64, f64) {
-    // The derivative's coefficients n c[n] at n - 1 (degree 11: the last 0).
+    (estrin(c, s), estrin(&derivative(c), s))
+}
+
+/// The derivative's coefficients: `n c[n]` at `n - 1` (degree 11: the last 0).
+#[inline]
+pub fn derivative(c: &[f64; SERIES_TERMS]) -> [f64; SERIES_TERMS] {
     let mut d = [0.0; SERIES_TERMS];
     for n in 1..SERIES_TERMS {
         d[n - 1] = n as f64 * c[n];
     }
-    (estrin(c, s), estrin(&d, s))
+    d
 }
 
 /// The series in `theta = s/span`: `b[n] = c[n] span^n`.
