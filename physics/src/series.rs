@@ -456,22 +456,50 @@ fn stable_enough(relaxation: f64, a: f64) -> bool {
 /// be of the pinning's (k = 100 A/m on the paper's curve: 1 006 evaluations
 /// for 0 -> 3e5 A/m by the exponential scheme, 7 426 by the series).
 pub fn step_length(e: &Expansion, irreversible: bool, atol: f64, a: f64) -> Option<StepLength> {
-    let of_y = reach(&e.y, atol);
-    let terms = if irreversible {
-        of_y
-    } else {
-        of_y.min(reach(&e.offset, atol))
-    };
+    if !stable_enough(e.relaxation, a) {
+        return None;
+    }
     let stable = STABLE_REACH / e.relaxation;
     let bound = if irreversible {
         DAMPED_REACH / e.relaxation
     } else {
         stable
     };
-    (terms <= STIFF_RATIO * stable && stable_enough(e.relaxation, a)).then(|| StepLength {
-        len: terms.min(bound).min(e.reach),
-        stable,
-    })
+    let longest = bound.min(e.reach);
+    let within =
+        |len: f64| allows(&e.y, atol, len) && (irreversible || allows(&e.offset, atol, len));
+    let len = if within(longest) {
+        // The common step in saturation, limited by its stability: the
+        // terms' own reach is not needed, only whether it is stiff.
+        if within(STIFF_RATIO * stable) {
+            return None;
+        }
+        longest
+    } else {
+        let of_y = reach(&e.y, atol);
+        let terms = if irreversible {
+            of_y
+        } else {
+            of_y.min(reach(&e.offset, atol))
+        };
+        if terms > STIFF_RATIO * stable {
+            return None;
+        }
+        terms.min(longest)
+    };
+    Some(StepLength { len, stable })
+}
+
+/// Whether the last two terms of `c` stay within `atol` on a step of `len`
+/// ([`reach`] at least `len`, up to its logarithms' rounding), by
+/// multiplications.
+#[inline]
+fn allows(c: &[f64; SERIES_TERMS], atol: f64, len: f64) -> bool {
+    let x = len / STEP_SAFETY;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    c[SERIES_DEGREE - 1].abs() * (x8 * x2 * x) <= atol && c[SERIES_DEGREE].abs() * (x8 * x4) <= atol
 }
 
 /// What [`step_length`] allows.
@@ -968,6 +996,15 @@ mod tests {
                 .min((1e-8f64 / 1e-60).powf(1.0 / 12.0));
         assert!((reach(&c, 1e-8) / want - 1.0).abs() < 1e-5);
         assert_eq!(reach(&[0.0; SERIES_TERMS], 1e-8), f64::INFINITY);
+        // Without the logarithms: whether a step is within the reach.
+        for (c11, c12) in [(1e-50, 1e-60), (1e-60, 1e-50), (0.0, 3e-40), (2e-45, 0.0)] {
+            c[SERIES_DEGREE - 1] = c11;
+            c[SERIES_DEGREE] = c12;
+            let r = reach(&c, 1e-8);
+            assert!(allows(&c, 1e-8, (1.0 - 1e-5) * r));
+            assert!(!allows(&c, 1e-8, (1.0 + 1e-5) * r));
+        }
+        assert!(allows(&[0.0; SERIES_TERMS], 1e-8, 1e20));
     }
 
     #[test]
