@@ -14,7 +14,9 @@
 //! One curve evaluation at the start and ~300 (Ising) to ~550 (Langevin near
 //! `z = 0`) multiply-adds give all thirteen coefficients, and the step they
 //! allow is several times longer than the exponential scheme's at the same
-//! tolerance (docs/performance.md).
+//! tolerance (docs/performance.md). Where the pinning's relaxation bounds the
+//! step rather than its terms (saturation), the last two terms are damped so
+//! that the step may be longer and still damp perturbations ([`DAMPED_REACH`]).
 //!
 //! Where the series is not used, the integrator takes the exponential step:
 //! the anisotropic curve, far out in saturation (`|z| > SERIES_Z_MAX`, where
@@ -75,7 +77,7 @@ pub struct Expansion {
 pub const STABLE_REACH: f64 = 4.5;
 
 /// The largest `|h dF/dM|` a step on the irreversible branch takes, where
-/// its last two terms are multiplied by [`DAMPING`]: the step's factor on a
+/// its last two terms are multiplied by `DAMPING`: the step's factor on a
 /// perturbation is then `R(x) = sum_{n<=10} (-x)^n/n! + 0.8154 (-x)^11/11! +
 /// 0.3366 x^12/12!` at `x = h|dF/dM|`: within 0.3 of 0 for x in [2, 9.6]
 /// and below 1 up to 9.7, where the plain series' is 25 at 7.5 (the margin
@@ -447,8 +449,10 @@ fn stable_enough(relaxation: f64, a: f64) -> bool {
 
 /// The step the expansion allows: the solution's last terms within `atol`,
 /// and on the reversible branch the offset's terms too (its root is where
-/// the branch ends), within [`STABLE_REACH`] and the series' own reach
-/// ([`Expansion::reach`]). `None` where the stability bound would cut the
+/// the branch ends), within the stability bound (on the irreversible branch
+/// [`DAMPED_REACH`], the polynomial of a step past [`STABLE_REACH`] then
+/// [`damp`]ed; on the reversible one [`STABLE_REACH`]) and the series' own
+/// reach ([`Expansion::reach`]). `None` where the plain stability bound would cut the
 /// step to less than a sixth of what the terms allow ([`STIFF_RATIO`]), or
 /// to less than a twentieth of the anhysteretic width `a`: a stiff stretch (a pinning
 /// small against `a`), which the exponential scheme integrates with the
