@@ -94,6 +94,15 @@ pub const DAMPED_REACH: f64 = 7.5;
 /// and less where by its stability.
 const DAMPING: [f64; 2] = [0.815_407_49, 0.336_637_89];
 
+/// The damped polynomial's factor on a perturbation ([`DAMPED_REACH`]) holds
+/// for a rate that stays near the start's along the step: for one that
+/// changes linearly by -15% or +50% it is 0.27 or -0.47 at 7.5, but 0.98 at
+/// -25% (the plain series' at 4.5 reaches 1 at -32%). A damped step is
+/// taken only where the rate at its end is within this range of the
+/// start's (materials whose relaxation is the anhysteretic's curvature more
+/// than the pinning's, c near 1: one evaluation of the curve per step).
+const DAMPED_RATE_RANGE: [f64; 2] = [0.85, 1.5];
+
 /// See [`step_length`]: on the paper's loop the Ising curve's terms allow at
 /// most 2.6x the stable step (median 1.4 at 1e-8); the Langevin curve's,
 /// flatter, more, where the series still costs less than the exponential
@@ -188,25 +197,107 @@ pub fn expand(
         dir,
         irreversible,
     };
+    let (point, curvature) = curve_point(model, kind, z0)?;
     match kind {
-        SeriesCurve::Ising => {
-            let point = model.curve.eval(z0);
-            // (tanh)'' = -2 tanh sech^2.
-            let curvature = -2.0 * ms * inv_a * inv_a * point.value * point.slope;
-            start.recur(point, curvature, || Some(IsingSlope))
+        SeriesCurve::Ising => start.recur(point, curvature, || Some(IsingSlope)),
+        SeriesCurve::Langevin if z0.abs() <= NEAR_ZERO => {
+            start.recur(point, curvature, || LangevinNear::at(z0))
         }
         SeriesCurve::Langevin => {
-            let point = model.curve.eval(z0);
-            let scale = ms * inv_a * inv_a;
-            if z0.abs() <= NEAR_ZERO {
-                let curvature = scale * LangevinNear::curvature(z0)?;
-                start.recur(point, curvature, || LangevinNear::at(z0))
-            } else {
-                let curvature = scale * LangevinAway::curvature(z0, point);
-                start.recur(point, curvature, || Some(LangevinAway::at(z0, point.value)))
-            }
+            start.recur(point, curvature, || Some(LangevinAway::at(z0, point.value)))
         }
     }
+}
+
+/// The curve's value and slope at `z` and `dMan'/dHe = (Ms/a^2) f''(z)`.
+#[inline(always)]
+fn curve_point(model: &Model, kind: SeriesCurve, z: f64) -> Option<(CurvePoint, f64)> {
+    let p = &model.params;
+    let inv_a = 1.0 / p.a();
+    let scale = p.ms() * inv_a * inv_a;
+    let point = model.curve.eval(z);
+    let curvature = match kind {
+        // (tanh)'' = -2 tanh sech^2.
+        SeriesCurve::Ising => -2.0 * scale * point.value * point.slope,
+        SeriesCurve::Langevin if z.abs() <= NEAR_ZERO => scale * LangevinNear::curvature(z)?,
+        SeriesCurve::Langevin => scale * LangevinAway::curvature(z, point),
+    };
+    Some((point, curvature))
+}
+
+/// F and its relaxation rate `|dF/dM|` at a point on one branch, from the
+/// curve there ([`curve_point`]), with the terms the recurrence starts from.
+struct OrderZero {
+    slope0: f64,
+    offset0: f64,
+    inv_pinning_den: f64,
+    inv_den: f64,
+    pin0: f64,
+    f0: f64,
+    relaxation: f64,
+}
+
+/// [`OrderZero`] at `m0` on the curve's `point` with `curvature`; `None` on
+/// the irreversible branch where the pinning is below its margin.
+#[inline(always)]
+fn order_zero(
+    model: &Model,
+    (point, curvature): (CurvePoint, f64),
+    m0: f64,
+    dir: Direction,
+    irreversible: bool,
+) -> Option<OrderZero> {
+    let p = &model.params;
+    let (ms, alpha, k, c) = (p.ms(), p.alpha(), p.k(), p.c());
+    let delta = dir.sign();
+    // The slope from the curve, not from the value (1 - tanh^2 cancels
+    // towards saturation).
+    let slope0 = ms * (1.0 / p.a()) * point.slope;
+    let offset0 = ms * point.value - m0;
+    let pinning = k - alphat(model) * delta * offset0;
+    if irreversible && pinning < PINNING_MARGIN * k {
+        return None;
+    }
+    let inv_pinning_den = 1.0 / (delta * pinning);
+    let ca = c * alpha;
+    let inv_den = 1.0 / (1.0 - ca * slope0);
+    let pin0 = if irreversible {
+        offset0 * inv_pinning_den
+    } else {
+        0.0
+    };
+    let f0 = (pin0 + c * slope0) * inv_den;
+    // dF/dM = (dN/dM - F dQ/dM)/Q with N = pin + c Man', Q = 1 - c alpha Man',
+    // d/dM = alpha d/dHe on the curve, dD/dM = alpha Man' - 1, and
+    // d pin/dD = k delta/(k delta - alphat D)^2.
+    let dpin = if irreversible {
+        k * delta * inv_pinning_den * inv_pinning_den * (alpha * slope0 - 1.0)
+    } else {
+        0.0
+    };
+    let relaxation = ((dpin + c * alpha * curvature + f0 * ca * alpha * curvature) * inv_den).abs();
+    Some(OrderZero {
+        slope0,
+        offset0,
+        inv_pinning_den,
+        inv_den,
+        pin0,
+        f0,
+        relaxation,
+    })
+}
+
+/// The relaxation rate `|dF/dM|` at `(h, m)` on one branch, as an expansion
+/// from there would find it (`None` where none would be made).
+fn relaxation_at(model: &Model, h: f64, m: f64, dir: Direction, irreversible: bool) -> Option<f64> {
+    let kind = SeriesCurve::of(model.curve)?;
+    let p = &model.params;
+    let z = (h + p.alpha() * m) / p.a();
+    if !(z.abs() <= SERIES_Z_MAX && m.is_finite()) {
+        return None;
+    }
+    let at = curve_point(model, kind, z)?;
+    order_zero(model, at, m, dir, irreversible).map(|o| o.relaxation)
 }
 
 /// Where an expansion starts: the point, the direction and the branch.
@@ -237,38 +328,20 @@ impl Start<'_> {
             irreversible,
         } = self;
         let p = &model.params;
-        let (ms, a, alpha, k, c) = (p.ms(), p.a(), p.alpha(), p.k(), p.c());
-        let delta = dir.sign();
+        let (ms, a, alpha, c) = (p.ms(), p.a(), p.alpha(), p.c());
         let alphat = alphat(model);
         let inv_a = 1.0 / a;
-        // Order 0: the point's F and its relaxation rate.
-        // The slope from the curve, not from the value (1 - tanh^2 cancels
-        // towards saturation).
-        let slope0 = ms * inv_a * point.slope;
-        let offset0 = ms * point.value - m0;
-        let pinning = k - alphat * delta * offset0;
-        if irreversible && pinning < PINNING_MARGIN * k {
-            return None;
-        }
-        let inv_pinning_den = 1.0 / (delta * pinning);
         let ca = c * alpha;
-        let inv_den = 1.0 / (1.0 - ca * slope0);
-        let pin0 = if irreversible {
-            offset0 * inv_pinning_den
-        } else {
-            0.0
-        };
-        let f0 = (pin0 + c * slope0) * inv_den;
-        // dF/dM = (dN/dM - F dQ/dM)/Q with N = pin + c Man', Q = 1 - c alpha Man',
-        // d/dM = alpha d/dHe on the curve, dD/dM = alpha Man' - 1, and
-        // d pin/dD = k delta/(k delta - alphat D)^2.
-        let dpin = if irreversible {
-            k * delta * inv_pinning_den * inv_pinning_den * (alpha * slope0 - 1.0)
-        } else {
-            0.0
-        };
-        let relaxation =
-            ((dpin + c * alpha * curvature + f0 * ca * alpha * curvature) * inv_den).abs();
+        // Order 0: the point's F and its relaxation rate.
+        let OrderZero {
+            slope0,
+            offset0,
+            inv_pinning_den,
+            inv_den,
+            pin0,
+            f0,
+            relaxation,
+        } = order_zero(model, (point, curvature), m0, dir, irreversible)?;
         // A stable step too short for the series ([`step_length`]) is known
         // here: on a stiff stretch, where that is every step, none of the
         // orders is computed.
@@ -670,6 +743,11 @@ pub fn field_step(
     }
     let allowed = step_length(&e, irreversible, atol, model.params.a())?;
     let mut len = allowed.len.min(max_len);
+    // A damped step only where the relaxation rate at its end is near its
+    // start's ([`DAMPED_RATE_RANGE`]); else the plain series' stable step.
+    if len > allowed.stable && !damped_rate_holds(model, &e, (h0, dir), len, allowed.stable) {
+        len = allowed.stable;
+    }
     if irreversible {
         // The irreversible branch moves away from the switch (delta*D grows
         // from 0), but a step's error can put M past Man: by more than the
@@ -709,6 +787,24 @@ pub fn field_step(
         y: damp(e.y, len, allowed.stable),
         len,
         watch,
+    })
+}
+
+/// Whether the relaxation rate at the end of a damped step of `len` from
+/// `h0` in `dir` (`stable` the plain series' stable step) is within
+/// [`DAMPED_RATE_RANGE`] of the expansion's at its start.
+fn damped_rate_holds(
+    model: &Model,
+    e: &Expansion,
+    (h0, dir): (f64, Direction),
+    len: f64,
+    stable: f64,
+) -> bool {
+    let d = dir.sign() * len;
+    let m1 = eval(&damp(e.y, len, stable), d);
+    relaxation_at(model, h0 + d, m1, dir, true).is_some_and(|rate| {
+        let [low, high] = DAMPED_RATE_RANGE;
+        rate >= low * e.relaxation && rate <= high * e.relaxation
     })
 }
 
@@ -895,6 +991,63 @@ mod tests {
         assert!(damped(1.28 * DAMPED_REACH).abs() < 1.0);
         assert!(plain(1.28 * STABLE_REACH).abs() < 1.0);
         assert!(plain(DAMPED_REACH).abs() > 20.0);
+    }
+
+    #[test]
+    fn a_damped_step_is_not_taken_where_the_rate_falls_along_it() {
+        // A relaxation that is mostly the anhysteretic's curvature (c near
+        // 1, negative alpha): it falls by a quarter over a step of 7.5 of its
+        // start's lengths, where the damped polynomial multiplies a
+        // perturbation by 10. Every step the path takes is measured.
+        let (ms, a) = (7.65e5, 1.5e5);
+        let raw = RawParams {
+            ms,
+            a,
+            alpha: -5.0 * a / ms,
+            k: 1000.0,
+            c: 0.999,
+        };
+        let model = Model::new(raw, Curve::Ising).unwrap();
+        let mut fwd = crate::Forward::new(model, 1e-12);
+        let mut m = 0.0;
+        for h in crate::sampling::piecewise(&[0.0, -12.0 * a, -4.0 * a], 200) {
+            m = fwd.step(h).unwrap();
+        }
+        let (mut h, dir, atol) = (-4.0 * a, Direction::Up, 1e-8 * ms);
+        let start = StepStart {
+            after_series: true,
+            rate: None,
+        };
+        let (mut damped, mut refused, mut worst) = (0, 0, 0.0f64);
+        while h < 4.0 * a {
+            let irr = model.offset(h, m) > 0.0;
+            let Some(st) = field_step(&model, (h, m), dir, irr, atol, 1e9, start) else {
+                break;
+            };
+            let e = expand(&model, h, m, dir, irr).unwrap();
+            let stable = STABLE_REACH / e.relaxation;
+            if irr && st.len >= stable {
+                let plain = step_length(&e, irr, atol, a).unwrap();
+                refused += usize::from(plain.len > st.len && st.len == stable);
+                let eps = 1e-5 * atol;
+                let moved = expand(&model, h, m + eps, dir, irr).unwrap();
+                let factor =
+                    (eval(&damp(moved.y, st.len, stable), st.len) - eval(&st.y, st.len)) / eps;
+                worst = worst.max(factor.abs());
+                damped += usize::from(st.len > stable);
+            }
+            if st.watch.is_some_and(|g| first_rise(&g, st.len).is_some()) {
+                break;
+            }
+            m = eval(&st.y, st.len);
+            h += st.len;
+        }
+        assert!(worst < 1.0, "a step multiplies a perturbation by {worst}");
+        // Damped where the rate holds, the plain stable step where not.
+        assert!(
+            damped > 0 && refused > 0,
+            "{damped} damped, {refused} refused"
+        );
     }
 
     #[test]
