@@ -287,10 +287,16 @@ fn order_zero(
     })
 }
 
-/// The relaxation rate `|dF/dM|` at `(h, m)` on one branch, as an expansion
-/// from there would find it (`None` where none would be made).
-fn relaxation_at(model: &Model, h: f64, m: f64, dir: Direction, irreversible: bool) -> Option<f64> {
-    let kind = SeriesCurve::of(model.curve)?;
+/// The relaxation rate `|dF/dM|` at `(h, m)` on one branch of the curve
+/// `kind`, as an expansion from there would find it (`None` where none
+/// would be made).
+fn relaxation_at(
+    model: &Model,
+    kind: SeriesCurve,
+    (h, m): (f64, f64),
+    dir: Direction,
+    irreversible: bool,
+) -> Option<f64> {
     let p = &model.params;
     let z = (h + p.alpha() * m) / p.a();
     if !(z.abs() <= SERIES_Z_MAX && m.is_finite()) {
@@ -745,7 +751,7 @@ pub fn field_step(
     let mut len = allowed.len.min(max_len);
     // A damped step only where the relaxation rate at its end is near its
     // start's ([`DAMPED_RATE_RANGE`]); else the plain series' stable step.
-    if len > allowed.stable && !damped_rate_holds(model, &e, (h0, dir), len, allowed.stable) {
+    if len > allowed.stable && !damped_rate_holds(model, kind, &e, (h0, dir), len) {
         len = allowed.stable;
     }
     if irreversible {
@@ -791,18 +797,19 @@ pub fn field_step(
 }
 
 /// Whether the relaxation rate at the end of a damped step of `len` from
-/// `h0` in `dir` (`stable` the plain series' stable step) is within
-/// [`DAMPED_RATE_RANGE`] of the expansion's at its start.
+/// `h0` in `dir` is within [`DAMPED_RATE_RANGE`] of the expansion's at its
+/// start (the end's M from the undamped series: the two differ by a
+/// fraction of the tolerance).
 fn damped_rate_holds(
     model: &Model,
+    kind: SeriesCurve,
     e: &Expansion,
     (h0, dir): (f64, Direction),
     len: f64,
-    stable: f64,
 ) -> bool {
     let d = dir.sign() * len;
-    let m1 = eval(&damp(e.y, len, stable), d);
-    relaxation_at(model, h0 + d, m1, dir, true).is_some_and(|rate| {
+    let end = (h0 + d, eval(&e.y, d));
+    relaxation_at(model, kind, end, dir, true).is_some_and(|rate| {
         let [low, high] = DAMPED_RATE_RANGE;
         rate >= low * e.relaxation && rate <= high * e.relaxation
     })
