@@ -251,7 +251,7 @@ fn order_zero(
     let (ms, alpha, k, c) = (p.ms(), p.alpha(), p.k(), p.c());
     let delta = dir.sign();
     // The slope from the curve, not from the value (1 - tanh^2 cancels
-    // towards saturation).
+    // towards saturation); by 1/a as the recurrence's orders scale.
     let slope0 = ms * (1.0 / p.a()) * point.slope;
     let offset0 = ms * point.value - m0;
     let pinning = k - alphat(model) * delta * offset0;
@@ -1034,8 +1034,8 @@ mod tests {
             let e = expand(&model, h, m, dir, irr).unwrap();
             let stable = STABLE_REACH / e.relaxation;
             if irr && st.len >= stable {
-                let plain = step_length(&e, irr, atol, a).unwrap();
-                refused += usize::from(plain.len > st.len && st.len == stable);
+                let allowed = step_length(&e, irr, atol, a).unwrap();
+                refused += usize::from(allowed.len > st.len && st.len == stable);
                 let eps = 1e-5 * atol;
                 let moved = expand(&model, h, m + eps, dir, irr).unwrap();
                 let factor =
@@ -1074,16 +1074,20 @@ mod tests {
         let allowed = step_length(&e, true, 1e-8 * PAPER.ms, PAPER.a).unwrap();
         assert!(allowed.len > allowed.stable, "{allowed:?}");
         let eps = 1e-6 * PAPER.ms;
-        let end = |m: f64, last: [f64; 2]| {
-            let mut y = expand(&model, h0, m, dir, true).unwrap().y;
-            y[SERIES_DEGREE - 1] *= last[0];
-            y[SERIES_DEGREE] *= last[1];
+        // The step's polynomial, damped (past the plain stable step) or not.
+        let end = |m: f64, damped: bool| {
+            let y = expand(&model, h0, m, dir, true).unwrap().y;
+            let y = if damped {
+                damp(y, len, allowed.stable)
+            } else {
+                y
+            };
             eval(&y, len)
         };
         let exact = reference_solution(&model, h0, m0 + eps, dir, true, len)
             - reference_solution(&model, h0, m0, dir, true, len);
-        let damped = end(m0 + eps, DAMPING) - end(m0, DAMPING);
-        let plain = end(m0 + eps, [1.0, 1.0]) - end(m0, [1.0, 1.0]);
+        let damped = end(m0 + eps, true) - end(m0, true);
+        let plain = end(m0 + eps, false) - end(m0, false);
         assert!(exact.abs() < 0.01 * eps, "{exact}");
         assert!(damped.abs() < 0.3 * eps, "{damped}");
         assert!(plain.abs() > 10.0 * eps, "{plain}");
