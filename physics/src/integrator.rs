@@ -820,7 +820,7 @@ impl Path {
         }
     }
 
-    /// As [`Path::read_inside`] for a move to a level ([`Target::Level`]):
+    /// As [`Path::read_inside`] for a move to a level ([`advance_to_level`]):
     /// `(x, y, limited)`. `guess` is this path's [`Path::level_guess`], which
     /// a caller reading many levels off one step keeps.
     #[inline]
@@ -918,14 +918,49 @@ impl Path {
 pub enum Target {
     /// To this value of `x`.
     At(f64),
-    /// To the `x` at which `y` reaches `level`, or to `limit` (a magnitude,
-    /// in the direction of motion) if `y` has not reached it there: on the
-    /// first step whose end reaches either, and there the first crossing
-    /// where the dense output is monotone (it is, to the tolerance; where it
-    /// is not, a crossing of the level). Found on that step's dense output, to
-    /// within `within` of the level (far below the tolerance), by the same
-    /// arithmetic however the move was sampled.
-    Level { level: f64, limit: f64, within: f64 },
+    /// To the first step whose end reaches `level` in `y` or `limit` (a
+    /// magnitude, in the direction of motion) in `x`, with its interpolant
+    /// complete: the move to the level ends on it ([`advance_to_level`]).
+    /// The [`Advance`] holds that step's end.
+    Covering { level: f64, limit: f64 },
+}
+
+/// A move to the `x` at which `y` reaches `level`, or to `limit` (a
+/// magnitude, in the direction of motion) if `y` has not reached it there:
+/// on the first step whose end reaches either ([`Target::Covering`]), and
+/// there the first crossing where the dense output is monotone (it is, to
+/// the tolerance; where it is not, a crossing of the level). Found on that
+/// step's dense output, to within `within` of the level (far below the
+/// tolerance), by the same arithmetic however the move was sampled: with the
+/// step's [`LevelGuess`], which is put into `guess` for the reads that
+/// follow on the same step ([`Path::read_level_inside`]).
+pub fn advance_to_level<O: PathOde>(
+    ode: &O,
+    p: &mut Path,
+    (level, limit, within): (f64, f64, f64),
+    set: &Settings,
+    guess: &mut Option<LevelGuess>,
+) -> Result<Advance, PathError> {
+    let mut adv = advance(ode, p, Target::Covering { level, limit }, set)?;
+    let s = p.dir.sign();
+    let (x, y, limited) = match &p.series {
+        Some(b) => {
+            let guess = guess.insert(LevelGuess::of_series(&p.seg, b));
+            meet_level(&guess.dense(&p.seg, b), guess, s, level, limit, within)
+        }
+        None => {
+            // Computed by the move (no evaluation here).
+            let q = p.seg.correction(ode, &mut adv.evaluations);
+            let guess = guess.insert(LevelGuess::of(&p.seg, q));
+            p.seg.meet_level(q, guess, s, level, limit, within)
+        }
+    };
+    Ok(Advance {
+        x,
+        y,
+        limited,
+        ..adv
+    })
 }
 
 /// Where a move ended (the path to continue from is the one [`advance`]
@@ -1327,7 +1362,7 @@ pub fn advance<O: PathOde>(
     let s = p.dir.sign();
     match target {
         Target::At(x) if !x.is_finite() => return Err(PathError::NonFinite(x)),
-        Target::Level { level, limit, .. } if !(level.is_finite() && limit.is_finite()) => {
+        Target::Covering { level, limit } if !(level.is_finite() && limit.is_finite()) => {
             return Err(PathError::NonFinite(if level.is_finite() {
                 limit
             } else {
@@ -1349,29 +1384,16 @@ pub fn advance<O: PathOde>(
             (Target::At(x), Some(b)) => {
                 (s * (x - p.seg.x1) <= 0.0).then(|| (x, read_series(&p.seg, b, x), false))
             }
-            (
-                Target::Level {
-                    level,
-                    limit,
-                    within,
-                },
-                None,
-            ) => p.seg.covers_level(s, level, limit).then(|| {
-                let q = p.seg.correction(ode, &mut evaluations);
-                p.seg
-                    .meet_level(q, &LevelGuess::of(&p.seg, q), s, level, limit, within)
-            }),
-            (
-                Target::Level {
-                    level,
-                    limit,
-                    within,
-                },
-                Some(b),
-            ) => p.seg.covers_level(s, level, limit).then(|| {
-                let guess = LevelGuess::of_series(&p.seg, b);
-                meet_level(&guess.dense(&p.seg, b), &guess, s, level, limit, within)
-            }),
+            (Target::Covering { level, limit }, None) => {
+                p.seg.covers_level(s, level, limit).then(|| {
+                    p.seg.correction(ode, &mut evaluations);
+                    (p.seg.x1, p.seg.y1(), false)
+                })
+            }
+            (Target::Covering { level, limit }, Some(_)) => p
+                .seg
+                .covers_level(s, level, limit)
+                .then(|| (p.seg.x1, p.seg.y1(), false)),
         };
         if let Some((x, y, limited)) = reached {
             return Ok(Advance {
@@ -1856,12 +1878,14 @@ mod tests {
         assert!(work[1] * 2 < work[0], "{work:?}");
     }
 
-    fn level(level: f64, limit: f64) -> Target {
-        Target::Level {
-            level,
-            limit,
-            within: 1e-15,
-        }
+    /// A move to `level` within `limit` ([`advance_to_level`]), whose guess
+    /// must be the one the path's step gives.
+    fn to_level<O: PathOde>(ode: &O, p: &mut Path, level: f64, limit: f64, atol: f64) -> Advance {
+        let mut guess = None;
+        let a = advance_to_level(ode, p, (level, limit, 1e-15), &settings(atol), &mut guess)
+            .expect("a move to a level");
+        assert_eq!(guess, p.level_guess(), "the guess is the step's");
+        a
     }
 
     #[test]
@@ -1869,7 +1893,7 @@ mod tests {
         // y = e^x from (0, 1): y reaches 10 at ln 10, up; 0.5 at ln 0.5, down.
         for (dir, want) in [(Direction::Up, 10.0), (Direction::Down, 0.5)] {
             let mut p = Path::start(&Exp, 0.0, 1.0, dir, 1e-3);
-            let a = advance(&Exp, &mut p, level(want, 20.0), &settings(1e-12)).unwrap();
+            let a = to_level(&Exp, &mut p, want, 20.0, 1e-12);
             assert!(!a.limited);
             assert_eq!(a.y, want);
             let x = f64::ln(want);
@@ -1881,7 +1905,7 @@ mod tests {
     fn a_level_beyond_the_limit_stops_at_the_limit() {
         for (dir, s) in [(Direction::Up, 1.0), (Direction::Down, -1.0)] {
             let mut p = Path::start(&Exp, 0.0, 1.0, dir, 1e-3);
-            let a = advance(&Exp, &mut p, level(s * 1e9 + 1.0, 3.0), &settings(1e-12)).unwrap();
+            let a = to_level(&Exp, &mut p, s * 1e9 + 1.0, 3.0, 1e-12);
             assert!(a.limited);
             assert_eq!(a.x, s * 3.0);
             let y = f64::exp(s * 3.0);
@@ -2046,12 +2070,12 @@ mod tests {
                     r
                 }
                 None => {
-                    let a = advance(&Exp, &mut fine, level(l, 50.0), &settings(1e-10)).unwrap();
+                    let a = to_level(&Exp, &mut fine, l, 50.0, 1e-10);
                     (a.x, a.y, a.limited)
                 }
             };
             let mut p = Path::start(&Exp, 0.0, 1.0, Direction::Up, 1e-3);
-            let a = advance(&Exp, &mut p, level(l, 50.0), &settings(1e-10)).unwrap();
+            let a = to_level(&Exp, &mut p, l, 50.0, 1e-10);
             assert_eq!(got, (a.x, a.y, a.limited), "level {l}");
             assert!((a.x - l.ln()).abs() < 1e-9, "level {l}: {}", a.x);
         }

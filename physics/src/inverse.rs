@@ -15,7 +15,7 @@
 //! same steps.
 
 use super::forward::{field_settings, first_field_step, FieldOde};
-use super::integrator::{self, LevelGuess, Path, PathError, Target};
+use super::integrator::{self, LevelGuess, Path, PathError};
 use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
 use super::params::{ParamError, ParamName};
 use super::susceptibility::{Direction, Model};
@@ -76,6 +76,9 @@ pub struct InverseEval {
     /// F or of the pinning switch).
     pub evaluations: u32,
     path: Option<Path>,
+    /// The [`LevelGuess`] of `path`'s step, which the move found its level
+    /// with (the operator keeps it on commit).
+    level_guess: Option<LevelGuess>,
     /// As [`crate::ForwardEval`]'s: the operator's path is unchanged.
     keeps_path: bool,
 }
@@ -103,6 +106,7 @@ impl InverseEval {
         pole: false,
         evaluations: 0,
         path: None,
+        level_guess: None,
         keeps_path: false,
     };
 }
@@ -182,12 +186,13 @@ impl Inverse {
             first_field_step(&self.model),
         );
         let settings = field_settings(&self.model, self.tol);
-        let target = Target::Level {
-            level: u_d,
-            limit: self.v_max,
-            within: self.within(),
-        };
-        let adv = integrator::advance(&ode, path, target, &settings)?;
+        let adv = integrator::advance_to_level(
+            &ode,
+            path,
+            (u_d, self.v_max, self.within()),
+            &settings,
+            &mut eval.level_guess,
+        )?;
         eval.v = self.monotone(dir, adv.x);
         eval.m = adv.y;
         eval.dir = dir;
@@ -220,7 +225,8 @@ impl Inverse {
         self.dir = eval.dir;
         self.saturated = eval.saturated;
         if !eval.keeps_path {
-            self.set_path(&eval.path);
+            Path::copy_option(&mut self.path, &eval.path);
+            self.level_guess = eval.level_guess;
         }
     }
 
