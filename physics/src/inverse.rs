@@ -381,3 +381,41 @@ impl Inverse {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Curve, DEFAULT_FIELD_LIMIT, PAPER};
+
+    #[test]
+    fn the_kept_level_guess_is_the_kept_steps() {
+        // The commit keeps the guess the move found its level with instead of
+        // computing it again: it must be the one the kept step gives (what a
+        // restored operator computes), after moves that integrate and reads
+        // off the kept step, through reversals and minor loops.
+        let ms = PAPER.ms;
+        let levels: Vec<f64> = (0..3000)
+            .map(|i| {
+                let phase = (i % 300) as f64 / 300.0;
+                let tri = 1.0 - 4.0 * (phase - 0.5).abs();
+                ms * (0.9 * tri + 0.05 * (i as f64 * 0.37).sin())
+            })
+            .collect();
+        for curve in [Curve::Ising, Curve::Langevin] {
+            let model = Model::new(PAPER, curve).expect("the paper's parameters");
+            let mut inv = Inverse::new(model, 1e-8, DEFAULT_FIELD_LIMIT).expect("a valid limit");
+            let mut moves = 0;
+            for (i, &u) in levels.iter().enumerate() {
+                let mut eval = InverseEval::EMPTY;
+                inv.evaluate_into(u, &mut eval).expect("a reachable level");
+                if !eval.keeps_path {
+                    moves += 1;
+                }
+                inv.commit(&eval);
+                let own = inv.path.as_ref().and_then(Path::level_guess);
+                assert_eq!(inv.level_guess, own, "{curve:?}, sample {i}");
+            }
+            assert!(moves > 300, "{curve:?}: {moves} moves integrated");
+        }
+    }
+}
