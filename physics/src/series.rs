@@ -185,12 +185,10 @@ pub fn expand(
 ) -> Option<Expansion> {
     let kind = SeriesCurve::of(model.curve)?;
     let p = &model.params;
-    let (ms, a) = (p.ms(), p.a());
-    let inv_a = 1.0 / a;
-    let z0 = (h0 + p.alpha() * m0) * inv_a;
-    if !(z0.abs() <= SERIES_Z_MAX && m0.is_finite() && well_scaled(ms, a)) {
+    if !well_scaled(p.ms(), p.a()) {
         return None;
     }
+    let z0 = start_z(model, h0, m0)?;
     let start = Start {
         model,
         m0,
@@ -207,6 +205,15 @@ pub fn expand(
             start.recur(point, curvature, || Some(LangevinAway::at(z0, point.value)))
         }
     }
+}
+
+/// `z = (H + alpha M)/a` at `(h, m)` where an expansion may start there:
+/// within [`SERIES_Z_MAX`], with M finite.
+#[inline(always)]
+fn start_z(model: &Model, h: f64, m: f64) -> Option<f64> {
+    let p = &model.params;
+    let z = (h + p.alpha() * m) * (1.0 / p.a());
+    (z.abs() <= SERIES_Z_MAX && m.is_finite()).then_some(z)
 }
 
 /// The curve's value and slope at `z` and `dMan'/dHe = (Ms/a^2) f''(z)`.
@@ -297,12 +304,7 @@ fn relaxation_at(
     dir: Direction,
     irreversible: bool,
 ) -> Option<f64> {
-    let p = &model.params;
-    let z = (h + p.alpha() * m) / p.a();
-    if !(z.abs() <= SERIES_Z_MAX && m.is_finite()) {
-        return None;
-    }
-    let at = curve_point(model, kind, z)?;
+    let at = curve_point(model, kind, start_z(model, h, m)?)?;
     order_zero(model, at, m, dir, irreversible).map(|o| o.relaxation)
 }
 
