@@ -1,7 +1,8 @@
 //! Anhysteretic magnetization curves, normalized: `Man = Ms * f(z)`, `z = He / a`.
 
+pub use crate::curve_point::CurvePoint;
+
 use crate::anisotropic::anisotropic;
-use serde::{Deserialize, Serialize};
 
 /// Which anhysteretic function the model uses.
 ///
@@ -9,7 +10,7 @@ use serde::{Deserialize, Serialize};
 /// shape in dimensionless form, `beta = K_an*cos(2 psi)/(mu0*Ms*a)`, the only
 /// combination of K_an and psi it depends on (docs/anisotropic.md); build it
 /// from the physical parameters with [`crate::Anisotropy::curve`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Curve {
     /// Ising spin relation, `f(z) = tanh(z)` (paper eq. 2).
     Ising,
@@ -21,16 +22,6 @@ pub enum Curve {
     Anisotropic { beta: f64, t: f64 },
 }
 
-/// Value and slope of a normalized curve at one point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CurvePoint {
-    /// `f(z)`, in (-1, 1).
-    pub value: f64,
-    /// `f'(z)`, in [0, max_slope].
-    pub slope: f64,
-}
-
-/// A curve's value and slope as fractions over one denominator:
 /// `f = value/den`, `f' = slope/den^2`, `den > 0`. Lets the susceptibility
 /// combine everything into one division.
 #[derive(Debug, Clone, Copy, PartialEq)]

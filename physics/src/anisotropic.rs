@@ -26,7 +26,7 @@
 //! All exponents are taken relative to the maximum, so nothing overflows for
 //! any finite z or beta.
 
-use crate::anhysteretic::CurvePoint;
+use crate::curve_point::CurvePoint;
 use crate::gauss::{self, Rule};
 
 /// Exponent drop below the maximum beyond which the weight is neglected:

@@ -3,13 +3,12 @@
 
 use crate::anhysteretic::Curve;
 use crate::params::{ParamError, ParamName};
-use serde::{Deserialize, Serialize};
 
 /// Vacuum permeability, H/m (the value that relates B and M in the measured data).
 pub const MU0: f64 = 4e-7 * std::f64::consts::PI;
 
 /// Anisotropy of the anhysteretic curve, in SI units, as a user gives it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Anisotropy {
     /// Anisotropy energy density K_an, J/m^3, >= 0.
     pub k_an: f64,

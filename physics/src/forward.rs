@@ -1,102 +1,18 @@
 //! The actuator model N: applied field H -> magnetization M.
 
-use super::exponential::Linear;
-use super::integrator::{
-    self, Branch, EndPoint, Linearized, Path, PathError, PathOde, SeriesStep, Settings, StepStart,
-    Target,
-};
-use super::memory::{check_finite, check_tolerance, ForwardMemory, MemoryError};
-use super::series;
-use super::susceptibility::{Direction, Model};
-use serde::{Deserialize, Serialize};
-
-/// `dM/dH = F(H, M; delta)` along a monotone field path, switching on
-/// `delta*(Man - M)`. Step ends where the pole rule acts are flagged.
-pub(crate) struct FieldOde<'a> {
-    pub model: &'a Model,
-    pub dir: Direction,
-}
-
-impl PathOde for FieldOde<'_> {
-    #[inline]
-    fn rhs(&self, h: f64, m: f64) -> f64 {
-        self.rhs_on(h, m, Branch::Own)
-    }
-    #[inline]
-    fn rhs_on(&self, h: f64, m: f64, branch: Branch) -> f64 {
-        let f = self
-            .model
-            .fraction_on(h, m, self.dir, branch.irreversible());
-        f.num / f.den
-    }
-    #[inline]
-    fn switch(&self, h: f64, m: f64) -> f64 {
-        self.model.switch(h, m, self.dir)
-    }
-    #[inline]
-    fn end_point(&self, h: f64, m: f64, branch: Branch) -> EndPoint {
-        let f = self
-            .model
-            .fraction_on(h, m, self.dir, branch.irreversible());
-        EndPoint {
-            rhs: f.num / f.den,
-            switch: f.switch,
-            flagged: f.pole,
-        }
-    }
-    #[inline]
-    fn linearize(&self, h: f64, m: f64, branch: Branch) -> Option<Linearized> {
-        let l = self
-            .model
-            .linearization_on(h, m, self.dir, branch.irreversible())?;
-        Some(Linearized {
-            lin: Linear {
-                f: l.f,
-                dy: l.df_dm,
-                dx: l.df_dh,
-            },
-            switch: l.switch,
-            flagged: l.pole,
-        })
-    }
-    #[inline]
-    fn series_step(
-        &self,
-        h: f64,
-        m: f64,
-        above: bool,
-        atol: f64,
-        max_len: f64,
-        start: StepStart,
-    ) -> Option<SeriesStep> {
-        // Above the switch (delta*D > 0) is the irreversible branch.
-        series::field_step(self.model, (h, m), self.dir, above, atol, max_len, start)
-    }
-}
-
-/// How the field path `dM/dH = F` is integrated at tolerance `tol` (of Ms),
-/// for either operator.
-pub(crate) fn field_settings(model: &Model, tol: f64) -> Settings {
-    let p = &model.params;
-    Settings {
-        atol: tol * p.ms(),
-        // Steps longer than the anhysteretic width gain nothing.
-        step_scale: 2.0 * p.a(),
-    }
-}
-
-/// The first trial step of a stretch of the field path: a scale of the
-/// material, not of the sampling.
-pub(crate) fn first_field_step(model: &Model) -> f64 {
-    1e-3 * model.params.a()
-}
+use crate::direction::Direction;
+use crate::field::{field_settings, first_field_step, FieldOde};
+use crate::integrator::{self, Path, PathError, Target};
+use crate::memory::{check_finite, stored_tolerance, ForwardMemory, MemoryError};
+use crate::params::clamp_tolerance;
+use crate::susceptibility::Model;
 
 /// Forward operator with committed state (H, M, last direction).
 ///
 /// Besides the state it keeps the integrator's last step (the path cache), so a
 /// monotone sequence of fields reuses one adaptive step sequence whatever the
 /// sampling; the cache is dropped on reversal or parameter change.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Forward {
     model: Model,
     tol: f64,
@@ -155,7 +71,7 @@ impl Forward {
     pub fn new(model: Model, tol: f64) -> Forward {
         Forward {
             model,
-            tol: super::clamp_tolerance(tol),
+            tol: clamp_tolerance(tol),
             h: 0.0,
             m: 0.0,
             dir: Direction::Up,
@@ -171,10 +87,9 @@ impl Forward {
     }
 
     /// [`Forward::evaluate`] into `eval` (unspecified after an error), for a
-    /// caller that keeps its evaluation in place (the FMU's step): an
-    /// evaluation is 120 bytes, most of it the integrator's path, and each
-    /// move of it through a `Result` costs more instructions than reading a
-    /// sample off that path.
+    /// caller that keeps its evaluation in place (the FMU's step): most of an
+    /// evaluation is the integrator's path, and each move of it through a
+    /// `Result` costs more instructions than reading a sample off that path.
     pub fn evaluate_into(&self, h: f64, eval: &mut ForwardEval) -> Result<(), PathError> {
         if !h.is_finite() {
             return Err(PathError::NonFinite(h));
@@ -292,7 +207,7 @@ impl Forward {
     }
 
     pub fn set_tolerance(&mut self, tol: f64) {
-        let tol = super::clamp_tolerance(tol);
+        let tol = clamp_tolerance(tol);
         if tol != self.tol {
             self.tol = tol;
             self.path = None;
@@ -316,7 +231,7 @@ impl Forward {
         check_finite(&[memory.h, memory.m], "the actuator's state")?;
         Ok(Forward {
             model: memory.model,
-            tol: check_tolerance(memory.tolerance)?,
+            tol: stored_tolerance(memory.tolerance)?,
             h: memory.h,
             m: memory.m,
             dir: memory.dir,

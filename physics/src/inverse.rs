@@ -14,12 +14,15 @@
 //! how finely u_d is sampled; the field limit is a level of H, read off the
 //! same steps.
 
-use super::forward::{field_settings, first_field_step, FieldOde};
-use super::integrator::{self, LevelGuess, Path, PathError};
-use super::memory::{check_finite, check_tolerance, InverseMemory, MemoryError};
-use super::params::{ParamError, ParamName};
-use super::susceptibility::{Direction, Model};
-use serde::{Deserialize, Serialize};
+use crate::direction::Direction;
+use crate::field::{field_settings, first_field_step, FieldOde};
+use crate::integrator::{self, LevelGuess, Path, PathError};
+use crate::memory::{check_finite, stored_tolerance, InverseMemory, MemoryError};
+use crate::params::{clamp_tolerance, ParamError, ParamName};
+use crate::susceptibility::Model;
+
+/// Default compensator field limit `v_max`, A/m.
+pub const DEFAULT_FIELD_LIMIT: f64 = 1e6;
 
 /// Where F vanishes (c = 0 on a reversible stretch, or deep saturation) the
 /// slope dv/du_d the compensator reports is capped here.
@@ -44,7 +47,7 @@ const LEVEL_RESOLUTION: f64 = 1e-4;
 ///
 /// `m` is the magnetization the actuator model has at `v`: equal to the last
 /// u_d when it was reachable, the value at the limit when not.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Inverse {
     model: Model,
     tol: f64,
@@ -57,7 +60,6 @@ pub struct Inverse {
     path: Option<Path>,
     /// The kept step's [`LevelGuess`], derived from `path` (kept with it, so
     /// that the samples read off one step do not each compute it).
-    #[serde(skip)]
     level_guess: Option<LevelGuess>,
 }
 
@@ -129,7 +131,7 @@ impl Inverse {
     pub fn new(model: Model, tol: f64, v_max: f64) -> Result<Inverse, ParamError> {
         Ok(Inverse {
             model,
-            tol: super::clamp_tolerance(tol),
+            tol: clamp_tolerance(tol),
             v_max: check_field_limit(v_max)?,
             v: 0.0,
             m: 0.0,
@@ -338,7 +340,7 @@ impl Inverse {
         check_finite(&[memory.v, memory.m], "the compensator's state")?;
         let mut inverse = Inverse {
             model: memory.model,
-            tol: check_tolerance(memory.tolerance)?,
+            tol: stored_tolerance(memory.tolerance)?,
             v_max: check_field_limit(memory.v_max).map_err(|e| MemoryError(e.to_string()))?,
             v: memory.v,
             m: memory.m,
@@ -374,7 +376,7 @@ impl Inverse {
     }
 
     pub fn set_tolerance(&mut self, tol: f64) {
-        let tol = super::clamp_tolerance(tol);
+        let tol = clamp_tolerance(tol);
         if tol != self.tol {
             self.tol = tol;
             self.set_path(&None);

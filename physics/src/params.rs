@@ -1,14 +1,13 @@
 //! The five Jiles-Atherton parameters, validated as one value.
 
-use super::anhysteretic::Curve;
-use serde::{Deserialize, Serialize};
+use crate::anhysteretic::Curve;
 use std::fmt;
 
 /// Parameters of the model, in SI units (A/m for fields and magnetizations).
 ///
 /// A `Params` can only be built through [`Params::new`], so every value of this
-/// type satisfies the ranges of MODEL.md for the curve it was checked against.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// type satisfies the ranges of docs/model.md for the curve it was checked against.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
     ms: f64,
     a: f64,
@@ -27,7 +26,7 @@ pub const PAPER: RawParams = RawParams {
 };
 
 /// Unchecked parameter values, as a user or a file gives them.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RawParams {
     pub ms: f64,
     pub a: f64,
@@ -99,7 +98,7 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 impl Params {
-    /// Checks every range of MODEL.md (and docs/anisotropic.md). `alpha` is
+    /// Checks every range of docs/model.md (and docs/anisotropic.md). `alpha` is
     /// checked against the curve because the single-valuedness bound depends on it.
     pub fn new(raw: RawParams, curve: Curve) -> Result<Params, ParamError> {
         let err = |name, value, condition| {
@@ -177,6 +176,37 @@ impl Params {
     }
     pub fn c(&self) -> f64 {
         self.c
+    }
+}
+
+/// Default relative tolerance (of Ms) of the path integrator: keeps the error on
+/// the paper's loops below 1e-7*Ms (measured by the tests against an independent
+/// reference).
+pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+
+/// Tolerances outside this range are clamped into it: tighter than 1e-14 is
+/// below double rounding; looser than 1e-3 is no longer a hysteresis model.
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-14, 1e-3);
+
+/// A tolerance as a parameter: within [`TOLERANCE_RANGE`], not clamped.
+pub fn check_tolerance(tol: f64) -> Result<f64, ParamError> {
+    if tol >= TOLERANCE_RANGE.0 && tol <= TOLERANCE_RANGE.1 {
+        Ok(tol)
+    } else {
+        Err(ParamError {
+            name: ParamName::Tolerance,
+            value: tol,
+            condition: "1e-14 <= tolerance <= 1e-3",
+        })
+    }
+}
+
+/// Clamps a requested tolerance into [`TOLERANCE_RANGE`]; NaN gives the default.
+pub fn clamp_tolerance(tol: f64) -> f64 {
+    if tol.is_nan() {
+        DEFAULT_TOLERANCE
+    } else {
+        tol.clamp(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1)
     }
 }
 

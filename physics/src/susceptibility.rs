@@ -1,36 +1,10 @@
-//! The differential susceptibility `F(H, M; delta)` of MODEL.md (paper eq. 7,
+//! The differential susceptibility `F(H, M; delta)` of docs/model.md (paper eq. 7,
 //! with eq. 8's sign misprint corrected).
 
-use super::anhysteretic::Curve;
-use super::params::{ParamError, Params, RawParams};
-use serde::{Deserialize, Serialize};
+pub use crate::direction::Direction;
 
-/// Sign of the field change.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Direction {
-    Up,
-    Down,
-}
-
-impl Direction {
-    #[inline]
-    pub fn sign(self) -> f64 {
-        match self {
-            Direction::Up => 1.0,
-            Direction::Down => -1.0,
-        }
-    }
-    /// The direction from `from` to `to`; `None` when they are equal.
-    pub fn between(from: f64, to: f64) -> Option<Direction> {
-        if to > from {
-            Some(Direction::Up)
-        } else if to < from {
-            Some(Direction::Down)
-        } else {
-            None
-        }
-    }
-}
+use crate::anhysteretic::Curve;
+use crate::params::{ParamError, Params, RawParams};
 
 /// The pole rule. With dtilde = 1 the pinning denominator is `k - alphat*|D|`;
 /// it is floored at `POLE_FLOOR * k`, i.e. the effective pinning never drops
@@ -52,7 +26,7 @@ pub struct SusceptibilityFraction {
 }
 
 /// A parameter set together with its anhysteretic curve.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Model {
     pub params: Params,
     pub curve: Curve,
@@ -195,7 +169,7 @@ impl Model {
 
     /// `F(H, M; delta)` with its partial derivatives, for curves with a
     /// second derivative in closed form ([`Curve::with_curvature`]); `None`
-    /// for the others. MODEL.md's formula differentiated term by term:
+    /// for the others. The formula of docs/model.md differentiated term by term:
     /// `F = N/Q`, `N = s/P + c*Man'` (`s/P` only where dtilde = 1),
     /// `Q = 1 - c*alpha*Man'`, `s = delta*(Man - M)`, `P = k - alphat*s`
     /// floored at `POLE_FLOOR*k` (where the floor acts, `P` is constant).
@@ -264,7 +238,7 @@ mod tests {
     use super::*;
     use crate::PAPER;
 
-    /// MODEL.md's formula term by term, with the pole rule.
+    /// The formula of docs/model.md term by term, with the pole rule.
     fn textbook(model: &Model, h: f64, m: f64, dir: Direction) -> f64 {
         textbook_on(model, h, m, dir, None)
     }

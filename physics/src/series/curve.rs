@@ -1,5 +1,5 @@
 //! The anhysteretic curve's part of the Taylor series step
-//! ([`crate::series`]): the order `N` of the slope's series `f'(z(H))`,
+//! ([`super`]): the order `N` of the slope's series `f'(z(H))`,
 //! from the orders `1..N` of `z(H)` and `0..N` of the curve's `f(z(H))`.
 //! (`f`'s own order `N` follows from the slope's lower ones by
 //! `f' dz/dH = d f/dH`, the same for every curve.)
@@ -14,8 +14,9 @@
 //!   (computed at compile time from the curve's Maclaurin series), moved to
 //!   `z0` by a Taylor shift.
 
-use super::anhysteretic::{coth_series, CurvePoint};
-use super::series::{convolve, SERIES_DEGREE, SERIES_TERMS};
+use crate::anhysteretic::coth_series;
+use crate::curve_point::CurvePoint;
+use crate::polynomial::{convolve, SERIES_DEGREE, SERIES_TERMS};
 
 /// Where the Langevin slope is composed from its Taylor coefficients
 /// (`|z0| <= NEAR_ZERO`) rather than divided by `z`. Above it the division's

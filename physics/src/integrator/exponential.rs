@@ -3,13 +3,22 @@
 //! its partial derivatives: the linear part `J = df/dy` (the pinning's
 //! relaxation, ~ -1/k along an irreversible branch) is integrated exactly, so
 //! the step is limited by how the curve changes over it, not by `h*J`
-//! (docs/performance.md, section 5). Stages at c = 1/4, 1/2, 9/10; with
+//! (docs/performance.md). Stages at c = 1/4, 1/2, 9/10; with
 //! `v = df/dx` the non-autonomous terms `(c h)^2 phi2(c z) v`, `z = h J`.
+//!
+//! A trial step of the scheme on a path (`exponential_step`) holds its
+//! quintic Hermite interpolant, from the linearizations at both ends, and
+//! keeps the end's for the next step (`Started`).
+
+use super::path::Path;
+use super::segment::Segment;
+use super::system::{Branch, Linear, Linearized, PathOde};
+use super::trial::Trial;
 
 /// `phi_k` of the stage arguments: `z/4` (k = 1, 2), `z/2` (1..4: the
 /// fourth for the midpoint output), `9z/10` (1..3), `z` (1..4).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Phis {
+pub(super) struct Phis {
     pub quarter: [f64; 2],
     pub half: [f64; 4],
     pub nine_tenths: [f64; 3],
@@ -68,7 +77,7 @@ fn upward(em1: f64, inv_x: f64) -> [f64; 4] {
 
 /// Every phi value of a step: from the series, or from one exponential,
 /// `w = e^(z/20)` raised to the powers the arguments are multiples of.
-pub(crate) fn phis(z: f64) -> Phis {
+pub(super) fn phis(z: f64) -> Phis {
     if z.abs() < SERIES_BELOW {
         // The highest of each argument by Horner, the rest downward:
         // phi_{k-1}(x) = x phi_k(x) + 1/(k-1)!.
@@ -109,26 +118,9 @@ pub(crate) fn phis(z: f64) -> Phis {
     }
 }
 
-/// `f` and its partial derivatives at one point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Linear {
-    pub f: f64,
-    /// `df/dy`.
-    pub dy: f64,
-    /// `df/dx`.
-    pub dx: f64,
-}
-
-impl Linear {
-    /// `d^2y/dx^2` along the solution: `df/dx + df/dy f`.
-    pub fn curvature(&self) -> f64 {
-        self.dx + self.dy * self.f
-    }
-}
-
 /// What [`exprb54s4`] returns.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Step {
+pub(super) struct Step {
     /// The step's end (order 5).
     pub y1: f64,
     /// The embedded error estimate of the end, `|y1 - y1(order 4)|`.
@@ -150,7 +142,7 @@ pub(crate) struct Step {
 /// `sum b_i c_i^2 = 2 theta^2 phi3`, `sum b_i c_i^3 = 6 theta^3 phi4`
 /// (`c3 = 1/2`, `c4 = 9/10`), so `b3 = 9/2 phi3 - 15/2 phi4`,
 /// `b4 = 125/162 (3 phi4 - phi3)`.
-pub(crate) fn exprb54s4(
+pub(super) fn exprb54s4(
     mut f: impl FnMut(f64, f64) -> f64,
     x: f64,
     y: f64,
@@ -195,10 +187,10 @@ pub(crate) fn exprb54s4(
 }
 
 /// The quintic Hermite interpolant of a step from the values, slopes and
-/// curvatures at its ends, in the [`crate::integrator`]'s segment basis
+/// curvatures at its ends, in the [`Segment`]'s basis
 /// `r1 + t r2 + t(1-t) r3 + t^2(1-t) r4 + t^2(1-t)^2 r5 + t^2(1-t)^2(2t-1) q`:
 /// returns `(r, q)`.
-pub(crate) fn hermite(y0: f64, y1: f64, h: f64, at0: &Linear, at1: &Linear) -> ([f64; 5], f64) {
+pub(super) fn hermite(y0: f64, y1: f64, h: f64, at0: &Linear, at1: &Linear) -> ([f64; 5], f64) {
     let (c0, c1) = (h * (h * at0.curvature()), h * (h * at1.curvature()));
     let r2 = y1 - y0;
     let r3 = h * at0.f - r2;
@@ -206,6 +198,128 @@ pub(crate) fn hermite(y0: f64, y1: f64, h: f64, at0: &Linear, at1: &Linear) -> (
     let r5 = 0.25 * (c0 + c1 + 4.0 * r3 + 2.0 * r4);
     let q = 0.25 * (c1 - c0 + 6.0 * r4);
     ([y0, r2, r3, r4, r5], q)
+}
+
+/// Evaluations per trial step of the exponential scheme: three stages and
+/// the end point's linearization (each about one evaluation of the curve);
+/// a step makes one more, the linearization at its start.
+pub(super) const EXPONENTIAL_EVALUATIONS_PER_STEP: u32 = 4;
+
+/// A step of the exponential scheme from `(x, y)`, linearized there.
+#[inline]
+pub(super) fn exponential_step<O: PathOde>(
+    ode: &O,
+    x: f64,
+    y: f64,
+    at: &Linear,
+    h: f64,
+    branch: Branch,
+) -> Trial {
+    let Step { y1, err, mid } = exprb54s4(|x, y| ode.rhs_on(x, y, branch), x, y, at, h);
+    let x1 = x + h;
+    // The segment's end as it reads it back (y0 + dy), and its span as a
+    // restored segment computes it: so a restored path recomputes q exactly.
+    let dy = y1 - y;
+    let y1 = y + dy;
+    let end = ode.linearize(x1, y1, branch).unwrap_or_else(|| {
+        let e = ode.end_point(x1, y1, branch);
+        Linearized {
+            lin: Linear {
+                f: e.rhs,
+                dy: 0.0,
+                dx: 0.0,
+            },
+            switch: e.switch,
+            flagged: e.flagged,
+        }
+    });
+    let (r, q) = hermite(y, y1, x1 - x, at, &end.lin);
+    let seg = Segment {
+        x0: x,
+        x1,
+        r,
+        f1: end.lin.f,
+        q: Some(q),
+        end: Some([end.lin.dy, end.lin.dx]),
+    };
+    Trial {
+        mid,
+        seg,
+        err,
+        stiff: false,
+        g1: end.switch,
+        flagged: end.flagged,
+    }
+}
+
+/// What a step from the end of a path starts from: the linearization the
+/// exponential scheme starts from (`None`: the system has none, and the pair
+/// steps), the branch it is made on, and the point's own linearization where
+/// that differs ([`Started::at_end_of`]).
+pub(super) struct Started {
+    pub(super) at: Option<Linear>,
+    pub(super) branch: Branch,
+    pub(super) own: Option<Linear>,
+    /// The step is the exponential scheme's: a linearization was there at
+    /// the start (`at` may change to `own` on the way).
+    linearized: bool,
+}
+
+impl Started {
+    /// The linearization an exponential step starts from at the end of `p`'s
+    /// segment (`f0` its `f`), the branch it is made on and the point's own
+    /// linearization where that differs. The branch: the point's own, except
+    /// where the point's side is not the integration's (at a located switch,
+    /// where it is a matter of rounding): there the step starts into the side
+    /// the integration went on to, on its branch, so that its linearization and
+    /// its stages agree (a linearization of one branch with stages on the other
+    /// is an explicit scheme on a stiff problem). The point's own linearization
+    /// is then kept, for a step that slides along the switch.
+    pub(super) fn at_end_of<O: PathOde>(
+        ode: &O,
+        p: &Path,
+        f0: f64,
+        evaluations: &mut u32,
+    ) -> Started {
+        let (x, y) = (p.seg.x1, p.seg.y1());
+        let (at, branch, own) = match p.seg.end {
+            Some([dy, dx]) => (Some(Linear { f: f0, dy, dx }), Branch::Own, None),
+            None => match ode.linearize(x, y, Branch::Own) {
+                Some(point) if (point.switch > 0.0) == p.above => {
+                    *evaluations = evaluations.saturating_add(1);
+                    (Some(point.lin), Branch::Own, None)
+                }
+                Some(point) => {
+                    *evaluations = evaluations.saturating_add(2);
+                    let side = Branch::Side(p.above);
+                    (
+                        ode.linearize(x, y, side).map(|a| a.lin),
+                        side,
+                        Some(point.lin),
+                    )
+                }
+                None => (None, Branch::Own, None),
+            },
+        };
+        Started {
+            at,
+            branch,
+            own,
+            linearized: at.is_some(),
+        }
+    }
+
+    /// The step is the exponential scheme's.
+    #[inline(always)]
+    pub(super) fn linearized(&self) -> bool {
+        self.linearized
+    }
+
+    /// `|df/dy|` at the start, where the linearization gives it.
+    #[inline(always)]
+    pub(super) fn rate(&self) -> Option<f64> {
+        self.at.map(|lin| lin.dy.abs())
+    }
 }
 
 #[cfg(test)]
