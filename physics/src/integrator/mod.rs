@@ -1,45 +1,41 @@
 //! Adaptive path integrator for one scalar ODE `dy/dx = f(x, y)` along a
-//! monotone path in `x`.
+//! monotone path in `x`. It knows nothing of a particular model: the system
+//! is a [`PathOde`].
 //!
 //! Three schemes, by what the system offers. Where it has the solution's
-//! Taylor series ([`PathOde::series_step`]: for the field path, the Ising and
-//! Langevin curves away from deep saturation and the pole), a step of that
-//! series, its length set by its last terms (no trial, no rejection) and its
-//! polynomial the dense output: steps ~5x longer than the next scheme's at the same
-//! tolerance. Else ([`PathOde::linearize`]) where `f`
-//! has its partial derivatives, the exponential Rosenbrock step exprb54s4
-//! ([`exponential`]) with its quintic Hermite interpolant, which
+//! Taylor series ([`PathOde::series_step`]), a step of that series
+//! ([`taylor`]), its length set by its last terms (no trial, no rejection)
+//! and its polynomial the dense output: several times longer steps than the
+//! next scheme's at the same tolerance. Else, where `f` has its partial
+//! derivatives ([`PathOde::linearize`]), the exponential Rosenbrock step
+//! exprb54s4 ([`exponential`]) with its quintic Hermite interpolant, which
 //! integrates the linear part (the pinning's fast relaxation) exactly and so
-//! takes steps ~3x longer, its interpolant judged against the scheme's own
-//! midpoint output; else the Dormand-Prince 5(4) pair with Shampine's dense
-//! output, corrected at the midpoint (one more evaluation: see [`Segment`]).
-//! Every scheme's error control covers the inside of a step as well as its
-//! end (the series' truncation error grows along the step to its end, where
-//! its last terms bound it): results are read anywhere inside steps, so an
-//! interpolant worse than the end point would be the error the user sees. It integrates *ahead*: the
-//! last accepted step is kept as a [`Segment`], and a later target that falls
-//! inside it is read off the dense output without a new evaluation. The step
-//! sequence therefore depends only on the path's reversal points, never on
-//! how densely the path is sampled, which is what makes the operators
-//! rate-independent.
+//! takes longer steps than an explicit pair, its interpolant judged against
+//! the scheme's own midpoint output; else the Dormand-Prince 5(4) pair with
+//! Shampine's dense output, corrected at the midpoint ([`dormand_prince`],
+//! [`Segment`]). Every scheme's error control covers the inside of a step as
+//! well as its end (the series' truncation error grows along the step to its
+//! end, where its last terms bound it): results are read anywhere inside
+//! steps, so an interpolant worse than the end point would be the error the
+//! user sees ([`step_control`]).
 //!
-//! The sign change of a switching function `g(x, y)` (for the field path,
-//! the pinning switch dtilde of docs/model.md) stops a step where it occurs instead of being stepped across: it
-//! is located by root-finding on the dense output and then stepped to
-//! exactly, so that the kink of the right-hand side falls on a step boundary.
+//! It integrates *ahead*: the last accepted step is kept in the [`Path`],
+//! and a later target that falls inside it is read off the dense output
+//! without a new evaluation. The step sequence therefore depends only on the
+//! path's reversal points, never on how densely the path is sampled, which is
+//! what makes the operators rate-independent.
 //!
-//! A move goes to a value of `x` (the actuator: a field) or to where `y`
-//! reaches a level (the compensator: the field at which M reaches the demand,
-//! within a limit of `x`), read off the dense output either way: targets
-//! never cut steps (see [`Target`]).
+//! The sign change of a switching function `g(x, y)` (for the field path, the
+//! pinning switch dtilde of docs/model.md) stops a step where it occurs
+//! instead of being stepped across: it is located by root-finding on the
+//! dense output and then stepped to exactly, so that the kink of the
+//! right-hand side falls on a step boundary ([`switch`]).
 //!
-//! The modules, by job: [`path`] (the state a move continues from) and
-//! [`segment`] (an accepted step's dense output), [`step_control`] (trials,
-//! their error inside and at the end, step sizes), the schemes
-//! ([`taylor`], [`exponential`], [`dormand_prince`]), [`switch`] (locating
-//! the switch and stepping to it), [`level`] (the compensator's move to a
-//! level), [`memory`] (the path as plain data). The integrator knows
-//! nothing of a particular model: the system is a [`PathOde`].
+//! A move ([`moves`]) goes to a value of `x` (the actuator: a field) or to
+//! where `y` reaches a level (the compensator: the field at which M reaches
+//! the demand, within a limit of `x`; [`level`]), read off the dense output
+//! either way: targets never cut steps (see [`Target`]). [`memory`] holds the
+//! path as plain data, to store and restore.
 
 pub mod dormand_prince;
 pub mod exponential;

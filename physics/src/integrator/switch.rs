@@ -73,7 +73,31 @@ pub(super) fn take_trial<O: PathOde>(
         work.idle_flips = 0;
         return;
     }
-    let h_event = theta * h;
+    step_to_switch(
+        ode,
+        p,
+        set,
+        bounds,
+        started,
+        (from, theta * h, next_step),
+        work,
+    );
+}
+
+/// The step from `from` of `h_event` to a switch located inside an accepted
+/// trial, taken if it passes (else the move goes on from the same point with
+/// a shorter step); after it the integration goes on from the switch's far
+/// side with a step of `next_step`.
+#[inline(always)]
+fn step_to_switch<O: PathOde>(
+    ode: &O,
+    p: &mut Path,
+    set: &Settings,
+    bounds: StepBounds,
+    started: &Started,
+    (from, h_event, next_step): ((f64, f64, f64), f64, f64),
+    work: &mut Work,
+) {
     if h_event.abs() > bounds.min {
         // Step exactly to the event so its kink lies on a step boundary,
         // on the branch of the side it starts on: its end, on the switch,
