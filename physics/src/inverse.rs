@@ -15,11 +15,13 @@
 //! same steps.
 
 use crate::direction::Direction;
-use crate::field::{field_settings, first_field_step, FieldOde};
+use crate::field::{field_settings, first_field_step, FieldOde, FluxOde};
+use crate::integrator::PathOde;
 use crate::integrator::{self, LevelGuess, Path, PathError};
 use crate::memory::{check_finite, stored_tolerance, InverseMemory, MemoryError};
 use crate::params::{clamp_tolerance, ParamError, ParamName};
 use crate::susceptibility::Model;
+use std::marker::PhantomData;
 
 /// Default compensator field limit `v_max`, A/m.
 pub const DEFAULT_FIELD_LIMIT: f64 = 1e6;
@@ -43,12 +45,64 @@ fn reciprocal_slope(f: f64) -> f64 {
 /// below what the dense output itself is accurate to.
 const LEVEL_RESOLUTION: f64 = 1e-4;
 
-/// Inverse operator with committed state (v, M) and a field limit v_max.
+/// What an operator that finds the field of a level reads along the field
+/// path: the magnetization (the compensator) or the flux `H + M`.
+pub trait Level: Copy + PartialEq + std::fmt::Debug {
+    /// The field path in this quantity, as the integrator's system.
+    type Ode<'a>: PathOde;
+    fn ode(model: &Model, dir: Direction) -> Self::Ode<'_>;
+    /// `dy/dH` where `dM/dH` is `f`.
+    fn slope(f: f64) -> f64;
+}
+
+/// The compensator's level: the magnetization, `y = M`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Magnetization;
+
+impl Level for Magnetization {
+    type Ode<'a> = FieldOde<'a>;
+    #[inline(always)]
+    fn ode(model: &Model, dir: Direction) -> FieldOde<'_> {
+        FieldOde { model, dir }
+    }
+    #[inline(always)]
+    fn slope(f: f64) -> f64 {
+        f
+    }
+}
+
+/// The flux-driven operator's level: `y = H + M = B/mu0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flux;
+
+impl Level for Flux {
+    type Ode<'a> = FluxOde<'a>;
+    #[inline(always)]
+    fn ode(model: &Model, dir: Direction) -> FluxOde<'_> {
+        FluxOde { model, dir }
+    }
+    #[inline(always)]
+    fn slope(f: f64) -> f64 {
+        1.0 + f
+    }
+}
+
+/// The compensator `N^-1`: the field `v` at which the magnetization reaches
+/// the demand `u_d`.
+pub type Inverse = LevelOperator<Magnetization>;
+
+/// The flux-driven operator: the field `H` at which `H + M` reaches `B/mu0`
+/// (B = mu0 (H + M)); its `m` is that `y`, `H + M`.
+pub type FluxDriven = LevelOperator<Flux>;
+
+/// An operator that finds the field at which a quantity `y` of the field
+/// path ([`Level`]) reaches a demanded level, with committed state (v, y)
+/// and a field limit v_max.
 ///
-/// `m` is the magnetization the actuator model has at `v`: equal to the last
-/// u_d when it was reachable, the value at the limit when not.
+/// `m` is the level quantity the model has at `v`: equal to the last demand
+/// when it was reachable, the value at the limit when not.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Inverse {
+pub struct LevelOperator<Q: Level> {
     model: Model,
     tol: f64,
     v_max: f64,
@@ -61,6 +115,7 @@ pub struct Inverse {
     /// The kept step's [`LevelGuess`], derived from `path` (kept with it, so
     /// that the samples read off one step do not each compute it).
     level_guess: Option<LevelGuess>,
+    quantity: PhantomData<Q>,
 }
 
 /// Result of [`Inverse::evaluate`].
@@ -126,10 +181,10 @@ pub fn check_field_limit(v_max: f64) -> Result<f64, ParamError> {
     }
 }
 
-impl Inverse {
+impl<Q: Level> LevelOperator<Q> {
     /// Demagnetized (v = 0, M = 0). `v_max` must be finite and > 0.
-    pub fn new(model: Model, tol: f64, v_max: f64) -> Result<Inverse, ParamError> {
-        Ok(Inverse {
+    pub fn new(model: Model, tol: f64, v_max: f64) -> Result<LevelOperator<Q>, ParamError> {
+        Ok(LevelOperator {
             model,
             tol: clamp_tolerance(tol),
             v_max: check_field_limit(v_max)?,
@@ -139,6 +194,7 @@ impl Inverse {
             saturated: false,
             path: None,
             level_guess: None,
+            quantity: PhantomData,
         })
     }
 
@@ -175,10 +231,7 @@ impl Inverse {
             eval.set_kept(self.monotone(dir, v), m, dir, saturated);
             return Ok(());
         }
-        let ode = FieldOde {
-            model: &self.model,
-            dir,
-        };
+        let ode = Q::ode(&self.model, dir);
         let (path, started) = Path::resume_into(
             &mut eval.path,
             &self.path,
@@ -284,7 +337,7 @@ impl Inverse {
         if saturated {
             return 0.0;
         }
-        reciprocal_slope(self.model.susceptibility(v, m, dir).value)
+        reciprocal_slope(Q::slope(self.model.susceptibility(v, m, dir).value))
     }
 
     /// dv/du_d at the committed state in the last direction (0 while saturated).
@@ -336,9 +389,9 @@ impl Inverse {
     }
 
     /// The operator with that memory, checked as the constructor would.
-    pub fn from_memory(memory: &InverseMemory) -> Result<Inverse, MemoryError> {
+    pub fn from_memory(memory: &InverseMemory) -> Result<LevelOperator<Q>, MemoryError> {
         check_finite(&[memory.v, memory.m], "the compensator's state")?;
-        let mut inverse = Inverse {
+        let mut inverse = LevelOperator {
             model: memory.model,
             tol: stored_tolerance(memory.tolerance)?,
             v_max: check_field_limit(memory.v_max).map_err(|e| MemoryError(e.to_string()))?,
@@ -348,6 +401,7 @@ impl Inverse {
             saturated: memory.saturated,
             path: None,
             level_guess: None,
+            quantity: PhantomData,
         };
         inverse.set_path(&memory.path.as_ref().map(Path::from_memory).transpose()?);
         Ok(inverse)
@@ -381,6 +435,19 @@ impl Inverse {
             self.tol = tol;
             self.set_path(&None);
         }
+    }
+}
+
+impl LevelOperator<Flux> {
+    /// The committed `B/mu0`: the last demand, or where the field limit
+    /// stopped it.
+    pub fn flux(&self) -> f64 {
+        self.m
+    }
+
+    /// The committed magnetization, `B/mu0 - H`.
+    pub fn magnetization(&self) -> f64 {
+        self.m - self.v
     }
 }
 

@@ -47,7 +47,9 @@ pub use anisotropy::{Anisotropy, MU0};
 pub use direction::Direction;
 pub use forward::{Forward, ForwardEval};
 pub use integrator::PathError;
-pub use inverse::{check_field_limit, Inverse, InverseEval, DEFAULT_FIELD_LIMIT};
+pub use inverse::{
+    check_field_limit, FluxDriven, Inverse, InverseEval, LevelOperator, DEFAULT_FIELD_LIMIT,
+};
 pub use memory::{ForwardMemory, InverseMemory, MemoryError, PathMemory};
 pub use parameter_file::ParameterFile;
 pub use params::{
