@@ -16,6 +16,15 @@ impl Direction {
             Direction::Down => -1.0,
         }
     }
+    /// The other direction.
+    #[inline]
+    pub fn opposite(self) -> Direction {
+        match self {
+            Direction::Up => Direction::Down,
+            Direction::Down => Direction::Up,
+        }
+    }
+
     /// The direction from `from` to `to`; `None` when they are equal.
     pub fn between(from: f64, to: f64) -> Option<Direction> {
         if to > from {

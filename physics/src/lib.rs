@@ -20,6 +20,8 @@
 //! * [`field`]: the field path `dM/dH = F` as the integrator's system.
 //! * [`forward`] / [`inverse`]: the actuator `N` and the compensator `N^-1`;
 //!   [`memory`]: their memory as plain data, to store and restore.
+//! * [`dynamic`]: the dynamic field of eddy-current and excess losses on
+//!   top of the static model, and the operators with it.
 //! * [`sampling`]: sampled input paths.
 //! * [`parameter_file`]: the file of an identified actuator's parameters.
 
@@ -28,6 +30,7 @@ pub mod anisotropic;
 pub mod anisotropy;
 pub mod curve_point;
 pub mod direction;
+pub mod dynamic;
 pub mod field;
 pub mod forward;
 pub mod gauss;

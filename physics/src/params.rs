@@ -53,6 +53,12 @@ pub enum ParamName {
     Psi,
     /// Anisotropic fraction of the mixed curve.
     T,
+    /// Electrical conductivity of the eddy-current term.
+    Sigma,
+    /// Lamination thickness (or rod radius) of the eddy-current term.
+    Thickness,
+    /// Excess-loss coefficient.
+    Excess,
 }
 
 impl ParamName {
@@ -68,6 +74,9 @@ impl ParamName {
             ParamName::KAn => "K_an",
             ParamName::Psi => "psi",
             ParamName::T => "t",
+            ParamName::Sigma => "sigma",
+            ParamName::Thickness => "d",
+            ParamName::Excess => "k_exc",
         }
     }
 }

@@ -1,0 +1,312 @@
+//! The field-driven dynamic actuator: the applied field `H_a(t)` given, the
+//! static field `H_hyst` follows from the ODE the dynamic field makes,
+//! `H_a = H_hyst + R(dB/dt)`, `B = mu0 (H_hyst + M)`:
+//!
+//! `dH_hyst/dt = R^-1(H_a - H_hyst) / (mu0 (1 + F))`,
+//!
+//! `F = dM/dH_hyst` the static model's susceptibility on the branch of the
+//! static field's motion (towards the applied field: `delta` is the sign of
+//! `H_a - H_hyst`), and `M` the static model's magnetization along the path
+//! of `H_hyst` ([`crate::Forward`]: exact and rate-independent, the same
+//! operator the static actuator is).
+//!
+//! So only the static field is integrated in time ([`super::rosenbrock`],
+//! with its error in the flux `H_hyst + M`, `(1 + F)` times its own, within
+//! the tolerance of Ms). Its steps are cut where it turns (`H_a = H_hyst`,
+//! located on the step's cubic interpolant), where the static operator is
+//! committed, so that each step moves it one way. Where the dynamic field
+//! is zero the operator is the static one.
+
+use super::rosenbrock::{inverse_cube_root, step, TimeError, TimeOde};
+use super::Losses;
+use crate::anisotropy::MU0;
+use crate::direction::Direction;
+use crate::forward::Forward;
+use crate::roots;
+use crate::susceptibility::Model;
+use std::cell::Cell;
+use std::convert::Infallible;
+
+/// The state of the dynamic actuator: the static operator along the static
+/// field's path, and the time step to try next.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicForward {
+    forward: Forward,
+    losses: Losses,
+    step: f64,
+}
+
+/// The state [`DynamicForward::evaluate`] ends in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicForwardEval {
+    forward: Forward,
+    step: f64,
+    /// The applied field at the end.
+    pub h: f64,
+    /// `dB/dt` at the end (T/s).
+    pub b_rate: f64,
+    /// Evaluations of the curve (of F and along the static path).
+    pub evaluations: u32,
+}
+
+impl DynamicForwardEval {
+    pub fn h_hyst(&self) -> f64 {
+        self.forward.h()
+    }
+    pub fn m(&self) -> f64 {
+        self.forward.m()
+    }
+}
+
+/// The ODE of the module's doc, the static operator committed at the step's
+/// start, the applied field `field(tau) = (H_a, dH_a/dtau)`.
+struct FieldDriven<'a, F> {
+    forward: &'a Forward,
+    losses: &'a Losses,
+    field: &'a F,
+    /// The direction where `H_a = H_hyst` exactly.
+    resting: Direction,
+    /// Evaluations of the curve so far (of F, and along the static path).
+    work: &'a Cell<u32>,
+}
+
+impl<F: Fn(f64) -> (f64, f64)> FieldDriven<'_, F> {
+    #[inline]
+    fn direction(&self, g: f64) -> Direction {
+        if g > 0.0 {
+            Direction::Up
+        } else if g < 0.0 {
+            Direction::Down
+        } else {
+            self.resting
+        }
+    }
+
+    /// `F` at the static field `h` on the path from the committed state, on
+    /// the branch of `dir`; NaN where the path cannot be integrated (the
+    /// step then fails).
+    fn susceptibility(&self, h: f64, dir: Direction) -> f64 {
+        match self.forward.evaluate(h) {
+            Ok(e) => {
+                self.work.set(
+                    self.work
+                        .get()
+                        .saturating_add(e.evaluations.saturating_add(1)),
+                );
+                self.forward.model().susceptibility(h, e.m, dir).value
+            }
+            Err(_) => f64::NAN,
+        }
+    }
+
+    /// `dH_hyst/dtau` at `(tau, h)`.
+    fn rate(&self, tau: f64, h: f64) -> f64 {
+        let g = (self.field)(tau).0 - h;
+        let f = self.susceptibility(h, self.direction(g));
+        self.losses.rate(g).0 / (MU0 * (1.0 + f))
+    }
+}
+
+impl<F: Fn(f64) -> (f64, f64)> TimeOde<1> for FieldDriven<'_, F> {
+    fn rhs(&self, tau: f64, y: &[f64; 1]) -> [f64; 1] {
+        [self.rate(tau, y[0])]
+    }
+
+    /// The stiff part exactly (`dR^-1/dg`), the path's own change of F
+    /// (second order in the rate) left out: a W-method's Jacobian need not
+    /// be exact.
+    fn jacobian(&self, tau: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
+        let (h_a, h_a_rate) = (self.field)(tau);
+        let g = h_a - y[0];
+        let f = self.susceptibility(y[0], self.direction(g));
+        let slope = self.losses.rate(g).1 / (MU0 * (1.0 + f));
+        ([[-slope]], [slope * h_a_rate])
+    }
+}
+
+impl DynamicForward {
+    /// Demagnetized, at the tolerance `tol` of the static operator (and of
+    /// the flux's error in time). `losses` should not be static: the static
+    /// model is [`Forward`].
+    pub fn new(model: Model, losses: Losses, tol: f64) -> DynamicForward {
+        DynamicForward {
+            forward: Forward::new(model, tol),
+            losses,
+            step: f64::INFINITY,
+        }
+    }
+
+    /// The state after `duration` seconds of the applied field `field(tau) =
+    /// (H_a, dH_a/dtau)`, `tau` in `[0, duration]`; state unchanged.
+    pub fn evaluate<F: Fn(f64) -> (f64, f64)>(
+        &self,
+        field: &F,
+        duration: f64,
+    ) -> Result<DynamicForwardEval, TimeError> {
+        let mut forward = self.forward.clone();
+        // The direction the static field moves in: the sign of H_a - H_hyst,
+        // kept where that is within the step's tolerance of 0 (at a turn).
+        let mut dir = forward.direction();
+        let mut tau = 0.0;
+        let mut h = self.step.min(duration);
+        let mut next_step = self.step;
+        let mut steps = 0usize;
+        let work = Cell::new(0u32);
+        // A turn located at a step's start flips the direction once there.
+        let mut flipped_here = false;
+        let min_step = 1e-14 * duration;
+        while tau < duration {
+            if steps >= super::rosenbrock::MAX_STEPS {
+                return Err(TimeError::TooManySteps { at: tau });
+            }
+            steps += 1;
+            let last = tau + h >= duration * (1.0 - 1e-14);
+            let h_here = if last { duration - tau } else { h };
+            let shifted = |t: f64| field(tau + t);
+            let y0 = forward.h();
+            let g0 = shifted(0.0).0 - y0;
+            // The step's tolerance in the static field: the flux's error is
+            // (1 + F) times its own.
+            let f0 = forward.model().susceptibility(y0, forward.m(), dir).value;
+            let atol = forward.tolerance() * forward.model().params.ms() / (1.0 + f0);
+            if g0.abs() > atol {
+                dir = if g0 > 0.0 {
+                    Direction::Up
+                } else {
+                    Direction::Down
+                };
+            }
+            let ode = FieldDriven {
+                forward: &forward,
+                losses: &self.losses,
+                field: &shifted,
+                resting: dir,
+                work: &work,
+            };
+            let (y1, y_hat) = step(&ode, 0.0, &[y0], h_here);
+            let err = ((y1[0] - y_hat[0]) / atol).abs();
+            if !(y1[0].is_finite() && err <= 1.0) {
+                let shrink = if err.is_finite() {
+                    (0.9 * inverse_cube_root(err)).clamp(0.1, 0.9)
+                } else {
+                    0.25
+                };
+                h = h_here * shrink;
+                if h < min_step {
+                    return Err(if y1[0].is_finite() {
+                        TimeError::StepUnderflow { at: tau }
+                    } else {
+                        TimeError::NonFinite { at: tau }
+                    });
+                }
+                continue;
+            }
+            let g1 = shifted(h_here).0 - y1[0];
+            let turns = dir.sign() * g1 < 0.0 && g1.abs() > atol;
+            let (h_taken, y_end) = if turns {
+                // The static field turns inside the step: step to where it
+                // meets the applied field, found on the step's cubic.
+                let slope0 = ode.rate(0.0, y0);
+                let slope1 = ode.rate(h_here, y1[0]);
+                let at = turning_point(&shifted, (y0, slope0), (y1[0], slope1), h_here, g0, g1);
+                if at * h_here < min_step && !flipped_here {
+                    // At its start: the step before ended at the turn.
+                    dir = dir.opposite();
+                    flipped_here = true;
+                    continue;
+                }
+                let h_turn = (at * h_here).max(min_step);
+                steps += 1;
+                (h_turn, step(&ode, 0.0, &[y0], h_turn).0[0])
+            } else {
+                (h_here, y1[0])
+            };
+            let e = forward
+                .evaluate(y_end)
+                .map_err(|_| TimeError::NonFinite { at: tau })?;
+            work.set(work.get().saturating_add(e.evaluations));
+            forward.commit(&e);
+            flipped_here = false;
+            if turns {
+                dir = dir.opposite();
+                tau += h_taken;
+            } else {
+                tau = if last { duration } else { tau + h_taken };
+                let grow = if err == 0.0 {
+                    5.0
+                } else {
+                    (0.9 * inverse_cube_root(err)).clamp(0.2, 5.0)
+                };
+                next_step = h * grow;
+                h = next_step;
+            }
+        }
+        let (h_end, _) = field(duration);
+        let g = h_end - forward.h();
+        let b_rate = if g == 0.0 { 0.0 } else { self.losses.rate(g).0 };
+        Ok(DynamicForwardEval {
+            forward,
+            step: next_step,
+            h: h_end,
+            b_rate,
+            evaluations: work.get(),
+        })
+    }
+
+    /// Makes an evaluation of this operator the committed state.
+    pub fn commit(&mut self, eval: &DynamicForwardEval) {
+        self.forward.clone_from(&eval.forward);
+        self.step = eval.step;
+    }
+
+    /// The static field `H_hyst`.
+    pub fn h_hyst(&self) -> f64 {
+        self.forward.h()
+    }
+    pub fn m(&self) -> f64 {
+        self.forward.m()
+    }
+    pub fn direction(&self) -> Direction {
+        self.forward.direction()
+    }
+    /// The flux density `mu0 (H_hyst + M)`.
+    pub fn b(&self) -> f64 {
+        MU0 * (self.forward.h() + self.forward.m())
+    }
+    /// The static operator along the static field.
+    pub fn forward(&self) -> &Forward {
+        &self.forward
+    }
+    pub fn losses(&self) -> &Losses {
+        &self.losses
+    }
+}
+
+/// Where in a step of `h` the static field `y` (from `(y0, slope0)` to
+/// `(y1, slope1)`, on their cubic Hermite interpolant) meets the applied
+/// field `field`, as a fraction of the step: `g = H_a - y` goes from `g0`
+/// to `g1`, of opposite signs.
+fn turning_point<F: Fn(f64) -> (f64, f64)>(
+    field: &F,
+    (y0, slope0): (f64, f64),
+    (y1, slope1): (f64, f64),
+    h: f64,
+    g0: f64,
+    g1: f64,
+) -> f64 {
+    let g = |t: f64| {
+        let u = 1.0 - t;
+        let y = u * u * (1.0 + 2.0 * t) * y0
+            + t * t * (3.0 - 2.0 * t) * y1
+            + h * t * u * (u * slope0 - t * slope1);
+        field(t * h).0 - y
+    };
+    let found: Result<f64, Infallible> = roots::illinois(
+        |t| Ok(g(t)),
+        (0.0, g0),
+        (1.0, g1),
+        |_, _, a, b| (b - a).abs() <= 1e-12,
+        100,
+    );
+    found.unwrap_or_else(|never| match never {})
+}

@@ -1,0 +1,287 @@
+//! Hysteresis at the operating frequency: the field separation of
+//! classical eddy-current and excess losses on top of the static model
+//! (docs/model.md, "Dynamic field").
+//!
+//! The applied field is the static model's field for the flux density plus
+//! a field that grows with the rate of the flux:
+//! `H = H_hyst(B) + R(dB/dt)`, `R(x) = k_e x + k_x |x|^(1/2) sign(x)`, with
+//! `B = mu0 (H_hyst + M)` and `M` the static model's magnetization at
+//! `H_hyst`. `k_e = sigma d^2 / 12` for laminations of thickness `d` and
+//! conductivity `sigma` (`sigma r^2 / 8` for a round rod of radius `r`),
+//! `k_x` the excess coefficient (Bertotti; the terms of Jiles' 1994
+//! frequency-dependent model). With both zero the model is the static one.
+//!
+//! Driven by the flux ([`flux`]) or by the desired magnetization (the
+//! compensator, [`compensator`]) the dynamic field is explicit: the static
+//! operator gives `H_hyst`, the input's path its rate. Driven by the field
+//! (the actuator, [`actuator`]) it is an ODE in time for `H_hyst`, which
+//! [`rosenbrock`] integrates with error control, stiff or not.
+
+pub mod actuator;
+pub mod compensator;
+pub mod flux;
+pub mod rosenbrock;
+
+use crate::params::{ParamError, ParamName};
+
+/// An input over one step: from `start`, moving at `rate` per second, for
+/// `duration` seconds (`duration >= 0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ramp {
+    pub start: f64,
+    pub rate: f64,
+    pub duration: f64,
+}
+
+impl Ramp {
+    /// The line from `from` to `to` over `duration` (a held input where they
+    /// are equal; no rate over a zero duration).
+    pub fn between(from: f64, to: f64, duration: f64) -> Ramp {
+        let rate = if duration > 0.0 {
+            (to - from) / duration
+        } else {
+            0.0
+        };
+        Ramp {
+            start: from,
+            rate,
+            duration,
+        }
+    }
+
+    /// The value after `tau` seconds.
+    #[inline]
+    pub fn at(&self, tau: f64) -> f64 {
+        self.start + self.rate * tau
+    }
+
+    /// The value at the end.
+    #[inline]
+    pub fn end(&self) -> f64 {
+        self.at(self.duration)
+    }
+}
+
+/// The eddy-current field's geometry: the cross-section its currents
+/// circulate in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EddyGeometry {
+    /// Laminations of thickness `d`: `k_e = sigma d^2 / 12`.
+    Lamination,
+    /// A round rod of radius `d`: `k_e = sigma d^2 / 8`.
+    Rod,
+}
+
+impl EddyGeometry {
+    /// `k_e` for conductivity `sigma` (S/m) and size `d` (m), in A s/(m T).
+    pub fn coefficient(self, sigma: f64, d: f64) -> f64 {
+        let factor = match self {
+            EddyGeometry::Lamination => 1.0 / 12.0,
+            EddyGeometry::Rod => 1.0 / 8.0,
+        };
+        sigma * (d * d) * factor
+    }
+}
+
+/// The coefficients of the dynamic field, checked: finite and `>= 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Losses {
+    /// `k_e`, A s/(m T): the classical eddy-current field per unit of dB/dt.
+    eddy: f64,
+    /// `k_x`, A/m per (T/s)^(1/2): the excess field.
+    excess: f64,
+}
+
+/// The loss power density `H dB/dt` (W/m^3) split into its parts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Power {
+    /// `H_hyst dB/dt`: the static model's (its cycle integral is the
+    /// hysteresis loss; within a cycle it also carries the stored energy).
+    pub hysteresis: f64,
+    /// `k_e (dB/dt)^2`.
+    pub eddy: f64,
+    /// `k_x |dB/dt|^(3/2)`.
+    pub excess: f64,
+}
+
+impl Power {
+    pub fn total(&self) -> f64 {
+        self.hysteresis + self.eddy + self.excess
+    }
+}
+
+impl Losses {
+    /// No dynamic field: the static model.
+    pub const NONE: Losses = Losses {
+        eddy: 0.0,
+        excess: 0.0,
+    };
+
+    /// From the conductivity `sigma` (S/m), the size `d` (m) of `geometry`
+    /// and the excess coefficient `k_exc` (A/m per (T/s)^(1/2)).
+    pub fn new(
+        sigma: f64,
+        d: f64,
+        geometry: EddyGeometry,
+        k_exc: f64,
+    ) -> Result<Losses, ParamError> {
+        let err = |name, value, condition| {
+            Err(ParamError {
+                name,
+                value,
+                condition,
+            })
+        };
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return err(ParamName::Sigma, sigma, "finite and sigma >= 0");
+        }
+        if !(d.is_finite() && d > 0.0) {
+            return err(ParamName::Thickness, d, "finite and d > 0");
+        }
+        if !(k_exc.is_finite() && k_exc >= 0.0) {
+            return err(ParamName::Excess, k_exc, "finite and k_exc >= 0");
+        }
+        let eddy = geometry.coefficient(sigma, d);
+        if !eddy.is_finite() {
+            return err(ParamName::Sigma, sigma, "sigma*d^2 finite");
+        }
+        Ok(Losses {
+            eddy,
+            excess: k_exc,
+        })
+    }
+
+    /// From the coefficients themselves (`k_e` in A s/(m T), `k_x`).
+    pub fn from_coefficients(k_e: f64, k_x: f64) -> Result<Losses, ParamError> {
+        Losses::new(k_e, 1.0, EddyGeometry::Lamination, k_x).map(|_| Losses {
+            eddy: k_e,
+            excess: k_x,
+        })
+    }
+
+    pub fn eddy(&self) -> f64 {
+        self.eddy
+    }
+
+    pub fn excess(&self) -> f64 {
+        self.excess
+    }
+
+    /// Both coefficients zero: the static model, which the operators then
+    /// run as they do without this module.
+    #[inline]
+    pub fn is_static(&self) -> bool {
+        self.eddy == 0.0 && self.excess == 0.0
+    }
+
+    /// The dynamic field `R(b_rate)` at the flux rate `b_rate` (T/s).
+    #[inline]
+    pub fn field(&self, b_rate: f64) -> f64 {
+        self.eddy * b_rate + self.excess * b_rate.abs().sqrt().copysign(b_rate)
+    }
+
+    /// The flux rate at which the dynamic field is `g`, `R^-1(g)`, and its
+    /// derivative `dR^-1/dg` (`R` is increasing and unbounded, so both are
+    /// defined for every `g` where a coefficient is nonzero). With `s` the
+    /// rate's square root, `k_e s^2 + k_x s = |g|`, solved without
+    /// cancellation.
+    #[inline]
+    pub fn rate(&self, g: f64) -> (f64, f64) {
+        let (ke, kx) = (self.eddy, self.excess);
+        if g == 0.0 {
+            // At rest: the slope is 1/k_e without excess, 0 with it.
+            return (0.0, if kx > 0.0 { 0.0 } else { 1.0 / ke });
+        }
+        let s = 2.0 * g.abs() / (kx + (kx * kx + 4.0 * ke * g.abs()).sqrt());
+        let rate = (s * s).copysign(g);
+        // dR/dx = k_e + k_x / (2 s): its reciprocal, 2s / (2 k_e s + k_x).
+        let slope = 2.0 * s / (2.0 * ke * s + kx);
+        (rate, slope)
+    }
+
+    /// The loss power at the static field `h_hyst` and flux rate `b_rate`.
+    pub fn power(&self, h_hyst: f64, b_rate: f64) -> Power {
+        Power {
+            hysteresis: h_hyst * b_rate,
+            eddy: self.eddy * b_rate * b_rate,
+            excess: self.excess * b_rate.abs() * b_rate.abs().sqrt(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rate_inverts_the_dynamic_field() {
+        for (ke, kx) in [(1e-3, 0.0), (0.0, 0.3), (2e-4, 0.05), (1e-9, 1e-6)] {
+            let l = Losses::from_coefficients(ke, kx).unwrap();
+            for x in [-1e6, -3.0, -1e-9, 0.0, 1e-12, 0.5, 7.0, 2e5] {
+                let g = l.field(x);
+                let (back, slope) = l.rate(g);
+                assert!(
+                    (back - x).abs() <= 1e-12 * x.abs(),
+                    "{ke} {kx}: {x} -> {g} -> {back}"
+                );
+                // The slope against a central difference of R^-1.
+                if x != 0.0 {
+                    let dg = 1e-6 * g.abs();
+                    let fd = (l.rate(g + dg).0 - l.rate(g - dg).0) / (2.0 * dg);
+                    assert!(
+                        (slope / fd - 1.0).abs() < 1e-5,
+                        "{ke} {kx} at {x}: {slope} vs {fd}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_coefficients_are_refused_with_their_names() {
+        let err = |r: Result<Losses, ParamError>| r.unwrap_err().to_string();
+        assert!(err(Losses::new(-1.0, 1e-3, EddyGeometry::Lamination, 0.0)).contains("sigma"));
+        assert!(err(Losses::new(1.0, 0.0, EddyGeometry::Rod, 0.0)).contains("invalid parameter d"));
+        assert!(err(Losses::new(1.0, 1e-3, EddyGeometry::Rod, f64::NAN)).contains("k_exc"));
+        assert!(err(Losses::new(1e300, 1e200, EddyGeometry::Rod, 0.0)).contains("sigma*d^2"));
+        assert!(Losses::new(0.0, 1.0, EddyGeometry::Lamination, 0.0)
+            .unwrap()
+            .is_static());
+    }
+
+    #[test]
+    fn the_eddy_coefficients_are_the_classical_losses() {
+        // The classical loss of a lamination under a uniform dB/dt, from its
+        // current density J = sigma x dB/dt (x from the midplane): the mean
+        // of sigma (x dB/dt)^2 over the thickness is sigma d^2 (dB/dt)^2/12;
+        // of a rod (J = sigma (rho/2) dB/dt), over its section, sigma r^2
+        // (dB/dt)^2 / 8. The field is the power over dB/dt.
+        let (sigma, d, rate) = (2.0e6, 3e-4, 1.5e3);
+        let n = 200_000;
+        let lamination: f64 = (0..n)
+            .map(|i| {
+                let x = d * ((i as f64 + 0.5) / n as f64 - 0.5);
+                sigma * (x * rate).powi(2)
+            })
+            .sum::<f64>()
+            / n as f64;
+        let rod: f64 = (0..n)
+            .map(|i| {
+                let rho = d * (i as f64 + 0.5) / n as f64;
+                sigma * (0.5 * rho * rate).powi(2) * 2.0 * rho / (d * d)
+            })
+            .sum::<f64>()
+            * (d / n as f64);
+        for (geometry, power) in [
+            (EddyGeometry::Lamination, lamination),
+            (EddyGeometry::Rod, rod),
+        ] {
+            let l = Losses::new(sigma, d, geometry, 0.0).unwrap();
+            assert!(
+                (l.field(rate) * rate / power - 1.0).abs() < 1e-8,
+                "{geometry:?}"
+            );
+            assert!((l.power(0.0, rate).eddy / power - 1.0).abs() < 1e-8);
+        }
+    }
+}
