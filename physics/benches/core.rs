@@ -7,6 +7,16 @@
 //! its cost per sample over the Langevin curve's.
 //!
 //! Run: `cargo bench -p ja-physics --bench core`. Prints numbers; asserts nothing.
+//!
+//! For instruction counts, `CORE_ONCE=CURVE,OPERATOR,TOL` (e.g.
+//! `Ising,inverse,1e-10`; CURVE as printed, OPERATOR `forward`, `inverse` or
+//! `floor-forward` / `floor-inverse` (the path, then its floor once), TOL
+//! `1e-8` or `1e-10`) runs that path once (20 000 samples) and prints nothing;
+//! `CORE_ONCE=none` only builds the input and exits:
+//!   cargo bench -p ja-physics --bench core --no-run, then
+//!   CORE_ONCE=Ising,forward,1e-8 valgrind --tool=callgrind target/release/deps/core-<hash>
+//! per sample: (count - count of `none`) / 20 000; one F per sample is the
+//! count of `floor-forward` less that of `forward`, over 20 000.
 
 use ja_physics::{
     Anisotropy, Curve, Direction, Forward, Inverse, Model, DEFAULT_FIELD_LIMIT, DEFAULT_TOLERANCE,
@@ -74,7 +84,81 @@ const ANISOTROPIC: [(&str, Anisotropy); 3] = [
     ),
 ];
 
+/// The curves the bench runs, by the names it prints.
+fn curves() -> Vec<(String, Curve)> {
+    let mut curves = vec![
+        ("Ising".to_string(), Curve::Ising),
+        ("Langevin".to_string(), Curve::Langevin),
+    ];
+    for (name, an) in ANISOTROPIC {
+        let curve = an.curve(PAPER.ms, PAPER.a).expect("valid anisotropy");
+        curves.push((name.to_string(), curve));
+    }
+    curves
+}
+
+/// One path of the bench, once, for callgrind (`CORE_ONCE`).
+fn once(which: &str) -> Result<(), String> {
+    if which == "none" {
+        // The inputs alone, which every path builds first.
+        black_box(triangle(3e5));
+        return Ok(());
+    }
+    let parts: Vec<&str> = which.split(',').collect();
+    let [name, operator, tol] = parts[..] else {
+        return Err(format!(
+            "CORE_ONCE={which}: expected CURVE,OPERATOR,TOL or none"
+        ));
+    };
+    let tol: f64 = tol
+        .parse()
+        .map_err(|_| format!("CORE_ONCE: tolerance {tol:?} is not a number"))?;
+    let (_, curve) = curves()
+        .into_iter()
+        .find(|(n, _)| n == name)
+        .ok_or_else(|| format!("CORE_ONCE: unknown curve {name:?}"))?;
+    let model = Model::new(PAPER, curve).expect("paper parameters are valid");
+    let mut sum = 0.0;
+    match operator {
+        "forward" | "floor-forward" => {
+            let mut f = Forward::new(model, tol);
+            for h in triangle(3e5) {
+                let m = f.step(black_box(h)).unwrap_or(f64::NAN);
+                if operator == "floor-forward" {
+                    sum += model
+                        .susceptibility(black_box(h), black_box(m), f.direction())
+                        .value;
+                }
+                sum += m;
+            }
+        }
+        "inverse" | "floor-inverse" => {
+            let mut i = Inverse::new(model, tol, DEFAULT_FIELD_LIMIT).expect("valid limit");
+            for u in triangle(6e5) {
+                let v = i.step(black_box(u)).unwrap_or(f64::NAN);
+                if operator == "floor-inverse" {
+                    sum += 1.0
+                        / model
+                            .susceptibility(black_box(v), black_box(u), Direction::Up)
+                            .value;
+                }
+                sum += v;
+            }
+        }
+        other => return Err(format!("CORE_ONCE: unknown operator {other:?}")),
+    }
+    black_box(sum);
+    Ok(())
+}
+
 fn main() {
+    if let Ok(which) = std::env::var("CORE_ONCE") {
+        if let Err(e) = once(&which) {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+        return;
+    }
     let runs = 15;
     println!(
         "samples per run: {} ({} periods of 1 Hz at 1 kHz); best of {runs}",
@@ -85,14 +169,7 @@ fn main() {
         "{:<10} {:<8} {:>8} {:>12} {:>12} {:>8}",
         "curve", "operator", "tol", "ns/sample", "floor ns", "ratio"
     );
-    let mut curves = vec![
-        ("Ising".to_string(), Curve::Ising),
-        ("Langevin".to_string(), Curve::Langevin),
-    ];
-    for (name, an) in ANISOTROPIC {
-        let curve = an.curve(PAPER.ms, PAPER.a).expect("valid anisotropy");
-        curves.push((name.to_string(), curve));
-    }
+    let curves = curves();
     // (curve, operator, tol) -> ns per sample, for the ratio to Langevin.
     let mut costs: Vec<(String, &str, f64, f64)> = Vec::new();
     for (name, curve) in &curves {
