@@ -367,7 +367,7 @@ fn fitted_materials_agree_with_the_uncondensed_model() {
 /// The tolerance holds inside steps as well as at their ends, on the soft
 /// ferrite fits too (a and k of tens of A/m, where an interpolant controlled
 /// only at the step ends was 1.9e-7 to 3.0e-7 Ms off): within 1e-7 Ms at the
-/// default tolerance (measured: 7.1e-9 to 1.5e-8).
+/// default tolerance (the measured errors: docs/performance.md).
 #[test]
 fn fitted_materials_within_1e7_ms_at_the_default_tolerance() {
     assert_fitted_materials_within(DEFAULT_TOLERANCE, 1e-7);

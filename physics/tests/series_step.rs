@@ -254,8 +254,8 @@ fn at_a_loose_tolerance_the_exponential_scheme_steps() {
 /// past the switch (alphat = alpha/(1 - c) large and negative), closer than
 /// a loose tolerance: the series' errors are kept within a tenth of that
 /// distance, so that a looser tolerance does not cost more work than a
-/// tighter one (before: 2.6x the evaluations of the tolerance 100x
-/// tighter, Ising; 1.9x, Langevin).
+/// tighter one (without that bound: 2.6x the evaluations of the tolerance
+/// 100x tighter, Ising; 1.9x, Langevin).
 #[test]
 fn a_pole_near_the_switch_does_not_make_loose_tolerances_costly() {
     let tips: Vec<f64> = [
