@@ -9,17 +9,69 @@ use std::ffi::CStr;
 use std::os::raw::{c_char, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// A function of an ABI that acts on an instance: its name, its row of the
-/// ABI's call table, and the ABI's status codes.
+/// A set of the core's states: where a row of an ABI's call table allows its
+/// functions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct States(u16);
+
+impl States {
+    pub const NONE: States = States(0);
+
+    /// The set of `state` alone.
+    pub const fn of(state: State) -> States {
+        States(1 << state as u16)
+    }
+
+    /// This set and `other` together.
+    pub const fn or(self, other: States) -> States {
+        States(self.0 | other.0)
+    }
+
+    pub const fn contains(self, state: State) -> bool {
+        self.0 & States::of(state).0 != 0
+    }
+}
+
+/// A function of an ABI in its call table: its name and its row, the
+/// functions allowed in the same states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Entry<Row> {
+    pub name: &'static str,
+    pub row: Row,
+}
+
+impl<Row> Entry<Row> {
+    pub const fn new(name: &'static str, row: Row) -> Entry<Row> {
+        Entry { name, row }
+    }
+}
+
+/// A function of an ABI that acts on an instance, and the ABI's call table in
+/// the one shape both ABIs fill (`crate::fmi2::calls`, `crate::fmi3::calls`):
+/// each function's [`Entry`], the [`States`] each row allows, and each state's
+/// name in the ABI's standard. [`run`] checks every call against it with
+/// [`allowed`].
 pub trait Call: Copy {
+    /// The rows of the ABI's table.
+    type Row: Copy;
     type Status: Copy;
     /// The status of a call that failed.
     const ERROR: Self::Status;
-    fn name(self) -> &'static str;
-    fn allowed(self, state: State) -> bool;
+    fn entry(self) -> Entry<Self::Row>;
+    /// The states in which the functions of `row` may be called.
+    fn allowed_states(row: Self::Row) -> States;
     /// The state's name in this ABI's standard, for messages.
     fn state_name(state: State) -> &'static str;
     fn status(status: Status) -> Self::Status;
+
+    fn name(self) -> &'static str {
+        self.entry().name
+    }
+}
+
+/// Whether `call` is legal in `state`.
+pub fn allowed<C: Call>(call: C, state: State) -> bool {
+    C::allowed_states(call.entry().row).contains(state)
 }
 
 /// The text of a panic payload.
@@ -52,7 +104,7 @@ pub unsafe fn run<C: Call>(
         let inst = unsafe { &mut *(c as *mut Instance) };
         inst.function = call.name();
         inst.log.call(call.name());
-        if !call.allowed(inst.state) {
+        if !allowed(call, inst.state) {
             let msg = format!("illegal call in state {}", C::state_name(inst.state));
             inst.fail(&msg);
             return C::ERROR;

@@ -1,11 +1,15 @@
 //! FMI 2.0's co-simulation call table (standard, section 4.2.4): which
-//! function may be called in which state. The states are the core's
-//! ([`State`]); there is no stepCanceled or stepInProgress, since fmi2DoStep
-//! always completes before it returns (canRunAsynchronuously = false).
+//! function may be called in which state, in the shape of [`guard::Call`]
+//! (each function's row, the states each row allows, the states' names). The
+//! states are the core's ([`State`]); there is no stepCanceled or
+//! stepInProgress, since fmi2DoStep always completes before it returns
+//! (canRunAsynchronuously = false).
 
 use super::types::*;
 use crate::fmu::{State, Status};
-use crate::guard;
+use crate::guard::{self, Entry, States};
+
+pub use crate::guard::allowed;
 
 /// The functions that act on an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -80,58 +84,60 @@ impl Call {
     ];
 }
 
-const INS: u16 = State::Instantiated.bit();
-const INI: u16 = State::InitializationMode.bit();
-const SC: u16 = State::StepMode.bit();
-const SF: u16 = State::StepFailed.bit();
-const TRM: u16 = State::Terminated.bit();
-const ERR: u16 = State::Error.bit();
-const FAT: u16 = State::Fatal.bit();
+/// A row of the table: functions allowed in the same states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Row {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    Get,
+    Set,
+    FmuState,
+    Derivatives,
+    InputDerivatives,
+    OutputDerivatives,
+    DoStep,
+    CancelStep,
+    Status,
+}
+
+const INS: States = States::of(State::Instantiated);
+const INI: States = States::of(State::InitializationMode);
+const SC: States = States::of(State::StepMode);
+const SF: States = States::of(State::StepFailed);
+const TRM: States = States::of(State::Terminated);
+const ERR: States = States::of(State::Error);
+const FAT: States = States::of(State::Fatal);
 
 /// Everything but `fatal`.
-const RECOVERABLE: u16 = INS | INI | SC | SF | TRM | ERR;
+const RECOVERABLE: States = INS.or(INI).or(SC).or(SF).or(TRM).or(ERR);
 /// Where variable values can be read (in stepFailed and error for diagnosis
 /// only, as the standard says).
-const READABLE: u16 = INI | SC | SF | TRM | ERR;
+const READABLE: States = INI.or(SC).or(SF).or(TRM).or(ERR);
 
 /// The table. `fmi2FreeInstance` is also allowed in `fatal`: the memory is ours
 /// and a host must be able to release it.
-const fn allowed_states(call: Call) -> u16 {
-    match call {
-        Call::SetDebugLogging => RECOVERABLE,
-        Call::FreeInstance => RECOVERABLE | FAT,
-        Call::SetupExperiment => INS,
-        Call::EnterInitializationMode => INS,
-        Call::ExitInitializationMode => INI,
-        Call::Terminate => SC | SF,
-        Call::Reset => RECOVERABLE,
-        Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
+const fn allowed_states(row: Row) -> States {
+    match row {
+        Row::SetDebugLogging | Row::Reset | Row::FmuState => RECOVERABLE,
+        Row::FreeInstance => RECOVERABLE.or(FAT),
+        Row::SetupExperiment | Row::EnterInitializationMode => INS,
+        Row::ExitInitializationMode => INI,
+        Row::Terminate => SC.or(SF),
+        Row::Get | Row::Derivatives => READABLE,
         // Which variables may be set in which of these states is decided per
         // value by their causality and variability (crate::fmu::lifecycle).
-        Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => INS | INI | SC,
-        Call::GetFMUstate
-        | Call::SetFMUstate
-        | Call::FreeFMUstate
-        | Call::SerializedFMUstateSize
-        | Call::SerializeFMUstate
-        | Call::DeSerializeFMUstate => RECOVERABLE,
-        Call::GetDirectionalDerivative => READABLE,
-        Call::SetRealInputDerivatives => INS | INI | SC,
-        Call::GetRealOutputDerivatives => SC | SF | TRM | ERR,
-        Call::DoStep => SC,
+        Row::Set | Row::InputDerivatives => INS.or(INI).or(SC),
+        Row::OutputDerivatives => SC.or(SF).or(TRM).or(ERR),
+        Row::DoStep => SC,
         // Only in stepInProgress, which this FMU never enters.
-        Call::CancelStep => 0,
-        Call::GetStatus
-        | Call::GetRealStatus
-        | Call::GetIntegerStatus
-        | Call::GetBooleanStatus
-        | Call::GetStringStatus => SC | SF | TRM,
+        Row::CancelStep => States::NONE,
+        Row::Status => SC.or(SF).or(TRM),
     }
-}
-
-/// Whether `call` is legal in `state`.
-pub fn allowed(call: Call, state: State) -> bool {
-    allowed_states(call) & state.bit() != 0
 }
 
 /// The state's name in FMI 2.0.
@@ -148,47 +154,55 @@ pub fn state_name(state: State) -> &'static str {
 }
 
 impl guard::Call for Call {
+    type Row = Row;
     type Status = fmi2Status;
     const ERROR: fmi2Status = fmi2Error;
 
-    fn name(self) -> &'static str {
-        match self {
-            Call::SetDebugLogging => "fmi2SetDebugLogging",
-            Call::FreeInstance => "fmi2FreeInstance",
-            Call::SetupExperiment => "fmi2SetupExperiment",
-            Call::EnterInitializationMode => "fmi2EnterInitializationMode",
-            Call::ExitInitializationMode => "fmi2ExitInitializationMode",
-            Call::Terminate => "fmi2Terminate",
-            Call::Reset => "fmi2Reset",
-            Call::GetReal => "fmi2GetReal",
-            Call::GetInteger => "fmi2GetInteger",
-            Call::GetBoolean => "fmi2GetBoolean",
-            Call::GetString => "fmi2GetString",
-            Call::SetReal => "fmi2SetReal",
-            Call::SetInteger => "fmi2SetInteger",
-            Call::SetBoolean => "fmi2SetBoolean",
-            Call::SetString => "fmi2SetString",
-            Call::GetFMUstate => "fmi2GetFMUstate",
-            Call::SetFMUstate => "fmi2SetFMUstate",
-            Call::FreeFMUstate => "fmi2FreeFMUstate",
-            Call::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
-            Call::SerializeFMUstate => "fmi2SerializeFMUstate",
-            Call::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
-            Call::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            Call::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            Call::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            Call::DoStep => "fmi2DoStep",
-            Call::CancelStep => "fmi2CancelStep",
-            Call::GetStatus => "fmi2GetStatus",
-            Call::GetRealStatus => "fmi2GetRealStatus",
-            Call::GetIntegerStatus => "fmi2GetIntegerStatus",
-            Call::GetBooleanStatus => "fmi2GetBooleanStatus",
-            Call::GetStringStatus => "fmi2GetStringStatus",
-        }
+    fn entry(self) -> Entry<Row> {
+        let (name, row) = match self {
+            Call::SetDebugLogging => ("fmi2SetDebugLogging", Row::SetDebugLogging),
+            Call::FreeInstance => ("fmi2FreeInstance", Row::FreeInstance),
+            Call::SetupExperiment => ("fmi2SetupExperiment", Row::SetupExperiment),
+            Call::EnterInitializationMode => {
+                ("fmi2EnterInitializationMode", Row::EnterInitializationMode)
+            }
+            Call::ExitInitializationMode => {
+                ("fmi2ExitInitializationMode", Row::ExitInitializationMode)
+            }
+            Call::Terminate => ("fmi2Terminate", Row::Terminate),
+            Call::Reset => ("fmi2Reset", Row::Reset),
+            Call::GetReal => ("fmi2GetReal", Row::Get),
+            Call::GetInteger => ("fmi2GetInteger", Row::Get),
+            Call::GetBoolean => ("fmi2GetBoolean", Row::Get),
+            Call::GetString => ("fmi2GetString", Row::Get),
+            Call::SetReal => ("fmi2SetReal", Row::Set),
+            Call::SetInteger => ("fmi2SetInteger", Row::Set),
+            Call::SetBoolean => ("fmi2SetBoolean", Row::Set),
+            Call::SetString => ("fmi2SetString", Row::Set),
+            Call::GetFMUstate => ("fmi2GetFMUstate", Row::FmuState),
+            Call::SetFMUstate => ("fmi2SetFMUstate", Row::FmuState),
+            Call::FreeFMUstate => ("fmi2FreeFMUstate", Row::FmuState),
+            Call::SerializedFMUstateSize => ("fmi2SerializedFMUstateSize", Row::FmuState),
+            Call::SerializeFMUstate => ("fmi2SerializeFMUstate", Row::FmuState),
+            Call::DeSerializeFMUstate => ("fmi2DeSerializeFMUstate", Row::FmuState),
+            Call::GetDirectionalDerivative => ("fmi2GetDirectionalDerivative", Row::Derivatives),
+            Call::SetRealInputDerivatives => ("fmi2SetRealInputDerivatives", Row::InputDerivatives),
+            Call::GetRealOutputDerivatives => {
+                ("fmi2GetRealOutputDerivatives", Row::OutputDerivatives)
+            }
+            Call::DoStep => ("fmi2DoStep", Row::DoStep),
+            Call::CancelStep => ("fmi2CancelStep", Row::CancelStep),
+            Call::GetStatus => ("fmi2GetStatus", Row::Status),
+            Call::GetRealStatus => ("fmi2GetRealStatus", Row::Status),
+            Call::GetIntegerStatus => ("fmi2GetIntegerStatus", Row::Status),
+            Call::GetBooleanStatus => ("fmi2GetBooleanStatus", Row::Status),
+            Call::GetStringStatus => ("fmi2GetStringStatus", Row::Status),
+        };
+        Entry::new(name, row)
     }
 
-    fn allowed(self, state: State) -> bool {
-        allowed(self, state)
+    fn allowed_states(row: Row) -> States {
+        allowed_states(row)
     }
 
     fn state_name(state: State) -> &'static str {

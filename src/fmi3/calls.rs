@@ -1,10 +1,12 @@
 //! FMI 3.0's call table for co-simulation without Event Mode (hasEventMode =
 //! false), as the standard's state machine (sections 2.3 and 4.2) allows: which
-//! function may be called in which state. The states are the core's
-//! ([`State`]); FMI 3.0 names them differently, has no stepFailed (a
-//! discarded step leaves the instance in Step Mode, so the core's step failed
-//! counts as Step Mode here), and has no error state (after an error the
-//! instance is Terminated, so the core's error counts as Terminated).
+//! function may be called in which state, in the shape of [`guard::Call`]
+//! (each function's row, the states each row allows, the states' names). The
+//! states are the core's ([`State`]); FMI 3.0 names them differently, has no
+//! stepFailed (a discarded step leaves the instance in Step Mode, so the
+//! core's step failed counts as Step Mode here), and has no error state (after
+//! an error the instance is Terminated, so the core's error counts as
+//! Terminated).
 //!
 //! Every function of fmi3Functions.h is exported, as the standard requires;
 //! those of the interface types and capabilities this FMU has not (Model
@@ -13,7 +15,9 @@
 
 use super::types::*;
 use crate::fmu::{State, Status};
-use crate::guard;
+use crate::guard::{self, Entry, States};
+
+pub use crate::guard::allowed;
 
 /// A row of the table: functions allowed in the same states.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,18 +39,8 @@ pub enum Row {
     Unsupported,
 }
 
-/// A function that acts on an instance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Call {
-    pub name: &'static str,
-    pub row: Row,
-}
-
-impl Call {
-    const fn new(name: &'static str, row: Row) -> Call {
-        Call { name, row }
-    }
-}
+/// A function that acts on an instance: its entry in the table.
+pub type Call = Entry<Row>;
 
 pub const SET_DEBUG_LOGGING: Call = Call::new("fmi3SetDebugLogging", Row::SetDebugLogging);
 pub const FREE_INSTANCE: Call = Call::new("fmi3FreeInstance", Row::FreeInstance);
@@ -210,23 +204,24 @@ pub const ALL: [Call; 71] = [
     DO_STEP,
 ];
 
-const INS: u16 = State::Instantiated.bit();
-const INI: u16 = State::InitializationMode.bit();
+const INS: States = States::of(State::Instantiated);
+const INI: States = States::of(State::InitializationMode);
 /// Step Mode, also after a discarded step.
-const STEP: u16 = State::StepMode.bit() | State::StepFailed.bit();
+const STEP: States = States::of(State::StepMode).or(States::of(State::StepFailed));
 /// Terminated, also after an error.
-const TRM: u16 = State::Terminated.bit() | State::Error.bit();
-const FAT: u16 = State::Fatal.bit();
+const TRM: States = States::of(State::Terminated).or(States::of(State::Error));
+const FAT: States = States::of(State::Fatal);
 /// The super state FMU State Settable: everything but fatal.
-const SETTABLE: u16 = INS | INI | STEP | TRM;
+const SETTABLE: States = INS.or(INI).or(STEP).or(TRM);
 
-const fn allowed_states(row: Row) -> u16 {
+/// The table.
+const fn allowed_states(row: Row) -> States {
     match row {
         Row::SetDebugLogging | Row::Reset | Row::FmuState => SETTABLE,
         // Listed in Instantiated, Initialization Mode, Event Mode and
         // Terminated, not in Step Mode (sections 2.3 and 4.2.1).
-        Row::Dependencies => INS | INI | TRM,
-        Row::FreeInstance => SETTABLE | FAT,
+        Row::Dependencies => INS.or(INI).or(TRM),
+        Row::FreeInstance => SETTABLE.or(FAT),
         Row::EnterInitializationMode => INS,
         Row::ExitInitializationMode => INI,
         Row::Terminate => STEP,
@@ -234,17 +229,12 @@ const fn allowed_states(row: Row) -> u16 {
         Row::Get => SETTABLE,
         // Which variables may be set in which of these states is decided per
         // value by their causality and variability (crate::fmu::lifecycle).
-        Row::Set => INS | INI | STEP,
-        Row::Derivatives => INI | STEP | TRM,
-        Row::OutputDerivatives => STEP | TRM,
+        Row::Set => INS.or(INI).or(STEP),
+        Row::Derivatives => INI.or(STEP).or(TRM),
+        Row::OutputDerivatives => STEP.or(TRM),
         Row::DoStep => STEP,
         Row::Unsupported => SETTABLE,
     }
-}
-
-/// Whether `call` is legal in `state`.
-pub fn allowed(call: Call, state: State) -> bool {
-    allowed_states(call.row) & state.bit() != 0
 }
 
 /// The state's name in FMI 3.0.
@@ -260,15 +250,16 @@ pub fn state_name(state: State) -> &'static str {
 }
 
 impl guard::Call for Call {
+    type Row = Row;
     type Status = fmi3Status;
     const ERROR: fmi3Status = fmi3Error;
 
-    fn name(self) -> &'static str {
-        self.name
+    fn entry(self) -> Entry<Row> {
+        self
     }
 
-    fn allowed(self, state: State) -> bool {
-        allowed(self, state)
+    fn allowed_states(row: Row) -> States {
+        allowed_states(row)
     }
 
     fn state_name(state: State) -> &'static str {

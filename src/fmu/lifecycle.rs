@@ -2,7 +2,8 @@
 //! set in which of them.
 //!
 //! Which *function* may be called in which state is each ABI's table
-//! (`fmi2::calls`, `fmi3::calls`); the transitions are made by the core's
+//! (`fmi2::calls`, `fmi3::calls`, both in the shape of `crate::guard::Call`);
+//! the transitions are made by the core's
 //! methods ([`super::Instance`]). Which *variable* may be set in a state is the
 //! same for both standards and decided here only.
 
@@ -34,11 +35,6 @@ impl State {
         State::Error,
         State::Fatal,
     ];
-
-    /// A set of states as bits, for the ABIs' call tables.
-    pub const fn bit(self) -> u16 {
-        1 << self as u16
-    }
 }
 
 /// Why a variable cannot be set now.
