@@ -6,7 +6,9 @@
 //! else those of the last step), or of the last committed move when they do
 //! not move.
 
+use super::inputs::RealInputs;
 use super::interface::{capabilities, Real, RealInput, RealOutput};
+use super::operators::Operators;
 use super::simulation::Simulation;
 use super::variables::not_of_type;
 
@@ -26,12 +28,8 @@ impl Simulation {
                 capabilities::MAX_OUTPUT_DERIVATIVE_ORDER
             ));
         }
-        let d = if self.derivatives_pending {
-            self.derivatives
-        } else {
-            self.last_derivatives
-        };
-        let series = self.series;
+        let d = self.inputs.current_derivatives();
+        let series = self.parameters.series();
         let (dv_du, dm_dh) = self.slopes(d)?;
         let dv = dv_du * d.u_d;
         Ok(match output {
@@ -52,8 +50,8 @@ impl Simulation {
         let Real::Input(known) = k else {
             return Err(format!("known {} is not an input", k.name()));
         };
-        let series = self.series;
-        let (dv_du, dm_dh) = self.slopes(self.derivatives)?;
+        let series = self.parameters.series();
+        let (dv_du, dm_dh) = self.slopes(self.inputs.derivatives())?;
         Ok(match (unknown, known) {
             (RealOutput::V, RealInput::UD) => dv_du,
             (RealOutput::V, RealInput::H) => 0.0,
@@ -62,5 +60,25 @@ impl Simulation {
             (RealOutput::M, RealInput::H) if series => 0.0,
             (RealOutput::M, RealInput::H) => dm_dh,
         })
+    }
+
+    /// `(dv/du_d, dM/dH)` at the end of the current evaluation, in the
+    /// direction of the inputs' slopes `d` (of the last move where a slope
+    /// is 0).
+    fn slopes(&mut self, d: RealInputs) -> Result<(f64, f64), String> {
+        let series = self.parameters.series();
+        if let Some(ops) = self.settled_operators() {
+            return Ok(ops.slopes(series, d));
+        }
+        let e = self.evaluation()?.clone();
+        let fresh;
+        let ops = match self.memory.operators() {
+            Some(ops) => ops,
+            None => {
+                fresh = Operators::fresh(&self.parameters)?;
+                &fresh
+            }
+        };
+        Ok(ops.slopes_at(&e, series, d))
     }
 }

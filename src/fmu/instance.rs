@@ -7,9 +7,11 @@
 use super::interface::{name_of, DependencyKind, GUID, INITIAL_DEPENDENCIES, OUTPUT_DEPENDENCIES};
 use super::lifecycle::State;
 use super::log::Log;
+use super::notices::Notices;
+use super::parameters::ToleranceNote;
 use super::simulation::Simulation;
 use super::state_format::Snapshot;
-use super::stepping::{Notices, StepFailure, ToleranceNote};
+use super::stepping::StepFailure;
 use super::variables::none_of_type;
 use std::os::raw::c_void;
 

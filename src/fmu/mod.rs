@@ -8,15 +8,28 @@
 //! * [`lifecycle`]: the states, and which variables may be set in which.
 //! * [`log`]: log categories and the sink each ABI provides.
 //! * [`instance`]: one method per operation of the standards.
-//! * [`simulation`]: parameters, inputs, operators and their evaluation;
-//!   [`variables`], [`stepping`], [`derivatives`]: the jobs on it.
-//! * [`state_format`]: FMU states and their serialized format.
+//! * [`simulation`]: what an instance simulates, in parts with one job each:
+//!   [`parameters`], [`experiment`], [`inputs`], [`memory`] (the committed
+//!   hysteresis memory) and [`scratch`] (what is kept only to save work);
+//!   [`operators`], the compensator and the actuator as a pair; [`notices`],
+//!   what a commit reports.
+//! * [`variables`], [`stepping`], [`derivatives`]: the jobs on the simulation
+//!   that need several of its parts.
+//! * [`state_format`]: FMU states and their serialized format, composed of
+//!   the parts' sections.
 
 pub mod derivatives;
+pub mod experiment;
+pub mod inputs;
 pub mod instance;
 pub mod interface;
 pub mod lifecycle;
 pub mod log;
+pub mod memory;
+pub mod notices;
+pub mod operators;
+pub mod parameters;
+pub mod scratch;
 pub mod simulation;
 pub mod state_format;
 pub mod stepping;

@@ -1,7 +1,8 @@
 //! FMU states and their serialized format, the same for both ABIs and every
 //! platform: an explicit layout of little-endian, fixed-width fields, written
-//! and read field by field here, so that no change of an internal type can
-//! change what a serialized state means without changing this file (and its
+//! and read field by field (the header here, each part of the simulation in
+//! its own module), so that no change of an internal type can change what a
+//! serialized state means without changing an encoder (and the format's
 //! version, and the checked-in state of `tests/state_format.rs`).
 //!
 //! | bytes | content |
@@ -13,57 +14,46 @@
 //! | 4 | CRC-32 of the payload (u32) |
 //! | n | payload |
 //!
-//! The payload, version 5, in order (`f64` IEEE 754 binary64, `u8` codes;
-//! booleans are 0 or 1, anything else is refused):
+//! The payload, version 5: the call state, then each part of the simulation
+//! in a section of its own, which the part writes, reads and checks itself
+//! ([`Section`]; each part's module documents its fields):
 //!
-//! | field | encoding |
+//! | section | content |
 //! |---|---|
 //! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error |
-//! | parameters | model (below) |
-//! | anhysteretic, K_an, psi, t | u8 (1, 2, 3), f64, f64, f64 |
-//! | v_max, series, the parameter tolerance | f64, bool, f64 |
-//! | the importer's tolerance | bool present; if 1: f64 |
-//! | u_d, H | f64, f64 |
-//! | du_d/dt, dH/dt for the next step, and whether they were set | f64, f64, bool |
-//! | du_d/dt, dH/dt of the last step | f64, f64 |
-//! | start time | f64 |
-//! | stop time | bool present; if 1: f64 |
-//! | time | f64 |
-//! | saturated, pole rule in use | bool, bool |
-//! | initialized | bool; if 1: compensator, then actuator (below) |
+//! | [`Parameters`] | the model's parameters and curve, v_max, series, the tolerances |
+//! | [`Inputs`] | the inputs and their derivatives |
+//! | [`Experiment`] | start, stop and current time |
+//! | [`Memory`] | the committed hysteresis memory: the operators' state |
 //!
-//! model: Ms, a, alpha, k, c (f64 each), the curve (u8: 1 Ising, 2 Langevin,
-//! 3 anisotropic; for 3 then beta and t, f64).
-//! compensator: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
-//! 1 down), saturated (bool), path. actuator: model, tolerance, H, M (f64),
-//! direction, path. path: present (bool); if 1: x0, x1, the 5 dense-output
-//! coefficients (f64 each), the last coefficient (bool present; if 1: f64),
-//! f(x1), next step (f64 each), direction, above the switch (bool), the
-//! Taylor series of a series step (bool present; if 1: its 13 coefficients,
-//! f64 each).
+//! What an instance keeps only to save work ([`super::scratch`]) is not
+//! serialized. The encodings the sections share: `f64` IEEE 754 binary64,
+//! `u8` codes; booleans are 0 or 1, anything else is refused; an optional f64
+//! is a bool (present) followed, if 1, by the f64; a model is Ms, a, alpha,
+//! k, c (f64 each) and the curve (u8: 1 Ising, 2 Langevin, 3 anisotropic; for
+//! 3 then beta and t, f64).
 //!
-//! The compensator's path, like the actuator's, is a step of the field path:
-//! x is the field, y the magnetization. Version 5 added the series step (the
-//! Ising curve's steps are its Taylor series, whose polynomial is the dense
-//! output). Version 4 made the compensator's path a step of the field path (the
-//! compensator integrated in the magnetization before, with x and y the other
-//! way round); version 3 added the dense output's last coefficient (the
-//! exponential step's Hermite interpolant cannot be recomputed from its ends
-//! where a step ends at the switch). States of earlier versions are refused.
+//! Version 5 added the series step (the Ising curve's steps are its Taylor
+//! series, whose polynomial is the dense output). Version 4 made the
+//! compensator's path a step of the field path (the compensator integrated in
+//! the magnetization before, with x and y the other way round); version 3
+//! added the dense output's last coefficient (the exponential step's Hermite
+//! interpolant cannot be recomputed from its ends where a step ends at the
+//! switch). States of earlier versions are refused.
 //!
 //! A buffer that is truncated, corrupt, of another format version or of
 //! another model interface is refused with a message; every value is checked
 //! as the constructors would, and the f64 are their 8 bytes, so a restored
 //! state continues bit-identically.
 
+use super::experiment::Experiment;
+use super::inputs::Inputs;
 use super::interface::GUID;
 use super::lifecycle::State;
-use super::simulation::{CurveChoice, Inputs, Operators, Simulation};
-use ja_physics::series::SERIES_TERMS;
-use ja_physics::{
-    Anisotropy, Curve, Direction, Forward, ForwardMemory, Inverse, InverseMemory, Model,
-    PathMemory, RawParams,
-};
+use super::memory::Memory;
+use super::parameters::Parameters;
+use super::simulation::Simulation;
+use ja_physics::{Curve, Model, RawParams};
 
 /// Everything an instance needs to continue from a point.
 #[derive(Debug, Clone)]
@@ -95,26 +85,43 @@ fn guid_bytes() -> [u8; GUID_LEN] {
     b
 }
 
+/// A part of the simulation that is a section of the payload of its own: it
+/// writes, reads and checks its fields itself. A change of what a section
+/// writes is a new format version (and a new checked-in state for
+/// `tests/state_format.rs`).
+pub(super) trait Section: Sized {
+    fn write(&self, w: &mut Writer);
+    /// Refuses what is not a value of the encoding (a truncated section, a
+    /// boolean that is not 0 or 1, a model its constructor refuses).
+    fn read(r: &mut Reader) -> Result<Self, String>;
+    /// Everything the part's constructors and setters would have guaranteed,
+    /// since reading bypasses them; after the whole payload is read.
+    fn validate(&self) -> Result<(), String>;
+}
+
+/// The refusal of a non-finite input, input derivative or time.
+pub(super) const NOT_FINITE: &str = "a time, input or tolerance is not finite";
+
 /// Appends fields in the payload's encoding.
-struct Writer(Vec<u8>);
+pub(super) struct Writer(Vec<u8>);
 
 impl Writer {
-    fn f64(&mut self, x: f64) {
+    pub(super) fn f64(&mut self, x: f64) {
         self.0.extend_from_slice(&x.to_le_bytes());
     }
-    fn u8(&mut self, x: u8) {
+    pub(super) fn u8(&mut self, x: u8) {
         self.0.push(x);
     }
-    fn bool(&mut self, b: bool) {
+    pub(super) fn bool(&mut self, b: bool) {
         self.u8(u8::from(b));
     }
-    fn direction(&mut self, d: Direction) {
-        self.u8(match d {
-            Direction::Up => 0,
-            Direction::Down => 1,
-        });
+    pub(super) fn optional_f64(&mut self, x: Option<f64>) {
+        self.bool(x.is_some());
+        if let Some(x) = x {
+            self.f64(x);
+        }
     }
-    fn model(&mut self, m: &Model) {
+    pub(super) fn model(&mut self, m: &Model) {
         let p = m.params;
         for x in [p.ms(), p.a(), p.alpha(), p.k(), p.c()] {
             self.f64(x);
@@ -129,36 +136,10 @@ impl Writer {
             }
         }
     }
-    fn optional_f64(&mut self, x: Option<f64>) {
-        self.bool(x.is_some());
-        if let Some(x) = x {
-            self.f64(x);
-        }
-    }
-    fn path(&mut self, p: &Option<PathMemory>) {
-        self.bool(p.is_some());
-        if let Some(p) = p {
-            for x in [p.x0, p.x1] {
-                self.f64(x);
-            }
-            for x in p.dense {
-                self.f64(x);
-            }
-            self.optional_f64(p.interpolant);
-            self.f64(p.f1);
-            self.f64(p.step);
-            self.direction(p.dir);
-            self.bool(p.above);
-            self.bool(p.series.is_some());
-            for x in p.series.iter().flatten() {
-                self.f64(*x);
-            }
-        }
-    }
 }
 
 /// Reads fields in the payload's encoding; every error names the field.
-struct Reader<'a> {
+pub(super) struct Reader<'a> {
     bytes: &'a [u8],
     at: usize,
 }
@@ -177,30 +158,30 @@ impl<'a> Reader<'a> {
         self.at = end;
         Ok(s)
     }
-    fn f64(&mut self, what: &str) -> Result<f64, String> {
+    pub(super) fn f64(&mut self, what: &str) -> Result<f64, String> {
         let b = self.take(8, what)?;
         let mut a = [0u8; 8];
         a.copy_from_slice(b);
         Ok(f64::from_le_bytes(a))
     }
-    fn u8(&mut self, what: &str) -> Result<u8, String> {
+    pub(super) fn u8(&mut self, what: &str) -> Result<u8, String> {
         Ok(self.take(1, what)?[0])
     }
-    fn bool(&mut self, what: &str) -> Result<bool, String> {
+    pub(super) fn bool(&mut self, what: &str) -> Result<bool, String> {
         match self.u8(what)? {
             0 => Ok(false),
             1 => Ok(true),
             x => Err(format!("{what}: {x} is not a boolean (0 or 1)")),
         }
     }
-    fn direction(&mut self, what: &str) -> Result<Direction, String> {
-        match self.u8(what)? {
-            0 => Ok(Direction::Up),
-            1 => Ok(Direction::Down),
-            x => Err(format!("{what}: {x} is not a direction (0 up, 1 down)")),
+    pub(super) fn optional_f64(&mut self, what: &str) -> Result<Option<f64>, String> {
+        if self.bool(what)? {
+            Ok(Some(self.f64(what)?))
+        } else {
+            Ok(None)
         }
     }
-    fn model(&mut self, what: &str) -> Result<Model, String> {
+    pub(super) fn model(&mut self, what: &str) -> Result<Model, String> {
         let raw = RawParams {
             ms: self.f64(what)?,
             a: self.f64(what)?,
@@ -219,51 +200,6 @@ impl<'a> Reader<'a> {
         };
         Model::new(raw, curve).map_err(|e| format!("{what}: {e}"))
     }
-    fn path(&mut self, what: &str) -> Result<Option<PathMemory>, String> {
-        if !self.bool(what)? {
-            return Ok(None);
-        }
-        let x0 = self.f64(what)?;
-        let x1 = self.f64(what)?;
-        let mut dense = [0.0; 5];
-        for d in &mut dense {
-            *d = self.f64(what)?;
-        }
-        Ok(Some(PathMemory {
-            x0,
-            x1,
-            dense,
-            interpolant: self.optional_f64(what)?,
-            f1: self.f64(what)?,
-            step: self.f64(what)?,
-            dir: self.direction(what)?,
-            above: self.bool(what)?,
-            series: self.series(what)?,
-        }))
-    }
-    fn series(&mut self, what: &str) -> Result<Option<[f64; SERIES_TERMS]>, String> {
-        if !self.bool(what)? {
-            return Ok(None);
-        }
-        let mut b = [0.0; SERIES_TERMS];
-        for x in &mut b {
-            *x = self.f64(what)?;
-        }
-        Ok(Some(b))
-    }
-    fn optional_f64(&mut self, what: &str) -> Result<Option<f64>, String> {
-        if self.bool(what)? {
-            Ok(Some(self.f64(what)?))
-        } else {
-            Ok(None)
-        }
-    }
-    fn inputs(&mut self, what: &str) -> Result<Inputs, String> {
-        Ok(Inputs {
-            u_d: self.f64(what)?,
-            h: self.f64(what)?,
-        })
-    }
 }
 
 fn encode(s: &Snapshot) -> Result<Vec<u8>, String> {
@@ -274,45 +210,10 @@ fn encode(s: &Snapshot) -> Result<Vec<u8>, String> {
         .ok_or("an instance in state fatal has no state to save")?;
     w.u8(code as u8);
     let sim = &s.simulation;
-    w.model(&sim.model);
-    w.u8(sim.choice.item() as u8);
-    for x in [sim.anisotropy.k_an, sim.anisotropy.psi, sim.anisotropy.t] {
-        w.f64(x);
-    }
-    w.f64(sim.v_max);
-    w.bool(sim.series);
-    w.f64(sim.tolerance);
-    w.optional_f64(sim.importer_tolerance);
-    for i in [sim.inputs, sim.derivatives] {
-        w.f64(i.u_d);
-        w.f64(i.h);
-    }
-    w.bool(sim.derivatives_pending);
-    w.f64(sim.last_derivatives.u_d);
-    w.f64(sim.last_derivatives.h);
-    w.f64(sim.start_time);
-    w.optional_f64(sim.stop_time);
-    w.f64(sim.time);
-    w.bool(sim.saturated);
-    w.bool(sim.pole);
-    w.bool(sim.committed.is_some());
-    if let Some(ops) = &sim.committed {
-        let inv = ops.inverse.memory();
-        w.model(&inv.model);
-        for x in [inv.tolerance, inv.v_max, inv.v, inv.m] {
-            w.f64(x);
-        }
-        w.direction(inv.dir);
-        w.bool(inv.saturated);
-        w.path(&inv.path);
-        let fwd = ops.forward.memory();
-        w.model(&fwd.model);
-        for x in [fwd.tolerance, fwd.h, fwd.m] {
-            w.f64(x);
-        }
-        w.direction(fwd.dir);
-        w.path(&fwd.path);
-    }
+    sim.parameters.write(&mut w);
+    sim.inputs.write(&mut w);
+    sim.experiment.write(&mut w);
+    sim.memory.write(&mut w);
     Ok(w.0)
 }
 
@@ -326,55 +227,10 @@ fn decode(payload: &[u8]) -> Result<Snapshot, String> {
         6 => "serialized state is in state fatal".to_string(),
         _ => format!("the call state {code} is not a state (0..=5)"),
     })?;
-    let mut sim = Simulation::new()?;
-    sim.model = r.model("the parameters")?;
-    let item = r.u8("anhysteretic")?;
-    sim.choice = CurveChoice::of_item(i32::from(item))
-        .ok_or_else(|| format!("anhysteretic {item} is no item (1, 2, 3)"))?;
-    sim.anisotropy = Anisotropy {
-        k_an: r.f64("K_an")?,
-        psi: r.f64("psi")?,
-        t: r.f64("t")?,
-    };
-    sim.v_max = r.f64("v_max")?;
-    sim.series = r.bool("series")?;
-    sim.tolerance = r.f64("the tolerance")?;
-    sim.importer_tolerance = r.optional_f64("the importer's tolerance")?;
-    sim.inputs = r.inputs("the inputs")?;
-    sim.derivatives = r.inputs("the input derivatives")?;
-    sim.derivatives_pending = r.bool("the input derivatives' flag")?;
-    sim.last_derivatives = r.inputs("the last input derivatives")?;
-    sim.start_time = r.f64("the start time")?;
-    sim.stop_time = r.optional_f64("the stop time")?;
-    sim.time = r.f64("the time")?;
-    sim.saturated = r.bool("saturated")?;
-    sim.pole = r.bool("the pole rule's flag")?;
-    if r.bool("initialized")? {
-        let what = "the compensator";
-        let inverse = InverseMemory {
-            model: r.model(what)?,
-            tolerance: r.f64(what)?,
-            v_max: r.f64(what)?,
-            v: r.f64(what)?,
-            m: r.f64(what)?,
-            dir: r.direction(what)?,
-            saturated: r.bool(what)?,
-            path: r.path(what)?,
-        };
-        let what = "the actuator";
-        let forward = ForwardMemory {
-            model: r.model(what)?,
-            tolerance: r.f64(what)?,
-            h: r.f64(what)?,
-            m: r.f64(what)?,
-            dir: r.direction(what)?,
-            path: r.path(what)?,
-        };
-        sim.committed = Some(Operators {
-            inverse: Inverse::from_memory(&inverse).map_err(|e| format!("the compensator: {e}"))?,
-            forward: Forward::from_memory(&forward).map_err(|e| format!("the actuator: {e}"))?,
-        });
-    }
+    let parameters = Parameters::read(&mut r)?;
+    let inputs = Inputs::read(&mut r)?;
+    let experiment = Experiment::read(&mut r)?;
+    let memory = Memory::read(&mut r)?;
     if r.at != payload.len() {
         return Err(format!(
             "serialized state has {} bytes after its payload",
@@ -383,8 +239,16 @@ fn decode(payload: &[u8]) -> Result<Snapshot, String> {
     }
     Ok(Snapshot {
         state,
-        simulation: sim,
+        simulation: Simulation::of_parts(parameters, inputs, experiment, memory),
     })
+}
+
+/// Checks each section of a decoded state, in the payload's order.
+fn validate(sim: &Simulation) -> Result<(), String> {
+    sim.parameters.validate()?;
+    sim.inputs.validate()?;
+    sim.experiment.validate()?;
+    sim.memory.validate()
 }
 
 impl Snapshot {
@@ -445,10 +309,7 @@ impl Snapshot {
                 format!("serialized state is invalid: {e}")
             }
         })?;
-        snapshot
-            .simulation
-            .validate()
-            .map_err(|e| format!("serialized state is invalid: {e}"))?;
+        validate(&snapshot.simulation).map_err(|e| format!("serialized state is invalid: {e}"))?;
         Ok(snapshot)
     }
 }

@@ -1,18 +1,18 @@
-//! Getting and setting variables by value reference. Every variable of the
-//! model description is matched by name (the generated enums), so a variable
-//! added there does not compile until it is handled here.
+//! Getting and setting variables by value reference, and the input
+//! derivatives: each variable goes to the part of the simulation that holds
+//! it. Every variable of the model description is matched by name (the
+//! generated enums), so a variable added there does not compile until the
+//! part that holds it handles it.
 //!
 //! Setting is all or nothing: a call with one bad value changes nothing, and
 //! parameters that depend on each other (alpha, Ms, a) can change together in
 //! one call.
 
 use super::interface::{
-    items, name_of, Boolean, BooleanParameter, Causality, Enumeration, EnumerationParameter, Real,
-    RealIndependent, RealInput, RealOutput, RealParameter,
+    name_of, Boolean, Causality, Enumeration, Real, RealIndependent, RealInput,
 };
 use super::lifecycle::{settable, NotSettable, State};
-use super::simulation::{model_of, CurveChoice, Inputs, Simulation};
-use ja_physics::{check_field_limit, check_tolerance};
+use super::simulation::Simulation;
 
 /// The message for a value reference that is not a variable of the type a
 /// function accesses (`accessed_as`, in the words of the ABI).
@@ -51,13 +51,6 @@ fn check_settable(
     })
 }
 
-fn set_input(inputs: &mut Inputs, input: RealInput, x: f64) {
-    match input {
-        RealInput::UD => inputs.u_d = x,
-        RealInput::H => inputs.h = x,
-    }
-}
-
 impl Simulation {
     /// `values[i]` = the variable `refs[i]`, in order up to the first error.
     pub fn get_reals(
@@ -71,11 +64,10 @@ impl Simulation {
         // start (reading is free of side effects, so the results are the same).
         if let Some(ops) = self.settled_operators() {
             let outputs_only = refs.iter().zip(values.iter_mut()).all(|(&r, v)| {
-                *v = match Real::from_vr(r) {
-                    Some(Real::Output(RealOutput::V)) => ops.inverse.v(),
-                    Some(Real::Output(RealOutput::M)) => ops.forward.m(),
-                    _ => return false,
+                let Some(Real::Output(output)) = Real::from_vr(r) else {
+                    return false;
                 };
+                *v = ops.output(output);
                 true
             });
             if outputs_only {
@@ -100,31 +92,13 @@ impl Simulation {
     }
 
     pub fn get_real(&mut self, r: u32, accessed_as: &str) -> Result<f64, String> {
-        let p = &self.model.params;
         let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
-        Ok(match var {
-            Real::Independent(RealIndependent::Time) => self.time,
-            Real::Input(RealInput::UD) => self.inputs.u_d,
-            Real::Input(RealInput::H) => self.inputs.h,
-            Real::Output(RealOutput::V) => match self.settled_operators() {
-                Some(ops) => ops.inverse.v(),
-                None => self.evaluation()?.inverse.v,
-            },
-            Real::Output(RealOutput::M) => match self.settled_operators() {
-                Some(ops) => ops.forward.m(),
-                None => self.evaluation()?.forward.m,
-            },
-            Real::Parameter(RealParameter::Ms) => p.ms(),
-            Real::Parameter(RealParameter::A) => p.a(),
-            Real::Parameter(RealParameter::Alpha) => p.alpha(),
-            Real::Parameter(RealParameter::K) => p.k(),
-            Real::Parameter(RealParameter::C) => p.c(),
-            Real::Parameter(RealParameter::VMax) => self.v_max,
-            Real::Parameter(RealParameter::Tolerance) => self.tolerance,
-            Real::Parameter(RealParameter::KAn) => self.anisotropy.k_an,
-            Real::Parameter(RealParameter::Psi) => self.anisotropy.psi,
-            Real::Parameter(RealParameter::T) => self.anisotropy.t,
-        })
+        match var {
+            Real::Independent(RealIndependent::Time) => Ok(self.experiment.time()),
+            Real::Input(input) => Ok(self.inputs.values().get(input)),
+            Real::Output(output) => self.output(output),
+            Real::Parameter(p) => Ok(self.parameters.real(p)),
+        }
     }
 
     pub fn set_reals(
@@ -141,16 +115,16 @@ impl Simulation {
         // checked once.
         let input = Real::Input(RealInput::UD);
         if settable(input.causality(), input.variability(), state).is_ok() {
-            let mut inputs = self.inputs;
+            let mut inputs = self.inputs.values();
             let all_inputs = refs.iter().zip(values).all(|(&r, &x)| {
                 let Some(Real::Input(input)) = Real::from_vr(r) else {
                     return false;
                 };
-                set_input(&mut inputs, input, x);
+                inputs.set(input, x);
                 x.is_finite()
             });
             if all_inputs {
-                self.inputs = inputs;
+                self.inputs.set_values(inputs);
                 self.invalidate();
                 return Ok(());
             }
@@ -169,12 +143,9 @@ impl Simulation {
         state: State,
         accessed_as: &str,
     ) -> Result<(), String> {
-        let mut raw = self.model.params.raw();
-        let mut v_max = self.v_max;
-        let mut tolerance = self.tolerance;
-        let mut anisotropy = self.anisotropy;
-        let mut inputs = self.inputs;
-        let mut params_changed = false;
+        let mut parameters = self.parameters.values();
+        let mut inputs = self.inputs.values();
+        let mut parameters_changed = false;
         for (&r, &x) in refs.iter().zip(values) {
             let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
             check_settable(
@@ -187,22 +158,11 @@ impl Simulation {
                     if !x.is_finite() {
                         return Err(format!("input {} = {x}: inputs must be finite", var.name()));
                     }
-                    set_input(&mut inputs, input, x);
+                    inputs.set(input, x);
                 }
                 Real::Parameter(p) => {
-                    params_changed = true;
-                    match p {
-                        RealParameter::Ms => raw.ms = x,
-                        RealParameter::A => raw.a = x,
-                        RealParameter::Alpha => raw.alpha = x,
-                        RealParameter::K => raw.k = x,
-                        RealParameter::C => raw.c = x,
-                        RealParameter::VMax => v_max = x,
-                        RealParameter::Tolerance => tolerance = x,
-                        RealParameter::KAn => anisotropy.k_an = x,
-                        RealParameter::Psi => anisotropy.psi = x,
-                        RealParameter::T => anisotropy.t = x,
-                    }
+                    parameters_changed = true;
+                    parameters.set_real(p, x);
                 }
                 // Refused by the settability check above.
                 Real::Output(_) | Real::Independent(_) => {
@@ -210,37 +170,19 @@ impl Simulation {
                 }
             }
         }
-        if params_changed {
-            let model = model_of(raw, self.choice, anisotropy)?;
-            check_field_limit(v_max).map_err(|e| e.to_string())?;
-            check_tolerance(tolerance).map_err(|e| e.to_string())?;
-            self.tolerance = tolerance;
-            self.anisotropy = anisotropy;
-            let tol = self.integration_tolerance();
-            if let Some(ops) = &mut self.committed {
-                ops.inverse.set_tolerance(tol);
-                ops.forward.set_tolerance(tol);
-                if v_max != self.v_max {
-                    ops.inverse
-                        .set_field_limit(v_max)
-                        .map_err(|e| e.to_string())?;
-                }
-                // The state (H, M) carries over; the next evaluation uses the
-                // new parameters.
-                ops.inverse.set_model(model);
-                ops.forward.set_model(model);
-            }
-            self.model = model;
-            self.v_max = v_max;
+        if parameters_changed {
+            let parameters = self.parameters.with(parameters)?;
+            self.memory.retune(&self.parameters, &parameters)?;
+            self.parameters = parameters;
         }
-        self.inputs = inputs;
+        self.inputs.set_values(inputs);
         self.invalidate();
         Ok(())
     }
 
     pub fn get_enumeration(&self, r: u32, accessed_as: &str) -> Result<i32, String> {
         match Enumeration::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))? {
-            Enumeration::Parameter(EnumerationParameter::Anhysteretic) => Ok(self.choice.item()),
+            Enumeration::Parameter(p) => Ok(self.parameters.enumeration(p)),
         }
     }
 
@@ -251,7 +193,7 @@ impl Simulation {
         state: State,
         accessed_as: &str,
     ) -> Result<(), String> {
-        let mut choice = self.choice;
+        let mut parameters = self.parameters.values();
         for (&r, &x) in refs.iter().zip(values) {
             let var = Enumeration::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
             check_settable(
@@ -260,33 +202,20 @@ impl Simulation {
                 state,
             )?;
             match var {
-                Enumeration::Parameter(EnumerationParameter::Anhysteretic) => {
-                    choice = i32::try_from(x)
-                        .ok()
-                        .and_then(CurveChoice::of_item)
-                        .ok_or_else(|| {
-                            format!(
-                                "{} = {x}: must be {} (Ising), {} (Langevin) or {} (Anisotropic)",
-                                var.name(),
-                                items::ANHYSTERETIC_ISING,
-                                items::ANHYSTERETIC_LANGEVIN,
-                                items::ANHYSTERETIC_ANISOTROPIC
-                            )
-                        })?;
-                }
+                Enumeration::Parameter(p) => parameters.set_enumeration(p, x)?,
             }
         }
-        let model = model_of(self.model.params.raw(), choice, self.anisotropy)
-            .map_err(|e| format!("anhysteretic = {choice:?}: {e}"))?;
-        self.model = model;
-        self.choice = choice;
+        self.parameters = self
+            .parameters
+            .with(parameters)
+            .map_err(|e| format!("anhysteretic = {:?}: {e}", parameters.curve_choice()))?;
         self.invalidate();
         Ok(())
     }
 
     pub fn get_boolean(&self, r: u32) -> Result<bool, String> {
         match Boolean::from_vr(r).ok_or_else(|| not_of_type(r, "Boolean"))? {
-            Boolean::Parameter(BooleanParameter::Series) => Ok(self.series),
+            Boolean::Parameter(p) => Ok(self.parameters.boolean(p)),
         }
     }
 
@@ -296,7 +225,7 @@ impl Simulation {
         values: &[bool],
         state: State,
     ) -> Result<(), String> {
-        let mut series = self.series;
+        let mut parameters = self.parameters.values();
         for (&r, &x) in refs.iter().zip(values) {
             let var = Boolean::from_vr(r).ok_or_else(|| not_of_type(r, "Boolean"))?;
             check_settable(
@@ -305,11 +234,43 @@ impl Simulation {
                 state,
             )?;
             match var {
-                Boolean::Parameter(BooleanParameter::Series) => series = x,
+                Boolean::Parameter(p) => parameters.set_boolean(p, x),
             }
         }
-        self.series = series;
+        self.parameters = self.parameters.with(parameters)?;
         self.invalidate();
+        Ok(())
+    }
+
+    /// Slopes of the inputs over the next step (fmi2SetRealInputDerivatives):
+    /// the inputs move linearly, so only order 1 (canInterpolateInputs).
+    pub fn set_input_derivatives(
+        &mut self,
+        refs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<(), String> {
+        let mut d = self.inputs.derivatives();
+        for ((&r, &order), &x) in refs.iter().zip(orders).zip(values) {
+            let var = Real::from_vr(r).ok_or_else(|| not_of_type(r, "Real"))?;
+            let Real::Input(input) = var else {
+                return Err(format!("{} is not a Real input", var.name()));
+            };
+            if order != 1 {
+                return Err(format!(
+                    "derivative order {order} of {}: only order 1 is supported",
+                    var.name()
+                ));
+            }
+            if !x.is_finite() {
+                return Err(format!(
+                    "derivative of {} = {x}: must be finite",
+                    var.name()
+                ));
+            }
+            d.set(input, x);
+        }
+        self.inputs.set_derivatives(d);
         Ok(())
     }
 }
