@@ -23,7 +23,7 @@
 //! x is the field, y the magnetization.
 
 use super::inputs::RealInputs;
-use super::notices::Notices;
+use super::notices::{Excursions, Notices};
 use super::operators::{Evaluation, Operators};
 use super::parameters::{check_model, tolerance_in_range, Parameters};
 use super::state_format::{Reader, Section, Writer};
@@ -36,10 +36,8 @@ use ja_physics::{
 pub struct Memory {
     /// `None` until initialization mode is left.
     operators: Option<Operators>,
-    /// v sat at the limit after the last commit.
-    saturated: bool,
-    /// The pole rule was in use at the last commit.
-    pole: bool,
+    /// Those of the last commit.
+    excursions: Excursions,
 }
 
 impl Memory {
@@ -47,8 +45,7 @@ impl Memory {
     pub(super) fn uninitialized() -> Memory {
         Memory {
             operators: None,
-            saturated: false,
-            pole: false,
+            excursions: Excursions::default(),
         }
     }
 
@@ -61,10 +58,10 @@ impl Memory {
         self.operators.is_some()
     }
 
-    /// Fresh operators of `parameters` moved along their virgin curves to
-    /// `inputs` into `slot`, to commit; until then they are the committed
-    /// operators, from which the evaluation came. After an error there are
-    /// none.
+    /// Makes fresh operators of `parameters` the committed ones and moves
+    /// them along their virgin curves to `inputs` into `slot`, for the commit
+    /// that ends initialization. After an error there are none (not
+    /// initialized).
     pub(super) fn initialize(
         &mut self,
         parameters: &Parameters,
@@ -104,14 +101,15 @@ impl Memory {
     /// committed state.
     #[inline(always)]
     pub(super) fn commit(&mut self, eval: &Evaluation) -> Notices {
-        let saturated = eval.inverse.saturated;
-        let pole = eval.inverse.pole || eval.forward.pole;
+        let excursions = Excursions {
+            saturated: eval.inverse.saturated,
+            pole: eval.inverse.pole || eval.forward.pole,
+        };
         if let Some(ops) = &mut self.operators {
             ops.commit(eval);
         }
-        let notices = Notices::between((self.pole, self.saturated), (pole, saturated));
-        self.pole = pole;
-        self.saturated = saturated;
+        let notices = Notices::between(self.excursions, excursions);
+        self.excursions = excursions;
         notices
     }
 
@@ -245,8 +243,8 @@ fn read_operators(r: &mut Reader) -> Result<Operators, String> {
 
 impl Section for Memory {
     fn write(&self, w: &mut Writer) {
-        w.bool(self.saturated);
-        w.bool(self.pole);
+        w.bool(self.excursions.saturated);
+        w.bool(self.excursions.pole);
         w.bool(self.operators.is_some());
         if let Some(ops) = &self.operators {
             write_operators(w, ops);
@@ -254,8 +252,10 @@ impl Section for Memory {
     }
 
     fn read(r: &mut Reader) -> Result<Memory, String> {
-        let saturated = r.bool("saturated")?;
-        let pole = r.bool("the pole rule's flag")?;
+        let excursions = Excursions {
+            saturated: r.bool("saturated")?,
+            pole: r.bool("the pole rule's flag")?,
+        };
         let operators = if r.bool("initialized")? {
             Some(read_operators(r)?)
         } else {
@@ -263,8 +263,7 @@ impl Section for Memory {
         };
         Ok(Memory {
             operators,
-            saturated,
-            pole,
+            excursions,
         })
     }
 

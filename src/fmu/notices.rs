@@ -4,6 +4,16 @@
 //! texts ([`Notice`]) are made only when there is something to report, so
 //! that the common step reports nothing at no cost. The instance logs them.
 
+/// The excursions a committed state is in, each reported once when it
+/// begins (and the saturation when it ends).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Excursions {
+    /// v sits at the limit.
+    pub saturated: bool,
+    /// The pole rule is in use.
+    pub pole: bool,
+}
+
 /// What one commit reports, in order: at most a pole event and a saturation
 /// warning or a reachable-again event.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -44,16 +54,13 @@ pub(super) struct Committed {
 }
 
 impl Notices {
-    /// The notices of a commit from the state before it to the state after:
-    /// whether the pole rule and the saturation are in use in each.
+    /// The notices of a commit from a state in the excursions `before` to
+    /// one in `after`.
     #[inline(always)]
-    pub(super) fn between(
-        (pole_before, saturated_before): (bool, bool),
-        (pole, saturated): (bool, bool),
-    ) -> Notices {
+    pub(super) fn between(before: Excursions, after: Excursions) -> Notices {
         Notices {
-            pole_began: pole && !pole_before,
-            saturation: match (saturated, saturated_before) {
+            pole_began: after.pole && !before.pole,
+            saturation: match (after.saturated, before.saturated) {
                 (true, false) => Some(SaturationChange::Began),
                 (false, true) => Some(SaturationChange::Ended),
                 _ => None,
