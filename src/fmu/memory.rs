@@ -98,7 +98,7 @@ impl Memory {
     }
 
     /// Makes `eval`, an evaluation from the committed operators, the
-    /// committed state.
+    /// committed state; returns which excursions began or ended.
     #[inline(always)]
     pub(super) fn commit(&mut self, eval: &Evaluation) -> Notices {
         let excursions = Excursions {
