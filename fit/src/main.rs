@@ -200,7 +200,7 @@ fn run(cli: Cli) -> Result<(), String> {
 
     let input = cli.input.display().to_string();
     let file = report::parameter_file(&result, &loops, Some(&input));
-    let text = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
+    let text = file.to_json()?;
     let params_file = match (&cli.output, &cli.fmu) {
         (Some(p), _) => Some(p.clone()),
         (None, Some(fmu)) => Some(fmu.with_extension("params.json")),

@@ -2,7 +2,7 @@
 
 use crate::data::Loop;
 use crate::optimize::FitResult;
-use ja_physics::parameter_file::{FitErrors, FitRecord, LoopError, ParameterFile};
+use ja_parameter_file::{FitErrors, FitRecord, LoopError, ParameterFile};
 use ja_physics::{Anisotropy, Curve, MU0};
 use std::path::Path;
 

@@ -1,11 +1,11 @@
-//! Parameter files of a fitted actuator (`ja_physics::ParameterFile`, the type
-//! ja-fit writes), and the start values they rewrite. The values are checked by
+//! Parameter files of a fitted actuator (`ja_parameter_file::ParameterFile`,
+//! the type ja-fit writes), and the start values they rewrite. The values are checked by
 //! the model's own validation; the curve becomes the enumeration item of the
 //! same name in the model description.
 
 use crate::interface;
-use ja_physics::parameter_file::CurveName;
-use ja_physics::{Curve, ParameterFile};
+use ja_parameter_file::{CurveName, ParameterFile};
+use ja_physics::Curve;
 
 /// Start values to write, as (variable name, attribute text).
 pub type Starts = Vec<(&'static str, String)>;
@@ -15,8 +15,7 @@ const CURVE_VARIABLE: &str = "anhysteretic";
 
 /// The start values of a parameter file for the model description `xml`.
 pub fn load(json: &str, xml: &str) -> Result<Starts, String> {
-    let file: ParameterFile =
-        serde_json::from_str(json).map_err(|e| format!("not a parameter file: {e}"))?;
+    let file = ParameterFile::from_json(json)?;
     file.model(Curve::Ising)?;
     // `{:?}` of an f64 is its shortest round-trip form.
     let mut starts: Starts = vec![

@@ -12,7 +12,6 @@
 //! * [`roots`]: the bracketed root finder both of them use.
 //! * [`memory`]: the operators' memory as plain data, to store and restore.
 //! * [`sampling`]: sampled input paths.
-//! * [`parameter_file`]: the file of an identified actuator's parameters.
 
 pub mod anhysteretic;
 pub mod anisotropic;
@@ -24,7 +23,6 @@ pub mod gauss;
 pub mod integrator;
 pub mod inverse;
 pub mod memory;
-pub mod parameter_file;
 pub mod params;
 pub mod roots;
 pub mod sampling;
@@ -37,7 +35,6 @@ pub use forward::{Forward, ForwardEval};
 pub use integrator::PathError;
 pub use inverse::{check_field_limit, Inverse, InverseEval};
 pub use memory::{ForwardMemory, InverseMemory, MemoryError, PathMemory};
-pub use parameter_file::ParameterFile;
 pub use params::{ParamError, ParamName, Params, RawParams, PAPER};
 pub use susceptibility::{Direction, Model, Susceptibility, SusceptibilityFraction, POLE_FLOOR};
 

@@ -1,7 +1,10 @@
 //! The parameter file of an identified actuator: the five parameters and the
 //! curve, with how they were obtained. `ja-fit` writes it; the FMU's packager
 //! reads it to set the start values. One type for both, so that the file
-//! cannot mean one thing to the writer and another to the reader.
+//! cannot mean one thing to the writer and another to the reader. The
+//! serialization is this crate's concern: the model (`ja-physics`) only sees
+//! the values, through [`ParameterFile::new`], [`ParameterFile::raw`],
+//! [`ParameterFile::anisotropy`] and [`ParameterFile::model`].
 //!
 //! JSON keys: `Ms`, `a`, `alpha`, `k`, `c` (numbers), `anhysteretic`
 //! (optional: `"Ising"`, `"Langevin"`, `"Anisotropic"` or `"Mixed"`), for the
@@ -9,8 +12,14 @@
 //! combination, informative), and `errors` and `fit` (optional, written by
 //! ja-fit, informative). Unknown keys are refused, so that a misspelt
 //! parameter is not silently left at its default.
+//!
+//! Every key but the five parameters is optional: absent, it reads as `None`,
+//! and `None` is not written. So a key added to the format is one `Option`
+//! field with `#[serde(default, skip_serializing_if = "Option::is_none")]`
+//! (`None` in [`ParameterFile::new`]) and its check in the accessor that
+//! hands it to the model, and every file written without it reads as before.
 
-use crate::{Anisotropy, Curve, Model, ParamError, RawParams};
+use ja_physics::{Anisotropy, Curve, Model, ParamError, RawParams};
 use serde::{Deserialize, Serialize};
 
 /// The curve as the file names it.
@@ -89,6 +98,17 @@ pub struct FitRecord {
 }
 
 impl ParameterFile {
+    /// Reads a file's text; the message says what is wrong with it (a key
+    /// missing, unknown or of the wrong type, a curve that is not known).
+    pub fn from_json(json: &str) -> Result<ParameterFile, String> {
+        serde_json::from_str(json).map_err(|e| format!("not a parameter file: {e}"))
+    }
+
+    /// The file's text: indented, keys in the order of the fields.
+    pub fn to_json(&self) -> Result<String, String> {
+        serde_json::to_string_pretty(self).map_err(|e| e.to_string())
+    }
+
     /// Just the parameters, with no record of a fit; an anisotropic curve
     /// with its `anisotropy` (whose K_an and psi only matter through beta).
     pub fn new(
