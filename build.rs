@@ -5,10 +5,7 @@
 //! is exhaustive: a variable added to the XML must be handled in the code).
 //! Refuses to build when the XML's GUID is not the fingerprint of its content.
 
-#[path = "build_support/interface.rs"]
-mod interface;
-
-use interface::{Interface, Variable};
+use ja_interface::{Dependencies, Interface, Variable};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -32,7 +29,8 @@ fn main() {
             manifest.join(ELF_EXPORTS).display()
         );
     }
-    println!("cargo:rerun-if-changed=build_support/interface.rs");
+    // ja-interface, the parser, is a build-dependency: cargo rebuilds and reruns
+    // this script when it changes.
     let path = std::env::var_os(XML_ENV)
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("modelDescription/modelDescription.xml"));
@@ -41,8 +39,8 @@ fn main() {
     let xml = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| fail(&format!("cannot read {}: {e}", path.display())));
     let iface =
-        interface::parse(&xml).unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
-    let expected = interface::expected_guid(&xml)
+        ja_interface::parse(&xml).unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
+    let expected = ja_interface::expected_guid(&xml)
         .unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
     if iface.guid != expected {
         fail(&format!(
@@ -211,8 +209,9 @@ fn capabilities(iface: &Interface) -> Result<String, String> {
 }
 
 /// A list of `ModelStructure` by value reference, with the kinds as
-/// `DependencyKind`s (the type is in the interface module).
-fn dependencies(name: &str, doc: &str, list: &[interface::Dependencies]) -> Result<String, String> {
+/// `DependencyKind`s (the type is in `src/fmu/interface.rs`, which includes
+/// the generated code).
+fn dependencies(name: &str, doc: &str, list: &[Dependencies]) -> Result<String, String> {
     let mut s = format!("/// {doc}\npub const {name}: &[(u32, &[(u32, DependencyKind)])] = &[\n");
     for d in list {
         let entries: Vec<String> =

@@ -4,7 +4,7 @@
 //! values, ranges, units and the token cannot disagree between the two (or
 //! with the binary, which build.rs generates from the same source).
 //!
-//! Shared (through `#[path]`) by the packager, which writes it, and the tests.
+//! The packager writes it into the FMI 3.0 archive.
 //! The translation follows FMI 3.0 sections 2.4 and 4.4: the GUID becomes the
 //! instantiationToken; `ScalarVariable`s become typed elements (`Real` is
 //! `Float64`, `Integer` `Int32`); type definitions become `Float64Type` and
@@ -212,8 +212,8 @@ pub fn translate(xml: &str) -> Result<String, String> {
         attrs(&mut out, &pairs);
         out.push_str("/>\n");
     }
-    // The independent variable FMI 3.0 requires (see interface::INDEPENDENT).
-    let (time, time_vr) = crate::interface::INDEPENDENT;
+    // The independent variable FMI 3.0 requires (see `crate::INDEPENDENT`).
+    let (time, time_vr) = crate::INDEPENDENT;
     out.push_str("    <Float64");
     attrs(
         &mut out,

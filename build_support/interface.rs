@@ -1,8 +1,12 @@
-//! The FMU's interface as read from `modelDescription.xml`, and its fingerprint.
+//! The FMU's interface as read from `modelDescription.xml`, its fingerprint,
+//! and ([`fmi3_xml`]) its translation into the FMI 3.0 model description.
 //!
-//! Shared (through `#[path]`) by the crate's `build.rs`, which generates the
+//! Used by the FMU crate's `build.rs` (a build-dependency), which generates the
 //! Rust constants from it, and by the packager, which rewrites start values and
-//! must then compute the new GUID the same way.
+//! must then compute the new GUID the same way, and writes the FMI 3.0
+//! document.
+
+pub mod fmi3_xml;
 
 use std::fmt::Write as _;
 

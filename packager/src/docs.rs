@@ -3,7 +3,7 @@
 //! lists exactly the packaged interface and start values.
 
 use crate::archive::{Platform, Version};
-use crate::interface;
+use ja_interface as interface;
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")

@@ -18,13 +18,8 @@ mod archive;
 mod docs;
 mod params;
 
-#[path = "../../build_support/fmi3_xml.rs"]
-mod fmi3_xml;
-#[path = "../../build_support/interface.rs"]
-#[allow(dead_code)] // the build script uses the rest
-mod interface;
-
 use clap::{Parser, Subcommand};
+use ja_interface::fmi3_xml;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 

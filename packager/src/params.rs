@@ -3,7 +3,7 @@
 //! the model's own validation; the curve becomes the enumeration item of the
 //! same name in the model description.
 
-use crate::interface;
+use ja_interface as interface;
 use ja_parameter_file::{CurveName, ParameterFile};
 use ja_physics::Curve;
 
