@@ -23,7 +23,6 @@
 //! * [`dynamic`]: the dynamic field of eddy-current and excess losses on
 //!   top of the static model, and the operators with it.
 //! * [`sampling`]: sampled input paths.
-//! * [`parameter_file`]: the file of an identified actuator's parameters.
 
 pub mod anhysteretic;
 pub mod anisotropic;
@@ -37,7 +36,6 @@ pub mod gauss;
 pub mod integrator;
 pub mod inverse;
 pub mod memory;
-pub mod parameter_file;
 pub mod params;
 pub mod polynomial;
 pub mod roots;
@@ -54,7 +52,6 @@ pub use inverse::{
     check_field_limit, FluxDriven, Inverse, InverseEval, LevelOperator, DEFAULT_FIELD_LIMIT,
 };
 pub use memory::{ForwardMemory, InverseMemory, MemoryError, PathMemory};
-pub use parameter_file::ParameterFile;
 pub use params::{
     check_tolerance, clamp_tolerance, ParamError, ParamName, Params, RawParams, DEFAULT_TOLERANCE,
     PAPER, TOLERANCE_RANGE,
