@@ -1,5 +1,6 @@
-//! The time semantics of MODEL.md through the exported functions. These
-//! evaluate the model, so they need the physics implementation.
+//! The time semantics of docs/model.md ("Time semantics of the FMU") through
+//! the exported functions. These evaluate the model, so they need the physics
+//! implementation.
 
 mod common;
 

@@ -262,7 +262,7 @@ def config(argv=None) -> Config:
     if not (math.isfinite(a.envelope_threshold) and a.envelope_threshold > 0):
         raise StudyInputError(f"--envelope-threshold: {a.envelope_threshold:g} must be > 0")
 
-    # every actuator the study will build must be a valid parameter set (MODEL.md)
+    # every actuator the study will build must be a valid parameter set (docs/model.md)
     if "mismatch" in parts:
         for n in mm_params:
             check_box(nominal, curve, {n: mm_range}, f"--mismatch-range for {n}")

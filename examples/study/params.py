@@ -1,4 +1,4 @@
-"""Model parameters: the nominal set, their valid ranges (shared/MODEL.md), parameter files.
+"""Model parameters: the nominal set, their valid ranges (docs/model.md, "Parameters"), parameter files.
 
 Every check raises StudyInputError with a message that names the parameter and the violated
 condition, so the command line can refuse bad input before any simulation starts.
@@ -33,7 +33,7 @@ def check_names(names, what: str) -> None:
 
 
 def check_params(p: dict, curve: str, what: str) -> None:
-    """The valid ranges of MODEL.md, for one full parameter set."""
+    """The valid ranges of docs/model.md ("Parameters"), for one full parameter set."""
     for name in NAMES:
         x = p[name]
         if not isinstance(x, (int, float)) or isinstance(x, bool) or not math.isfinite(x):

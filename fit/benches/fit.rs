@@ -1,13 +1,16 @@
 //! Time to fit: a synthetic 500-point loop (ferrite-like parameters, 1% noise),
-//! then the measured loops of `../shared/data`: the largest loop of each file
+//! then the measured loops of `data/` (data/README.md): the largest loop of each file
 //! alone, and all loops of each file jointly, for both curves.
 //!
 //! Run: `cargo bench -p ja-fit --bench fit`. Prints seconds and the NRMS reached.
 //! Goals: one loop < 2 s, all loops of a file jointly < 10 s.
 
-use ja_fit::{fit, load_csv, simulate_loop, FitOptions, LoadOptions, Loop};
+#[path = "../tests/measured_data/mod.rs"]
+mod measured_data;
+
+use ja_fit::{fit, simulate_loop, FitOptions, Loop};
 use ja_physics::{Curve, Model, RawParams, DEFAULT_TOLERANCE};
-use std::path::PathBuf;
+use measured_data::measured_loops;
 use std::time::Instant;
 
 fn report(what: &str, set: &[Loop], opts: &FitOptions) {
@@ -72,16 +75,8 @@ fn main() {
             &FitOptions::new(curve),
         );
     }
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
     for file in ["mnzn_ferrite.csv", "m130_27s_steel.csv"] {
-        let path = dir.join(file);
-        let loops = match load_csv(&path, &LoadOptions::default()) {
-            Ok(l) => l,
-            Err(e) => {
-                eprintln!("skipping {}: {e}", path.display());
-                continue;
-            }
-        };
+        let loops = measured_loops(file);
         for curve in [Curve::Ising, Curve::Langevin] {
             let opts = FitOptions::new(curve);
             let Some(last) = loops.last() else { continue };

@@ -1,5 +1,5 @@
 //! The anisotropic and mixed curves in ja-fit: the measured anisotropic loops
-//! of `../shared/data`, and recovery of known parameters from synthetic noisy
+//! of `data/` (data/README.md), and recovery of known parameters from synthetic noisy
 //! anisotropic loops.
 //!
 //! Targets and what is reached (docs/ja-fit.md, "Anisotropic materials"):
@@ -21,18 +21,11 @@
 //!   so beta is what is compared.
 
 mod common;
+mod measured_data;
 
-use ja_fit::{anisotropic_family, evaluate, fit, load_csv, FitOptions, LoadOptions, Loop};
+use ja_fit::{anisotropic_family, evaluate, fit, FitOptions, Loop};
 use ja_physics::{Anisotropy, Curve, Model, RawParams};
-use std::path::PathBuf;
-
-fn data(file: &str) -> Vec<Loop> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/data")
-        .join(file);
-    assert!(path.exists(), "measured data {} is missing", path.display());
-    load_csv(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
+use measured_data::measured_loops as data;
 
 #[test]
 fn amorphous_alloy_within_0_4_percent() {

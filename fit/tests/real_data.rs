@@ -1,6 +1,6 @@
-//! Fits of the measured loops in `../shared/data` (next to the repository).
+//! Fits of the measured loops in `data/` (data/README.md).
 //!
-//! Targets from the issue, and where this model falls short of them:
+//! Targets, and where this model falls short of them:
 //! * MnZn ferrite, one set for all four loops: <= 2% NRMS on every loop (met
 //!   with the Ising curve; Langevin ends at 2.0% on loop 4).
 //! * MnZn ferrite, each loop alone: <= 0.5% (met on loops 1-3; loop 4 stops at
@@ -15,21 +15,11 @@
 //!
 //! The assertions hold what is reached, so that a regression shows.
 
-use ja_fit::{fit, load_csv, FitOptions, LoadOptions, Loop};
-use ja_physics::Curve;
-use std::path::PathBuf;
+mod measured_data;
 
-fn data(file: &str) -> Vec<Loop> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/data")
-        .join(file);
-    assert!(
-        path.exists(),
-        "measured data {} is missing: these tests need the shared/ folder next to the repository",
-        path.display()
-    );
-    load_csv(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
+use ja_fit::{fit, FitOptions};
+use ja_physics::Curve;
+use measured_data::measured_loops as data;
 
 fn joint(file: &str, curve: Curve) -> Vec<f64> {
     let loops = data(file);

@@ -305,7 +305,7 @@ fn parameters_change_between_evaluations_and_state_carries_over() {
     }
 }
 
-/// The parameters `ja-fit` finds for the measured loops of `shared/data`
+/// The parameters `ja-fit` finds for the measured loops of `data/`
 /// (docs/ja-fit.md), with each file's largest loop amplitude (A/m).
 fn fitted_materials() -> [(&'static str, RawParams, Curve, f64); 4] {
     let set = |ms, a, alpha, k, c| RawParams { ms, a, alpha, k, c };

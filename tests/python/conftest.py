@@ -4,7 +4,7 @@ The FMU under test is taken from the environment variable JA_FMU, by default
 <repo>/target/fmu/JilesAtherton.fmu (written by ./package.sh). A missing FMU
 is a test failure, never a skip.
 
-Time semantics used throughout (MODEL.md, "Time semantics in the FMU"):
+Time semantics used throughout (docs/model.md, "Time semantics of the FMU"):
 with held inputs, the outputs after fmi2DoStep(t, h) are the operators
 evaluated at the inputs set at t (so the output row at t + h belongs to the
 input sample at t); with input derivatives d the outputs after the step are

@@ -1,4 +1,4 @@
-"""Slow, clear reference implementation of the model in MODEL.md.
+"""Slow, clear reference implementation of the model in docs/model.md.
 
 This module is the yardstick the tests hold the Rust FMU against. It is
 independent of the Rust code in the ways that matter:
@@ -10,7 +10,7 @@ independent of the Rust code in the ways that matter:
 
       M = c*Man(H + alpha*M) + (1 - c)*Mirr          (scipy brentq)
 
-  and Mirr follows eq. 3 (with k*delta in the denominator, as MODEL.md says)
+  and Mirr follows eq. 3 (with k*delta in the denominator, as docs/model.md says)
 
       dMirr/dH = dtilde*(Man - Mirr) / (k*delta - alpha*(Man - Mirr)),
 
@@ -146,7 +146,7 @@ def _curve_of(params, curve):
 
 
 def validate(params, curve) -> None:
-    """Raise ValueError naming the parameter when MODEL.md's ranges are violated."""
+    """Raise ValueError naming the parameter when the ranges of docs/model.md are violated."""
     p = Params.of(params)
     curve = _curve_of(params, curve)
     for name in ("Ms", "a", "alpha", "k", "c"):

@@ -1,6 +1,6 @@
 """Self-checks of reference.py that do not involve the Rust code.
 
-The main check integrates the CONDENSED susceptibility of MODEL.md,
+The main check integrates the CONDENSED susceptibility of docs/model.md,
 
     F = [dtilde*D/(k*delta - alphat*D) + c*Man'] / (1 - c*alpha*Man'),
 

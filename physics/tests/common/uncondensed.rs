@@ -1,7 +1,7 @@
 //! The uncondensed Jiles-Atherton model, as an independent reference.
 //!
 //! State `Mirr`, with `dMirr/dH = dtilde*(Man - Mirr)/(k*delta - alpha*(Man - Mirr))`
-//! (paper eq. 3 as corrected in MODEL.md) and M solved implicitly at every
+//! (paper eq. 3 as corrected in docs/model.md) and M solved implicitly at every
 //! point from `M = c*Man(H + alpha*M) + (1-c)*Mirr` (eqs. 4, 5). Integrated by
 //! classical fixed-step RK4 with the dtilde switch located by bisection of the
 //! step length. It shares nothing with the crate except the parameter values
