@@ -1,6 +1,8 @@
 """The README as a new user runs it: its FMPy snippet and its ja-fit commands,
 taken from README.md as they are written, run in the repository, and what they
-print or write checked, so that the README cannot drift from the product."""
+print or write checked, so that the README cannot drift from the product. The
+commands use only what the repository carries (the measured loops of data/),
+so they run in a plain clone."""
 
 from __future__ import annotations
 
@@ -52,6 +54,11 @@ def test_the_fit_commands_run_as_written(fmu_path, tmp_path):
     commands = [c.strip() for c in re.sub(r"\\\n\s*", " ", block).splitlines() if c.strip()]
     assert commands[0].startswith("cargo run --release -p ja-fit --")
     assert commands[1].startswith("./package.sh --params ferrite.json")
+    # The example's data are the repository's own, so that it runs in any clone.
+    data = re.search(r"--input (\S+)", commands[0]).group(1)
+    inside = (REPO / data).resolve()
+    assert REPO.resolve() in inside.parents and inside.is_file(), \
+        f"the example's --input {data} is not a file of the repository"
     made = [REPO / n for n in ("ferrite.json", "ferrite.png", "ferrite.fmu", "ferrite-fmi3.fmu")]
     before = fmu_path.read_bytes()
     try:
