@@ -1,4 +1,4 @@
-//! Cost per sample of the forward and inverse operators on the fixed
+//! Cost per sample of the forward and inverse operators on a fixed
 //! input (a 1 Hz triangle sampled at 1 kHz, paper parameters), against the
 //! floor: one evaluation of F per sample on the same path.
 //!
