@@ -4,9 +4,13 @@
 #  1. As root: install the Debian packages the project needs (apt-get),
 #     running `apt-get update` only when something is missing.
 #  2. Create the Python virtual environment .venv in the repository root
-#     (if missing) and install tests/python/requirements.txt and
-#     build_support/requirements.txt into it, skipped when the same
-#     requirements were already installed.
+#     (if missing) and install tests/python/requirements.txt,
+#     build_support/requirements.txt and examples/study/driver/requirements.txt
+#     into it, skipped when the same requirements were already installed.
+#  3. Build the study's native driver (examples/study/driver/, Rust and PyO3)
+#     with maturin and install it into .venv, skipped when its sources, its
+#     lock file, the interpreter and the tools are the same as at the last
+#     build (cargo's build in target/study-driver/ is incremental too).
 #
 # Idempotent, and fast when everything is already in place. Works from any
 # working directory. Environment:
@@ -21,7 +25,8 @@ cd "$ROOT"
 
 PYTHON="${PYTHON:-python3}"
 VENV="$ROOT/.venv"
-REQS=("$ROOT/tests/python/requirements.txt" "$ROOT/build_support/requirements.txt")
+REQS=("$ROOT/tests/python/requirements.txt" "$ROOT/build_support/requirements.txt"
+      "$ROOT/examples/study/driver/requirements.txt")
 STAMP="$VENV/.requirements.sha256"
 
 # ---------------------------------------------------------------- Debian
@@ -83,4 +88,27 @@ if [[ "$want" != "$have" ]]; then
     echo "setup: Python packages installed"
 else
     echo "setup: Python packages up to date"
+fi
+
+# ---------------------------------------------------------------- the study's native driver
+DRIVER="$ROOT/examples/study/driver"
+DRIVER_TARGET="$ROOT/target/study-driver"
+DRIVER_STAMP="$VENV/.study-driver.sha256"
+# The stamp records what was built: the crate's sources and lock file, the
+# interpreter, maturin and cargo.
+want="$( (cd "$DRIVER" && cat Cargo.toml Cargo.lock pyproject.toml $(find src -name '*.rs' | sort)
+          "$VENV/bin/python" -VV; "$VENV/bin/maturin" --version; cargo --version) \
+        | sha256sum | cut -d' ' -f1)"
+have="$(cat "$DRIVER_STAMP" 2>/dev/null || true)"
+if [[ "$want" != "$have" ]] || ! "$VENV/bin/python" -c 'import ja_study_driver' >/dev/null 2>&1; then
+    echo "setup: building the study's native driver (examples/study/driver)"
+    rm -rf "$DRIVER_TARGET/wheels"
+    "$VENV/bin/maturin" build --quiet --release --locked -m "$DRIVER/Cargo.toml" \
+        --target-dir "$DRIVER_TARGET" -o "$DRIVER_TARGET/wheels" -i "$VENV/bin/python"
+    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-input \
+        --no-deps --force-reinstall "$DRIVER_TARGET"/wheels/ja_study_driver-*.whl
+    echo "$want" > "$DRIVER_STAMP"
+    echo "setup: study driver installed"
+else
+    echo "setup: study driver up to date"
 fi

@@ -2,7 +2,8 @@
 # The project's test command: sets up the machine (scripts/setup.sh), then runs
 # every check. Exits non-zero when any of them fails.
 #
-#   1. formatting and lints (cargo fmt --check, cargo clippy -D warnings)
+#   1. formatting and lints (cargo fmt --check, cargo clippy -D warnings), of
+#      the workspace and of the study's native driver (its own workspace)
 #   2. the Rust test suites (cargo test): physics against independent
 #      references, the FMI layer through its C ABI, the fitter
 #   3. the abuse checks (tests/abuse/run.sh): bad-input matrix, memory,
@@ -28,6 +29,11 @@ cargo fmt --all -- --check
 
 step "cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
+
+step "the study's native driver: cargo fmt --check, cargo clippy"
+cargo fmt --manifest-path examples/study/driver/Cargo.toml -- --check
+PYO3_PYTHON="$ROOT/.venv/bin/python" cargo clippy --manifest-path examples/study/driver/Cargo.toml \
+    --target-dir target/study-driver --locked --all-targets -- -D warnings
 
 step "cargo test"
 cargo test --workspace
