@@ -1,31 +1,34 @@
-"""Simulations per second of the study's chain, serially and on a LocalCluster.
+"""The study's speed: its drivers, its engine, and the default study projected onto clusters.
 
-    PYTHONPATH=examples .venv/bin/python -m study.bench [--fmu F] [--sims 300] [--repeat 3]
+    PYTHONPATH=examples .venv/bin/python -m study.bench [--fmu F] [--repeat 5] [--quick]
 
-Measures, on the default study's simulation (1 Hz triangle, 2 periods, 1000 steps per period:
-2000 communication steps of two FMU instances):
+Measures, on the default study's simulations (2 periods of 1000 communication steps of two
+FMU instances each):
 
-1. serial: simulations per second in this process;
-2. the split of one simulation into time inside the FMU's fmi2DoStep and everything else
-   (FMPy's wrappers, ctypes, the Python loop): the calls are timed one by one; the cost of
-   the timing itself and of a ctypes call is measured on fmi2GetReal of one variable (which
-   does next to nothing inside the FMU) and subtracted;
-3. the same simulations on a LocalCluster with 1 and with 2 worker processes, in batches of
-   --batch-size, each batch written to a store as in the study (cluster start-up reported
-   separately); scaling = rate(2 workers) / rate(serial). Serial, 1-worker and 2-worker runs
-   alternate for --repeat rounds, so that they see the same load of a shared machine; the
-   best round of each is reported, and all rounds;
-4. the client's CPU cost per batch (with a LocalCluster its scheduler and nannies, which run
-   in the same process), measured with a model that costs nothing; it bounds the rate one
-   client can take in;
-5. from these, the projected wall time of the default study on 1, 8 and 100 worker cores.
+1. drivers, in this process (the work of one single-threaded worker): a sample of every
+   part of the default study (every --stride-th simulation of the mismatch, Sobol and
+   envelope designs) through FMPy and through the native driver, in interleaved rounds so
+   that both see the same load of a shared machine; simulations per second of each, and
+   the native driver's time per simulation against the FMU's own time in it (its
+   fmi2DoStep calls, timed by the driver, less the timer's own cost per call);
+2. the engine, on LocalClusters with the native driver: per batch, the CPU time of the
+   client's thread (submit, result, Parquet file), of the rest of the client's process
+   (the event loop that runs the client's communication and, in a LocalCluster, the
+   scheduler and the nannies) and of the workers beyond their simulations, at each of
+   --batch-sizes; simulations per second at each size, and the smallest that keeps the
+   workers busy;
+3. scaling: serial, 1-worker and 2-worker rounds interleaved, at --batch-size;
+4. from these, the projected time of the default study's simulations on 1, 2, 8 and 100
+   worker cores, and what limits it.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -33,210 +36,258 @@ import time
 import numpy as np
 import pandas as pd
 
-from . import designs
 from .cli import config
-from .engine import DaskEngine, SerialEngine, run_part
-from .run import fmu_model
-from .signals import time_axis, waveform
+from .engine import DaskEngine, SerialEngine, batch_for, run_part
+from .run import fmu_model, part_designs
 from .simulate import install_fmu
 from .store import PartStore
 
 
-def bench_design(cfg, n: int) -> pd.DataFrame:
-    """n copies of a mismatched simulation: actuator k, a +10 % (the main job's Fig. 5(b))."""
-    one = designs.mismatch(cfg.nominal, ("k",), 0.0, 0.0, 1, (("triangle", 6.5e5),))
-    row = one[one["param"] == "k+a"].iloc[[0]]
-    return pd.concat([row] * n, ignore_index=True)
+def load() -> str:
+    return f"load average {os.getloadavg()[0]:.1f}"
 
 
-def serial_round(model, design) -> tuple[float, float]:
-    """(simulations per second of wall time, CPU seconds per simulation) in this process."""
-    t0, c0 = time.perf_counter(), time.process_time()
-    model(design)
-    return len(design) / (time.perf_counter() - t0), (time.process_time() - c0) / len(design)
+def study_sample(cfg, stride: int) -> pd.DataFrame:
+    """Every stride-th simulation of each part of the default study (its design columns)."""
+    frames = [d.iloc[::stride] for d in part_designs(cfg).values()]
+    return pd.concat(frames, ignore_index=True)
 
 
-def split(cfg, n: int = 20) -> dict:
-    """Per simulation: seconds inside fmi2DoStep (FMU) and the rest (importer)."""
-    runner = install_fmu(cfg.fmu_data)
-    nominal = cfg.nominal
-    act = dict(nominal, k=nominal["k"] * 1.1, a=nominal["a"] * 1.1)
-    step = cfg.timing.step(1.0)
-    ud = waveform("triangle", time_axis(1.0, cfg.timing), 6.5e5, 1.0)
-    runner.run(nominal, act, cfg.curve, ud, step)  # warm
+def timed(model, design, profile=None) -> float:
     t0 = time.perf_counter()
-    for _ in range(n):
-        runner.run(nominal, act, cfg.curve, ud, step)
-    total = (time.perf_counter() - t0) / n
-    prof: dict = {}
-    for _ in range(n):
-        runner.run(nominal, act, cfg.curve, ud, step, profile=prof)
-    steps = prof["steps"] / n
-    window = prof["fmu_ns"] / prof["steps"] * 1e-9  # per doStep, with the timing and ctypes
-    # the same timed window around a call that does next to nothing in the FMU
-    from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+    model(design, profile=profile) if profile is not None else model(design)
+    return time.perf_counter() - t0
 
-    comp = runner._local.pair[0]
-    raw = comp._functions["fmi2GetReal"]
-    vr, out = (fmi2ValueReference * 1)(runner.vr["v"]), (fmi2Real * 1)()
-    clock, acc, m = time.perf_counter_ns, 0, 20000
-    for _ in range(m):
-        t1 = clock()
-        raw(comp.component, vr, 1, out)
-        acc += clock() - t1
-    null = acc / m * 1e-9
-    fmu = steps * max(window - null, 0.0)
-    return dict(total_s=total, steps=steps, dostep_window_s=window, null_call_s=null,
-                fmu_s=fmu, importer_s=total - fmu)
+
+def drivers(cfg, design, repeat: int, native_repeat: int) -> dict:
+    """Interleaved FMPy and native rounds on the design, in this process."""
+    base = fmu_model(cfg)
+    fmpy = dataclasses.replace(base, driver="fmpy", driver_sha=None)
+    nat = dataclasses.replace(base, driver="native")
+    cols = list(base.inputs)
+    d = design[cols]
+    pd.testing.assert_frame_equal(fmpy(d), nat(d), check_exact=True)  # warm, and the same
+    rates = dict(fmpy=[], native=[], profiled=[])
+    fmu_per_sim = []
+    import ja_study_driver
+
+    for _ in range(repeat):
+        rates["fmpy"].append(len(d) / timed(fmpy, d))
+        rates["native"].append(native_repeat * len(d)
+                               / sum(timed(nat, d) for _ in range(native_repeat)))
+        prof: dict = {}
+        rates["profiled"].append(len(d) / timed(nat, d, prof))
+        overhead = ja_study_driver.timer_overhead_ns(200_000)
+        fmu_per_sim.append((prof["fmu_ns"] - overhead * prof["steps"]) * 1e-9 / len(d))
+    return dict(rates=rates, fmu_per_sim=fmu_per_sim, steps_per_sim=prof["steps"] / len(d))
+
+
+def cpu_times(engine) -> tuple[float, float, dict]:
+    """(this thread's CPU, this process's CPU, {worker: its process's CPU})."""
+    return time.thread_time(), time.process_time(), engine.client.run(time.process_time)
+
+
+def idle_rates(engine, seconds: float = 2.0) -> tuple[float, float]:
+    """CPU seconds per second that the client's event loop (with a LocalCluster: also the
+    scheduler and the nannies) and each worker spend with nothing to do: heartbeats,
+    monitors, profilers. Subtracted from the rounds' CPU times."""
+    t0, p0, w0 = cpu_times(engine)
+    start = time.perf_counter()
+    time.sleep(seconds)
+    t1, p1, w1 = cpu_times(engine)
+    wall = time.perf_counter() - start
+    workers = [w1[w] - w0[w] for w in w1 if w in w0]
+    return ((p1 - p0) - (t1 - t0)) / wall, sum(workers) / len(workers) / wall
+
+
+def cluster_round(engine, model, design, batch_size: int, idle=(0.0, 0.0)) -> dict:
+    """The design in batches through the engine, each written to a store as in the study:
+    simulations per second, and CPU seconds per batch of the client's thread, of the rest of
+    its process and of the workers, less their idle rates."""
+    with tempfile.TemporaryDirectory() as tmp:
+        store = PartStore(tmp, "bench", model.describe(), design, model.inputs)
+        t0, p0, w0 = cpu_times(engine)
+        start = time.perf_counter()
+        run_part(engine, store, model, design, batch_size)
+        wall = time.perf_counter() - start
+        t1, p1, w1 = cpu_times(engine)
+    batches = math.ceil(len(design) / batch_for(len(design), batch_size, engine.threads))
+    common = [w for w in w1 if w in w0]
+    workers = sum(w1[w] - w0[w] for w in common) - idle[1] * wall * len(common)
+    loop = (p1 - p0) - (t1 - t0) - idle[0] * wall
+    return dict(rate=len(design) / wall, wall=wall, batches=batches,
+                client=(t1 - t0) / batches, loop=loop / batches, workers=workers / batches)
+
+
+def fit(sizes, values) -> tuple[float, float]:
+    """Least squares of values = fixed + per_sim * size: (fixed, per_sim)."""
+    per_sim, fixed = np.polyfit(np.asarray(sizes, float), np.asarray(values, float), 1)
+    return float(fixed), float(per_sim)
 
 
 def start_cluster(cfg, model, design, workers: int):
-    """A LocalCluster engine, warmed (imports, FMU extraction, first instances) by one small
-    batch per worker; returns (engine, start-up seconds)."""
+    """A LocalCluster engine, warmed (imports, FMU and driver, first instances) by one
+    small batch per worker; returns (engine, start-up seconds)."""
     t0 = time.perf_counter()
     engine = DaskEngine(cfg.fmu_data, workers=workers)
     startup = time.perf_counter() - t0
-    with tempfile.TemporaryDirectory() as tmp:
-        warm = PartStore(tmp, "warm", model.describe(), design.iloc[:workers], model.inputs)
-        run_part(engine, warm, model, design.iloc[:workers], 1)
+    cluster_round(engine, model, design.iloc[:2 * workers], 1)
     return engine, startup
 
 
-def cluster_round(engine, model, design, batch_size: int) -> tuple[float, float]:
-    """(simulations per second, worker CPU seconds per simulation, CPU seconds of this
-    process per simulation): the design in batches, each written to a store as in the study."""
-    with tempfile.TemporaryDirectory() as tmp:
-        store = PartStore(tmp, "bench", model.describe(), design, model.inputs)
-        cpu0 = engine.client.run(time.process_time)
-        t0, c0 = time.perf_counter(), time.process_time()
-        run_part(engine, store, model, design, batch_size)
-        wall, client = time.perf_counter() - t0, time.process_time() - c0
-        cpu1 = engine.client.run(time.process_time)
-    cpu = sum(cpu1[w] - cpu0[w] for w in cpu1 if w in cpu0)
-    return len(design) / wall, cpu / len(design), client / len(design)
-
-
-def client_cost(engine, batches: int = 200, batch_size: int = 32) -> float:
-    """CPU seconds this process (client, and for a LocalCluster its scheduler and nannies)
-    spends per batch: batches of a model that costs nothing (the Ishigami function) through
-    the engine and the store, as in the study."""
-    from .sobol import ISHIGAMI_PROBLEM, IshigamiModel, sample
-
-    m = IshigamiModel()
-    X = sample(ISHIGAMI_PROBLEM, 1024, 0)[: batches * batch_size]
-    design = pd.DataFrame(X, columns=ISHIGAMI_PROBLEM["names"])
-    with tempfile.TemporaryDirectory() as tmp:
-        store = PartStore(tmp, "c", m.describe(), design, m.inputs)
-        c0 = time.process_time()
-        run_part(engine, store, m, design, batch_size)
-        return (time.process_time() - c0) / batches
-
-
 def default_sizes(cfg) -> dict:
-    """Simulations per part of the study cfg describes (the default study for defaults)."""
-    return dict(
-        mismatch=len(designs.mismatch(cfg.nominal, cfg.mismatch_params, *cfg.mismatch_range,
-                                      cfg.mismatch_points, cfg.mismatch_signals)),
-        sobol=cfg.sobol_n * (len(cfg.sobol_params) + 2) * len(cfg.sobol_signals),
-        envelope=len(cfg.envelope_waves) * len(cfg.envelope_amplitudes)
-        * len(cfg.envelope_freqs))
+    """Simulations per part of the default study."""
+    return {part: len(d) for part, d in part_designs(cfg).items()}
 
 
-def projection(sizes: dict, t_sim: float, eff: float, batch: int, client_s: float,
-               cores: int) -> float:
-    """Wall time of the default study on `cores` single-threaded workers: per part, rounds of
-    equal batches (a part's batches over the cores), each batch batch*t_sim/eff seconds; not
-    faster than the client can take the batches in (client_s each)."""
-    total = 0.0
+def projection(sizes: dict, t_sim: float, per_batch_worker: float, client: float,
+               loop: float, batch: int, cores: int) -> tuple[float, str]:
+    """Seconds of the default study's simulations on `cores` single-threaded workers with
+    dedicated cores, the client and the scheduler each on a core of their own: per part, its
+    batches (engine.batch_for) in rounds over the workers (size*t_sim + the worker's cost per
+    batch each), and not faster than the client's thread or the scheduler's event loop take
+    the batches in (client, loop: their CPU seconds per batch). Returns (seconds, what
+    limits it most)."""
+    total, limits = 0.0, {"workers": 0.0, "client": 0.0, "scheduler": 0.0}
     for n in sizes.values():
-        batches = math.ceil(n / batch)
+        size = batch_for(n, batch, cores)
+        batches = math.ceil(n / size)
         rounds = math.ceil(batches / cores)
-        compute = rounds * min(batch, n) * t_sim / eff
-        total += max(compute, batches * client_s)
-    return total
+        parts = dict(workers=rounds * (size * t_sim + per_batch_worker),
+                     client=batches * client, scheduler=batches * loop)
+        worst = max(parts, key=parts.get)
+        limits[worst] += parts[worst]
+        total += parts[worst]
+    return total, max(limits, key=limits.get)
+
+
+def fmt(t: float) -> str:
+    return f"{t / 60:.1f} min" if t >= 120 else f"{t:.1f} s"
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="benchmark of the study's simulations")
+    p = argparse.ArgumentParser(description="benchmark of the study's drivers and engine")
     p.add_argument("--fmu", default="target/fmu/JilesAtherton.fmu")
-    p.add_argument("--sims", type=int, default=320, help="simulations per cluster run")
-    p.add_argument("--batch-size", type=int, default=32)
+    p.add_argument("--stride", type=int, default=256,
+                   help="the driver comparison takes every STRIDE-th simulation of each part")
     p.add_argument("--repeat", type=int, default=5, help="interleaved rounds")
+    p.add_argument("--sims", type=int, default=4096,
+                   help="simulations per cluster round (the first of the Sobol design)")
+    p.add_argument("--batch-size", type=int, default=None,
+                   help="batch size of the scaling rounds (default: the study's default)")
+    p.add_argument("--batch-sizes", default="8,16,32,64,128,256,512",
+                   help="batch sizes of the engine's rounds")
+    p.add_argument("--quick", action="store_true", help="fewer and smaller rounds")
     a = p.parse_args(argv)
+    if a.quick:
+        a.repeat, a.sims, a.stride, a.batch_sizes = 2, 1024, 1024, "32,256"
     import logging
 
-    logging.getLogger("distributed").setLevel(logging.WARNING)
-    cfg = config(["--fmu", a.fmu, "--serial"])
-    model = fmu_model(cfg)
-    design = bench_design(cfg, a.sims)
-
-    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
-    s = split(cfg)
-    print(f"one simulation ({s['steps'] / 2:.0f} steps of 2 instances): {s['total_s'] * 1e3:.2f} ms; "
-          f"inside the FMU (fmi2DoStep) {s['fmu_s'] * 1e3:.2f} ms "
-          f"({s['fmu_s'] / s['steps'] * 1e9:.0f} ns per doStep), importer (FMPy, ctypes, Python) "
-          f"{s['importer_s'] * 1e3:.2f} ms ({s['importer_s'] / s['total_s']:.0%}); "
-          f"timed doStep window {s['dostep_window_s'] * 1e9:.0f} ns, null call "
-          f"{s['null_call_s'] * 1e9:.0f} ns")
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    cfg = config(["--fmu", a.fmu, "--serial", "--no-progress"])
+    batch = a.batch_size or cfg.batch_size
+    sizes_list = [int(x) for x in a.batch_sizes.split(",")]
+    print(f"machine: {os.cpu_count()} cores, shared with other work; {load()} at start")
     SerialEngine(cfg.fmu_data)
+    install_fmu(cfg.fmu_data)
+
+    # 1. drivers
+    sample = study_sample(cfg, a.stride)
+    r = drivers(cfg, sample, a.repeat, native_repeat=5)
+    rf, rn = r["rates"]["fmpy"], r["rates"]["native"]
+    ratios = [n / f for n, f in zip(rn, rf)]
+    t_native = 1 / max(rn)
+    fmu = min(r["fmu_per_sim"])
+    print(f"\n1. drivers, in this process, {len(sample)} simulations of the default study "
+          f"(every {a.stride}th of each part), {a.repeat} interleaved rounds ({load()}):")
+    print(f"  FMPy:   {max(rf):7.1f} simulations/s best ({1e3 / max(rf):.2f} ms each), "
+          f"rounds {', '.join(f'{x:.1f}' for x in rf)}")
+    print(f"  native: {max(rn):7.1f} simulations/s best ({1e3 * t_native:.3f} ms each), "
+          f"rounds {', '.join(f'{x:.0f}' for x in rn)}")
+    print(f"  native / FMPy: {max(ratios):.1f}x best round, {statistics.median(ratios):.1f}x "
+          f"median, {max(rn) / max(rf):.1f}x best against best")
+    print(f"  inside the FMU (fmi2DoStep, timed by the native driver, {r['steps_per_sim']:.0f} "
+          f"calls per simulation): {fmu * 1e3:.3f} ms per simulation "
+          f"({fmu / r['steps_per_sim'] * 1e9:.0f} ns per call), all rounds "
+          f"{', '.join(f'{x * 1e3:.3f}' for x in r['fmu_per_sim'])} ms; "
+          f"native time per simulation / FMU time: {t_native / fmu:.2f}x")
+
+    # 2. engine per batch, 3. scaling
+    model = fmu_model(cfg)
+    sobol = part_designs(cfg)["sobol"]
+    design = sobol.iloc[: a.sims][list(model.inputs)]
     engines = {w: start_cluster(cfg, model, design, w) for w in (1, 2)}
-    rounds = {0: [], 1: [], 2: []}  # 0: serial
+    per_size = {b: [] for b in sizes_list}
+    rounds = {0: [], 1: [], 2: []}
     try:
-        c = client_cost(engines[2][0], batch_size=a.batch_size)
-        # interleaved rounds, so that the three see the same machine load
+        idle = idle_rates(engines[2][0])
         for _ in range(a.repeat):
-            rounds[0].append(serial_round(model, design))
+            for b in sizes_list:
+                per_size[b].append(cluster_round(engines[2][0], model, design, b, idle))
+        for _ in range(a.repeat):
+            rounds[0].append(len(design) / timed(model, design))
             for w, (engine, _) in engines.items():
-                rounds[w].append(cluster_round(engine, model, design, a.batch_size))
+                rounds[w].append(cluster_round(engine, model, design, batch))
     finally:
-        logging.getLogger("distributed").setLevel(logging.ERROR)
         for engine, _ in engines.values():
             engine.close()
-    best = {k: max(v) for k, v in rounds.items()}  # by rate
-    r1 = best[0][0]
-    print(f"serial: {r1:.1f} simulations/s ({1e3 / r1:.2f} ms each, {best[0][1] * 1e3:.2f} ms "
-          f"CPU); all rounds: {', '.join(f'{x:.1f}' for x, _ in rounds[0])}")
-    for w, (_, startup) in engines.items():
-        print(f"LocalCluster, {w} worker(s): {best[w][0]:.1f} simulations/s ({a.sims} in batches "
-              f"of {a.batch_size}), worker CPU {best[w][1] * 1e3:.2f} ms per simulation, "
-              f"start-up {startup:.1f} s; all rounds: "
-              f"{', '.join(f'{r[0]:.1f}' for r in rounds[w])}")
-    scale = best[2][0] / r1
-    eff = scale / 2
-    cpu_serial = min(c for _, c in rounds[0])
-    cpu_worker = min(r[1] for r in rounds[2])
-    cpu_client = min(r[2] for r in rounds[2])
-    per_round = sorted(c[0] / s_[0] for s_, c in zip(rounds[0], rounds[2]))
-    print(f"scaling, 2 workers vs serial: {scale:.2f}x best against best (efficiency {eff:.0%}), "
-          f"{per_round[len(per_round) // 2]:.2f}x median of the rounds; "
-          f"2 vs 1 worker: {best[2][0] / best[1][0]:.2f}x")
-    print(f"CPU time per simulation: serial {cpu_serial * 1e3:.2f} ms, in a worker "
-          f"{cpu_worker * 1e3:.2f} ms ({cpu_worker / cpu_serial - 1:+.0%}), client "
-          f"{cpu_client * 1e3:.2f} ms; on 2 dedicated cores the workers would give "
-          f"{2 * cpu_serial / cpu_worker:.2f}x serial")
-    results = {2: dict(worker_cpu_per_sim=cpu_worker)}
-    print(f"client and scheduler: {c * 1e3:.1f} ms CPU per batch (submit, result, Parquet "
-          f"file; a model that costs nothing): one client takes at most "
-          f"{a.batch_size / c:.0f} simulations/s in batches of {a.batch_size}")
-    sizes = default_sizes(cfg)
-    print(f"default study: {sum(sizes.values())} simulations "
-          f"({', '.join(f'{k} {v}' for k, v in sizes.items())})")
-    t_sim = 1 / r1
-    t_cpu = results[2]["worker_cpu_per_sim"]
-    def fmt(t):
-        return f"{t / 60:.1f} min" if t >= 120 else f"{t:.0f} s"
 
-    for cores in (1, 8, 100):
-        e = 1.0 if cores == 1 else eff
-        print(f"  projected on {cores:3d} worker cores: "
-              f"{fmt(projection(sizes, t_sim, e, a.batch_size, c, cores)):>8} at the measured "
-              f"serial rate and 2-worker efficiency, "
-              f"{fmt(projection(sizes, t_cpu, 1.0, a.batch_size, c, cores)):>8} on dedicated "
-              f"cores (a worker's CPU time per simulation); + start-up")
-    big = 4 * a.batch_size
-    print(f"  100 worker cores, batches of {big}: "
-          f"{fmt(projection(sizes, t_cpu, 1.0, big, c, 100))} on dedicated cores")
-    print(f"machine load average at the end {os.getloadavg()[0]:.2f}")
+    print(f"\n2. engine, 2-worker LocalCluster, native driver, {len(design)} simulations per "
+          f"round (the first of the Sobol design), {a.repeat} rounds per size ({load()}):")
+    print(f"  idle (subtracted below): the client's event loop {idle[0] * 1e3:.0f} ms CPU per "
+          f"second, a worker {idle[1] * 1e3:.0f} ms per second")
+    print(f"  {'batch':>5} {'sims/s':>8} {'client thread':>14} {'event loop':>11} "
+          f"{'workers':>8}   (best rate; CPU ms per batch, medians of the rounds)")
+    med = {}
+    for b, v in per_size.items():
+        med[b] = {k: statistics.median(x[k] for x in v) for k in ("client", "loop", "workers")}
+        print(f"  {b:5d} {max(x['rate'] for x in v):8.0f} {med[b]['client'] * 1e3:14.2f} "
+              f"{med[b]['loop'] * 1e3:11.2f} {med[b]['workers'] * 1e3:8.1f}")
+    cost = {k: fit(sizes_list, [med[b][k] for b in sizes_list])
+            for k in ("client", "loop", "workers")}
+    print("  per batch = fixed + per simulation x batch size (least squares): "
+          + "; ".join(f"{name} {cost[k][0] * 1e3:.2f} ms + {cost[k][1] * 1e3:.4f} ms"
+                      for k, name in (("client", "client thread"), ("loop", "event loop"),
+                                      ("workers", "a worker"))))
+    best_rate = max(max(x["rate"] for x in v) for v in per_size.values())
+    busy = min(b for b, v in per_size.items() if max(x["rate"] for x in v) >= 0.9 * best_rate)
+    t_sim, w_fixed = cost["workers"][1], max(cost["workers"][0], 0.0)
+
+    def client_share(b: int, workers: int) -> float:
+        """The share of a core the client's process needs to keep `workers` busy."""
+        batch_s = b * t_sim + w_fixed
+        per_batch = sum(cost[k][0] + cost[k][1] * b for k in ("client", "loop"))
+        return workers * per_batch / batch_s
+
+    print(f"  the smallest batch within 10 % of the best rate ({best_rate:.0f}/s): {busy}; "
+          "the client's process (thread + event loop) needs, to keep 2 workers busy, "
+          + ", ".join(f"{client_share(b, 2):.0%} of a core at {b}" for b in sizes_list))
+
+    best = {w: max(x if w == 0 else x["rate"] for x in v) for w, v in rounds.items()}
+    print(f"\n3. scaling, batches of {batch}, interleaved rounds ({load()}):")
+    print(f"  serial (native, in this process): {best[0]:.0f} simulations/s best, rounds "
+          f"{', '.join(f'{x:.0f}' for x in rounds[0])}")
+    for w in (1, 2):
+        all_rounds = ", ".join(f"{x['rate']:.0f}" for x in rounds[w])
+        print(f"  LocalCluster, {w} worker(s): {best[w]:.0f} simulations/s best, rounds "
+              f"{all_rounds}; start-up {engines[w][1]:.1f} s")
+    pairs = sorted(x["rate"] / y["rate"] for x, y in zip(rounds[2], rounds[1]))
+    print(f"  2 workers / 1 worker: {best[2] / best[1]:.2f}x best against best, "
+          f"{pairs[len(pairs) // 2]:.2f}x median of the rounds")
+
+    sizes = default_sizes(cfg)
+    print(f"\n4. the default study: {sum(sizes.values())} simulations "
+          f"({', '.join(f'{k} {v}' for k, v in sizes.items())}); its simulations projected "
+          "from the fitted costs above, every process on a core of its own, + start-up:")
+    for b in sorted({batch, busy, max(sizes_list)}):
+        cells = []
+        for cores in (1, 2, 8, 100):
+            t, limit = projection(sizes, t_sim, w_fixed, *(
+                cost[k][0] + cost[k][1] * batch_for(sum(sizes.values()), b, cores)
+                for k in ("client", "loop")), b, cores)
+            cells.append(f"{cores} workers {fmt(t)} ({limit})")
+        print(f"  batches of {b}: " + ", ".join(cells))
+    print(f"\nmachine {load()} at the end")
     return 0
 
 

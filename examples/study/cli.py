@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import native
 from .params import NAMES, PAPER, StudyInputError, check_box, check_names, load_params
 from .signals import WAVES, Timing, parse_signal
 
@@ -46,6 +47,7 @@ class Config:
     batch_size: int
     timing: Timing
     progress: bool
+    driver: str = "native"
     # mismatch curves
     mismatch_params: tuple = NAMES
     mismatch_range: tuple = (-0.30, 0.30)
@@ -120,7 +122,7 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="study", description="Robustness and sensitivity of the inverse compensator: "
         "mismatch curves, Sobol indices and the amplifier's operating envelope, through the "
-        "packaged FMU in FMPy, on Dask. Ranges that start with a minus sign are given with '=', "
+        "packaged FMU, on Dask. Ranges that start with a minus sign are given with '=', "
         "e.g. --mismatch-range=-30:30.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     g = p.add_argument_group("model and output")
     g.add_argument("--fmu", default="target/fmu/JilesAtherton.fmu", help="the packaged FMU")
@@ -139,7 +141,14 @@ def parser() -> argparse.ArgumentParser:
                    "tcp://10.0.0.5:8786, instead of a LocalCluster")
     g.add_argument("--connect-timeout", type=float, default=10.0,
                    help="seconds to wait for --scheduler")
-    g.add_argument("--batch-size", type=int, default=32, help="simulations per task")
+    g.add_argument("--batch-size", type=int, default=256,
+                   help="simulations per task (at most: fewer where a part would have fewer "
+                   "than 2 tasks per worker thread)")
+    g.add_argument("--driver", choices=native.DRIVERS, default="native",
+                   help="what runs the FMU: native, the compiled driver (examples/study/driver/, "
+                   "built by scripts/setup.sh), whole batches through the FMU's C ABI; fmpy, "
+                   "the reference, FMPy's calls from Python (the same results bit for bit, "
+                   "about 20 times slower)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     g = p.add_argument_group("mismatch curves (one actuator parameter off at a time)")
     g.add_argument("--mismatch-params", default=",".join(NAMES), help="parameters to vary")
@@ -273,11 +282,16 @@ def config(argv=None) -> Config:
     from .simulate import read_fmu  # reads and checks the file
 
     fmu_data = read_fmu(a.fmu, here=not a.scheduler)  # a cluster's machines may differ
+    if a.driver == "native" and native.installed_sha() is None:
+        raise StudyInputError(f"--driver native: the native driver ({native.MODULE}) is not "
+                              "installed in this environment (scripts/setup.sh builds it); "
+                              "--driver fmpy runs without it")
     return Config(
         fmu=a.fmu, fmu_data=fmu_data, out=a.out, nominal=nominal, curve=curve,
         params_source=source, parts=parts, serial=a.serial, workers=a.workers,
         scheduler=a.scheduler, connect_timeout=a.connect_timeout, batch_size=a.batch_size,
         timing=Timing(a.steps_per_period, a.periods), progress=not a.no_progress,
+        driver=a.driver,
         mismatch_params=mm_params, mismatch_range=mm_range, mismatch_points=a.mismatch_points,
         mismatch_signals=mm_signals, sobol_params=sb_params, sobol_bounds=bounds,
         sobol_n=a.sobol_n, sobol_signals=sb_signals, seed=a.seed, amp_limit=a.amp_limit,

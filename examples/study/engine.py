@@ -6,17 +6,22 @@
 Serial: the batches run one after the other in this process. Dask: an embedded LocalCluster
 with one single-threaded worker process per core, or an existing cluster at `scheduler`.
 Nothing is assumed of the cluster's machines besides the Python packages (numpy, pandas,
-fmpy, dask and distributed); no file system is shared:
+fmpy, dask and distributed) and, for the native driver, the client's operating system and
+processor; no file system is shared:
 
 * the FMU's bytes travel in a worker plugin (distributed's UploadFile), which the scheduler
   hands to every worker that joins, replacements of dead workers included: each worker keeps
   the file in its own local directory, and the first task in that worker process extracts
   it into a folder there, where every later task of the process finds it;
+* the native driver's compiled module (native.py) travels the same way, the bytes of the
+  client's installed copy: each worker process loads it from its local directory;
 * on an existing cluster, the study's own code travels too (client.upload_file of a zip of
   this package); a LocalCluster's worker processes import it from this process's path.
 
-Tasks are whole batches. At most 2 batches per worker thread (of the cluster as it is at the
-time) are in flight; each finished batch is written to the store (store.py) by this process at
+Tasks are whole batches of at most `batch_size` simulations, fewer where a part would
+otherwise have fewer than 2 batches per worker thread (batch_for), so that a small part
+still spreads over the cluster. At most 2 batches per worker thread (of the cluster as it is
+at the time) are in flight; each finished batch is written to the store (store.py) by this process at
 once, so an interrupted run loses only the batches in flight. When a worker dies, the scheduler gives its batches to another worker;
 the batch results reach this process once per batch, whichever worker computed them.
 """
@@ -24,6 +29,7 @@ the batch results reach this process once per batch, whichever worker computed t
 from __future__ import annotations
 
 import io
+import math
 import os
 import tempfile
 import time
@@ -32,7 +38,7 @@ from typing import Callable
 
 import pandas as pd
 
-from . import simulate
+from . import native, simulate
 from .params import StudyInputError
 from .store import PartStore
 
@@ -75,6 +81,11 @@ def cores() -> int:
 def worker_extractions() -> dict:
     """For client.run: how often each FMU was extracted in that process, and where."""
     return {sha: (n, simulate._RUNNERS[sha].dir) for sha, n in simulate.EXTRACTIONS.items()}
+
+
+def worker_drivers() -> dict:
+    """For client.run: the native driver modules this process loaded, and from where."""
+    return dict(native.LOADED_FROM)
 
 
 def code_zip(folder: str) -> str:
@@ -125,6 +136,14 @@ class DaskEngine:
                         fh.write(fmu_data)
                     self.client.register_plugin(UploadFile(path, load=False),
                                                 name=f"ja-study-fmu-{sha[:16]}")
+                driver = native.installed_data()
+                if driver is not None:  # the native driver, if this process has it
+                    sha = native.sha256(driver)
+                    path = os.path.join(tmp, native.shipped_name(sha, native.installed_file()))
+                    with open(path, "wb") as fh:
+                        fh.write(driver)
+                    self.client.register_plugin(UploadFile(path, load=False),
+                                                name=f"ja-study-driver-{sha[:16]}")
             self.threads = max(1, sum(self.client.nthreads().values()))
         except BaseException:
             self.close()
@@ -199,6 +218,12 @@ def make_engine(fmu_data: bytes | None, serial: bool = False, workers: int | Non
                       connect_timeout=connect_timeout)
 
 
+def batch_for(todo: int, batch_size: int, threads: int) -> int:
+    """The batch size for `todo` simulations: batch_size, or less, down to 2 batches per
+    worker thread."""
+    return max(1, min(batch_size, math.ceil(todo / (2 * max(1, threads)))))
+
+
 def run_part(engine, store: PartStore, model, design: pd.DataFrame, batch_size: int,
              progress=None, on_batch: Callable | None = None) -> pd.DataFrame:
     """Computes what the store lacks, writing each batch as it arrives; returns all results.
@@ -206,7 +231,8 @@ def run_part(engine, store: PartStore, model, design: pd.DataFrame, batch_size: 
     progress: a tqdm-like bar (update(n)) or None. on_batch(start, stop): called after each
     batch is written (tests use it to interrupt or to kill a worker).
     """
-    pending = store.pending(batch_size)
+    todo = sum(b - a for a, b in store.pending(batch_size))
+    pending = store.pending(batch_for(todo, batch_size, engine.threads))
     batches = ((a, b, design.iloc[a:b]) for a, b in pending)
 
     def done(start, stop, result):

@@ -131,7 +131,7 @@ def summary(cfg, an: dict, stats: dict, wall: float, engine: str) -> str:
                 cells.append(f"{r['freq_hz']:.3g} Hz: {txt}")
             L.append(f"  {wave:8}: " + ", ".join(cells))
     L.append("")
-    L.append(f"Engine: {engine}; wall time {wall:.1f} s")
+    L.append(f"Engine: {engine}; driver {cfg.driver}; wall time {wall:.1f} s")
     for part, st in stats.items():
         rate = st["computed"] / st["seconds"] if st["seconds"] > 0 and st["computed"] else 0
         L.append(f"  {part:9} {st['samples']:7d} simulations, {st['reused']:7d} from an "

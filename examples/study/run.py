@@ -22,7 +22,7 @@ import time
 import numpy as np
 import pandas as pd
 
-from . import designs, report
+from . import designs, native, report
 from . import sobol as sb
 from .engine import make_engine, run_part
 from .simulate import FmuModel, sha256
@@ -56,12 +56,30 @@ def run_design(cfg, engine, part: str, model, design: pd.DataFrame, on_batch=Non
 
 def fmu_model(cfg) -> FmuModel:
     return FmuModel(sha256(cfg.fmu_data), tuple((n, cfg.nominal[n]) for n in cfg.nominal),
-                    cfg.curve, cfg.timing)
+                    cfg.curve, cfg.timing, cfg.driver,
+                    native.installed_sha() if cfg.driver == "native" else None)
 
 
 def sobol_problem(cfg) -> dict:
     names = list(cfg.sobol_params)
     return sb.problem(names, [cfg.sobol_bounds[n] for n in names])
+
+
+def part_designs(cfg) -> dict:
+    """The design of each part cfg asks for, in the order they run."""
+    out = {}
+    if "mismatch" in cfg.parts:
+        out["mismatch"] = designs.mismatch(cfg.nominal, cfg.mismatch_params, *cfg.mismatch_range,
+                                           cfg.mismatch_points, cfg.mismatch_signals)
+    if "sobol" in cfg.parts:
+        prob = sobol_problem(cfg)
+        X = sb.sample(prob, cfg.sobol_n, cfg.seed)
+        out["sobol"] = designs.sobol(cfg.nominal, X, prob["names"], cfg.sobol_signals)
+    if "envelope" in cfg.parts:
+        out["envelope"] = designs.envelope(cfg.nominal, cfg.envelope_waves,
+                                           cfg.envelope_amplitudes, cfg.envelope_freqs,
+                                           cfg.amp_limit, cfg.amp_slew)
+    return out
 
 
 def run_study(cfg, on_batch=None) -> int:
@@ -71,26 +89,12 @@ def run_study(cfg, on_batch=None) -> int:
                      cfg.connect_timeout) as engine:
         engine_text = engine.describe()
         os.makedirs(cfg.out, exist_ok=True)
-        print(f"study: {engine_text}; nominal parameters: {cfg.params_source} "
+        print(f"study: {engine_text}; driver {cfg.driver}; nominal parameters: {cfg.params_source} "
               f"({', '.join(f'{k}={v:g}' for k, v in cfg.nominal.items())}, {cfg.curve}); "
               f"output in {os.path.abspath(cfg.out)}", file=sys.stderr)
         results, stats = {}, {}
-        if "mismatch" in cfg.parts:
-            d = designs.mismatch(cfg.nominal, cfg.mismatch_params, *cfg.mismatch_range,
-                                 cfg.mismatch_points, cfg.mismatch_signals)
-            results["mismatch"], stats["mismatch"] = run_design(cfg, engine, "mismatch", model,
-                                                                d, on_batch)
-        if "sobol" in cfg.parts:
-            prob = sobol_problem(cfg)
-            X = sb.sample(prob, cfg.sobol_n, cfg.seed)
-            d = designs.sobol(cfg.nominal, X, prob["names"], cfg.sobol_signals)
-            results["sobol"], stats["sobol"] = run_design(cfg, engine, "sobol", model, d,
-                                                          on_batch)
-        if "envelope" in cfg.parts:
-            d = designs.envelope(cfg.nominal, cfg.envelope_waves, cfg.envelope_amplitudes,
-                                 cfg.envelope_freqs, cfg.amp_limit, cfg.amp_slew)
-            results["envelope"], stats["envelope"] = run_design(cfg, engine, "envelope", model,
-                                                                d, on_batch)
+        for part, d in part_designs(cfg).items():
+            results[part], stats[part] = run_design(cfg, engine, part, model, d, on_batch)
     wall = time.perf_counter() - t_start
     analyses = analyse(cfg, results)
     write_outputs(cfg, results, analyses)

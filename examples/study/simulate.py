@@ -1,14 +1,22 @@
-"""Simulations through the packaged FMU in FMPy: compensator -> [amplifier] -> actuator.
+"""Simulations through the packaged FMU: compensator -> [amplifier] -> actuator.
 
-Two FMU2Slave instances of JilesAtherton.fmu are connected in the same communication step,
-exactly as in the main job (examples/paper_experiment.py, `compensated`): set the
-compensator's u_d (the value at the step's start, and the derivative that takes it linearly
-to the new value), step, read v; pass v [through the amplifier] to the actuator's H the same
-way, step, read M. The same calls with the same numbers give the same results bit for bit.
+Two instances of JilesAtherton.fmu are connected in the same communication step, exactly as
+in the main job (examples/paper_experiment.py, `compensated`): set the compensator's u_d (the
+value at the step's start, and the derivative that takes it linearly to the new value), step,
+read v; pass v [through the amplifier] to the actuator's H the same way, step, read M. The
+same calls with the same numbers give the same results bit for bit.
 
-The loop calls FMPy's fmi2* functions (which check every status) with ctypes arrays that are
-allocated once per simulation, instead of FMPy's convenience methods that build new arrays
-on every call: a third of the cost, the same FMI calls.
+Two drivers make these calls:
+
+* `native` (the default): the compiled module of examples/study/driver/ (native.py finds
+  it) loads the FMU's library through its C ABI and runs a whole batch of simulations per
+  call, the input arrays computed here with numpy;
+* `fmpy`, the reference: FMPy's fmi2* functions (which check every status) with ctypes
+  arrays allocated once per simulation, one Python call per FMI call.
+
+Both read the value references and types from the FMU's model description by name and set
+the parameters they are given (Real, then Integer and Enumeration, then Boolean, one call
+per type), so a new parameter of the FMU needs no change here or in the native code.
 
 An FMU is identified by the SHA-256 of its bytes. `install_fmu(data)` extracts it once per
 process into a private temporary folder (no shared file system is assumed) and keeps the
@@ -22,6 +30,7 @@ import atexit
 import hashlib
 import io
 import os
+import pathlib
 import shutil
 import tempfile
 import threading
@@ -32,12 +41,20 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from . import native
 from .params import CURVE_CODE, NAMES, StudyInputError
 from .signals import WAVES, Timing, time_axis, waveform
 
 #: variables the study needs, with their types
 REQUIRED = dict(u_d="Real", H="Real", v="Real", M="Real", Ms="Real", a="Real", alpha="Real",
                 k="Real", c="Real", v_max="Real", anhysteretic="Enumeration")
+#: the chain: compensator input and output, actuator input and output
+WIRING = ("u_d", "v", "H", "M")
+#: the FMU's variable that selects the anhysteretic curve (an Enumeration)
+CURVE_VARIABLE = "anhysteretic"
+DRIVERS = native.DRIVERS
+#: variable types and the FMI 2.0 setter that sets them, in the order the setters are called
+SETTERS = (("Real", ("Real",)), ("Integer", ("Integer", "Enumeration")), ("Boolean", ("Boolean",)))
 
 #: per-process cache: FMU hash -> FmuRunner, and how often each FMU was extracted here
 _RUNNERS: dict[str, "FmuRunner"] = {}
@@ -86,11 +103,12 @@ def check_fmu(data: bytes, what: str = "FMU", here: bool = True) -> None:
 
 
 class FmuRunner:
-    """One extracted FMU in this process: makes instances and runs the compensated chain."""
+    """One extracted FMU in this process: its variables, and the compensated chain run by
+    either driver (each thread keeps its own instances)."""
 
     def __init__(self, data: bytes, parent: str | None = None):
         """parent: the folder for the extracted copy (default: the system's temporary one)."""
-        from fmpy import extract, read_model_description
+        from fmpy import extract, platform, read_model_description, sharedLibraryExtension
 
         self.sha = sha256(data)
         self.dir = tempfile.mkdtemp(prefix="ja-study-fmu-", dir=parent)
@@ -100,13 +118,39 @@ class FmuRunner:
         self.md = read_model_description(fmu_path, validate=False)
         self.unzipdir = extract(fmu_path, unzipdir=os.path.join(self.dir, "x"))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
+        identifier = self.md.coSimulation.modelIdentifier
+        # where FMPy finds the library, and the resource location it passes
+        self.library = os.path.abspath(os.path.join(self.unzipdir, "binaries", platform,
+                                                    identifier + sharedLibraryExtension))
+        self.resource_uri = pathlib.Path(self.unzipdir, "resources").as_uri()
         self._local = threading.local()
         atexit.register(self.cleanup)
 
     def cleanup(self) -> None:
         self._drop_pair()
+        self._local.native = None
         shutil.rmtree(self.dir, ignore_errors=True)
 
+    def settings(self, names) -> list[tuple[str, list[int], list[str]]]:
+        """How the variables `names` are set: [(setter, value references, names)] in the
+        order of SETTERS, names in their given order, setters without variables left out."""
+        names = list(names)
+        missing = [n for n in names if n not in self.types]
+        if missing:
+            raise ValueError(f"FMU {self.sha[:12]}: has no variable(s) {', '.join(missing)}")
+        out = []
+        for setter, types in SETTERS:
+            these = [n for n in names if self.types[n] in types]
+            if these:
+                out.append((setter, [self.vr[n] for n in these], these))
+        other = [f"{n} ({self.types[n]})" for n in names
+                 if not any(self.types[n] in t for _, t in SETTERS)]
+        if other:
+            raise ValueError(f"FMU {self.sha[:12]}: cannot set {', '.join(other)}")
+        return out
+
+    # ---------------------------------------------------------------- FMPy
     def _new_slave(self, name: str):
         from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
         from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
@@ -123,14 +167,19 @@ class FmuRunner:
         slave.instantiate(callbacks=cb, loggingOn=False)
         return slave
 
-    def _initialize(self, slave, params: dict, curve: str) -> None:
+    def _initialize(self, slave, params: dict) -> None:
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
-        slave.setReal([self.vr[n] for n in NAMES], [float(params[n]) for n in NAMES])
-        slave.setInteger([self.vr["anhysteretic"]], [CURVE_CODE[curve]])
+        for setter, vrs, names in self.settings(params):
+            if setter == "Real":
+                slave.setReal(vrs, [float(params[n]) for n in names])
+            elif setter == "Integer":
+                slave.setInteger(vrs, [int(params[n]) for n in names])
+            else:
+                slave.setBoolean(vrs, [bool(params[n]) for n in names])
         slave.exitInitializationMode()
 
-    def _pair(self, nominal: dict, actuator: dict, curve: str):
+    def _pair(self, compensator: dict, actuator: dict):
         """The compensator and actuator instances of this thread, initialized.
 
         Made once per thread and reused: fmi2Reset takes an instance back to the state right
@@ -144,8 +193,8 @@ class FmuRunner:
         else:
             for s in pair:
                 s.reset()
-        self._initialize(pair[0], nominal, curve)
-        self._initialize(pair[1], actuator, curve)
+        self._initialize(pair[0], compensator)
+        self._initialize(pair[1], actuator)
         return pair
 
     def _drop_pair(self) -> None:
@@ -157,9 +206,11 @@ class FmuRunner:
             except Exception:
                 pass
 
-    def run(self, nominal: dict, actuator: dict, curve: str, ud: np.ndarray, step: float,
+    def run(self, compensator: dict, actuator: dict, ud: np.ndarray, step: float,
             amp_limit: float = np.inf, amp_slew: float = np.inf, profile: dict | None = None):
-        """u_d -> compensator(nominal) -> [amplifier] -> actuator(actuator) -> u.
+        """u_d -> compensator -> [amplifier] -> actuator -> u through FMPy (the reference
+        driver); compensator and actuator: the values of the variables each instance gets
+        in initialization mode, by name.
 
         Returns dict(v, H, u, saturated) with saturated the number of compensator steps that
         returned fmi2Warning (v at its limit). `profile`, if given, collects the time spent in
@@ -168,12 +219,12 @@ class FmuRunner:
         from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
 
         try:
-            comp, act = self._pair(nominal, actuator, curve)
+            comp, act = self._pair(compensator, actuator)
         except Exception:
             self._drop_pair()
             raise
         try:
-            vr = {n: (fmi2ValueReference * 1)(self.vr[n]) for n in ("u_d", "H", "v", "M")}
+            vr = {n: (fmi2ValueReference * 1)(self.vr[n]) for n in WIRING}
             order = (fmi2Integer * 1)(1)
             val, der, out = (fmi2Real * 1)(), (fmi2Real * 1)(), (fmi2Real * 1)()
             cc, ca = comp.component, act.component
@@ -182,7 +233,7 @@ class FmuRunner:
             c_step, a_step = comp.fmi2DoStep, act.fmi2DoStep
             if profile is not None:
                 c_step, a_step = _timed_step(comp, profile), _timed_step(act, profile)
-            vr_ud, vr_H, vr_v, vr_M = vr["u_d"], vr["H"], vr["v"], vr["M"]
+            vr_ud, vr_v, vr_H, vr_M = (vr[n] for n in WIRING)
             limited = np.isfinite(amp_limit) or np.isfinite(amp_slew)
             dmax = amp_slew * step
             n = len(ud)
@@ -223,6 +274,60 @@ class FmuRunner:
             self._drop_pair()
             raise
         return dict(v=v, H=H, u=u, saturated=saturated)
+
+    # ---------------------------------------------------------------- native
+    def native_chain(self, driver_key: str | None = None):
+        """This thread's native chain (two instances, made at its first run), loaded from
+        the driver module with that hash (None: the installed one)."""
+        chain = getattr(self._local, "native", None)
+        if chain is None:
+            module = native.module_for(driver_key)
+            if not os.path.isfile(self.library):
+                raise RuntimeError(f"FMU {self.sha[:12]}: no library {self.library}")
+            chain = self._local.native = module.Chain(self.library, self.md.guid,
+                                                      self.resource_uri)
+        return chain
+
+    def run_batch(self, compensator: list[dict], actuator: list[dict], ud: np.ndarray,
+                  steps: np.ndarray, amp_limit: np.ndarray, amp_slew: np.ndarray,
+                  driver_key: str | None = None, profile: dict | None = None):
+        """The native driver: simulation i runs ud[i] (simulations x steps) with step size
+        steps[i] and the amplifier's limits amp_limit[i], amp_slew[i]; compensator[i] and
+        actuator[i] as for run (every simulation sets the same variables). Returns dict(v, H,
+        u: simulations x steps; saturated: per simulation). `profile`, if given, collects the
+        time inside fmi2DoStep (measured by the driver) and the number of calls."""
+        sims = len(ud)
+        ud = np.ascontiguousarray(ud, dtype=np.float64)
+        v, H, u = np.empty_like(ud), np.empty_like(ud), np.empty_like(ud)
+        saturated = np.zeros(sims, dtype=np.int64)
+        if sims == 0:
+            return dict(v=v, H=H, u=u, saturated=saturated)
+        chain = self.native_chain(driver_key)
+        ns, calls = chain.run(
+            np.ascontiguousarray(steps, dtype=np.float64), ud,
+            np.ascontiguousarray(amp_limit, dtype=np.float64),
+            np.ascontiguousarray(amp_slew, dtype=np.float64),
+            tuple(self.vr[n] for n in WIRING),
+            self._native_settings(compensator), self._native_settings(actuator),
+            v, H, u, saturated, profile=profile is not None)
+        if profile is not None:
+            profile["fmu_ns"] = profile.get("fmu_ns", 0) + ns
+            profile["steps"] = profile.get("steps", 0) + calls
+        return dict(v=v, H=H, u=u, saturated=saturated)
+
+    def _native_settings(self, rows: list[dict]):
+        """(real_vr, real, integer_vr, integer, boolean_vr, boolean) for the native driver."""
+        names = list(rows[0])
+        if any(list(r) != names for r in rows):
+            raise ValueError("every simulation of a batch must set the same variables")
+        groups = {setter: (vrs, these) for setter, vrs, these in self.settings(names)}
+        out = []
+        for setter, dtype, cast in (("Real", np.float64, float), ("Integer", np.int32, int),
+                                    ("Boolean", np.int32, bool)):
+            vrs, these = groups.get(setter, ([], []))
+            values = np.array([[cast(r[n]) for n in these] for r in rows], dtype=dtype)
+            out += [list(vrs), np.ascontiguousarray(values.reshape(len(rows), len(these)))]
+        return tuple(out)
 
 
 def _timed_step(slave, profile: dict):
@@ -299,17 +404,24 @@ OUTPUT_COLUMNS = ("max_err", "rms_err", "peak_v", "limited", "saturated")
 class FmuModel:
     """The tracking error of the mismatched chain, one design row per simulation.
 
-    Design columns: the actuator's Ms, a, alpha, k, c; wave (index into signals.WAVES); amp
-    (u_d amplitude, A/m); freq (Hz); amp_limit, amp_slew (the
+    Design columns: the actuator's parameters (those of `nominal`: Ms, a, alpha, k, c); wave
+    (index into signals.WAVES); amp (u_d amplitude, A/m); freq (Hz); amp_limit, amp_slew (the
     amplifier's limits, inf for none). Outputs: max_err, rms_err (% of the amplitude), peak_v
     (A/m), limited (fraction of the steps the amplifier changed v), saturated (compensator
     steps at v_max).
+
+    The compensator gets `nominal`, the actuator the row's values of the same parameters,
+    both the curve. `driver` runs the chain ("native" or "fmpy"); `driver_sha` is the hash of
+    the native driver's module that workers load (native.py). The driver is not part of the
+    description (the key of the stored results): both give the same results bit for bit.
     """
 
     fmu_sha: str
     nominal: tuple  # ((name, value), ...) in NAMES order
     curve: str = "Ising"
     timing: Timing = field(default_factory=Timing)
+    driver: str = "native"
+    driver_sha: str | None = None
     inputs = DESIGN_COLUMNS
 
     def describe(self) -> dict:
@@ -317,21 +429,42 @@ class FmuModel:
                     curve=self.curve, steps_per_period=self.timing.steps_per_period,
                     periods=self.timing.periods)
 
-    def __call__(self, design: pd.DataFrame) -> pd.DataFrame:
+    def __call__(self, design: pd.DataFrame, profile: dict | None = None) -> pd.DataFrame:
+        """profile: if given, collects the time inside fmi2DoStep (bench.py)."""
+        if self.driver not in DRIVERS:
+            raise ValueError(f"unknown driver {self.driver!r} (choose from {', '.join(DRIVERS)})")
         runner = runner_for(self.fmu_sha)
-        nominal = dict(self.nominal)
-        rows = []
+        code = CURVE_CODE[self.curve]
+        compensator = {**dict(self.nominal), CURVE_VARIABLE: code}
+        params = [n for n, _ in self.nominal]
+        signals: dict = {}  # u_d of each (wave, amplitude, frequency) in the batch, made once
+        sims = []
         for r in design.itertuples(index=False):
-            act = {n: float(getattr(r, n)) for n in NAMES}
-            A = float(r.amp)
-            freq = float(r.freq)
-            t = time_axis(freq, self.timing)
-            ud = waveform(WAVES[int(r.wave)], t, A, freq)
-            res = runner.run(nominal, act, self.curve, ud, self.timing.step(freq),
-                             float(r.amp_limit), float(r.amp_slew))
+            act = {n: float(getattr(r, n)) for n in params}
+            act[CURVE_VARIABLE] = code
+            A, freq = float(r.amp), float(r.freq)
+            key = (int(r.wave), A, freq)
+            ud = signals.get(key)
+            if ud is None:
+                ud = signals[key] = waveform(WAVES[key[0]], time_axis(freq, self.timing), A, freq)
+            sims.append((act, ud, A, self.timing.step(freq), float(r.amp_limit),
+                         float(r.amp_slew)))
+        if self.driver == "fmpy":
+            results = [runner.run(compensator, act, ud, step, lim, slew, profile)
+                       for act, ud, _, step, lim, slew in sims]
+        else:
+            batch = runner.run_batch(
+                [compensator] * len(sims), [x[0] for x in sims],
+                np.array([x[1] for x in sims]).reshape(len(sims), self.timing.n_steps()),
+                np.array([x[3] for x in sims]), np.array([x[4] for x in sims]),
+                np.array([x[5] for x in sims]), self.driver_sha, profile)
+            results = [{k: batch[k][i] for k in ("v", "H", "u", "saturated")}
+                       for i in range(len(sims))]
+        rows = []
+        for (_, ud, A, _, lim, _), res in zip(sims, results):
             emax, erms = percent_errors(res["u"], ud, A)
             gap = np.abs(res["H"] - res["v"])
-            limited = gap > 1e-6 * float(r.amp_limit) if np.isfinite(r.amp_limit) else gap > 0
+            limited = gap > 1e-6 * lim if np.isfinite(lim) else gap > 0
             rows.append((emax, erms, float(np.max(np.abs(res["v"]))), float(np.mean(limited)),
                          int(res["saturated"])))
         out = pd.DataFrame(rows, columns=list(OUTPUT_COLUMNS), index=design.index)

@@ -2,6 +2,8 @@
 
 Small sizes throughout; shorter signals (250 steps per period) where only the engine is
 under test. References that do not come from the engine under test:
+* FMPy (the reference driver), for the native driver (bit for bit, on a sample of every part
+  of the default study, whole trajectories included);
 * the serial run, for the LocalCluster, the killed worker and the resumed runs (bit for bit);
 * the analytic Sobol indices of the Ishigami function, through the same sampling, engine,
   store and analysis;
@@ -10,6 +12,7 @@ under test. References that do not come from the engine under test:
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -29,10 +32,13 @@ REPO = HERE.parent.parent
 EXAMPLES = REPO / "examples"
 sys.path.insert(0, str(EXAMPLES))
 
-from study import cli, designs  # noqa: E402
+from study import cli, designs, native  # noqa: E402
 from study import sobol as sb  # noqa: E402
-from study.engine import DaskEngine, SerialEngine, run_part, worker_extractions  # noqa: E402
-from study.run import fmu_model, run_design  # noqa: E402
+from study.engine import (DaskEngine, SerialEngine, evaluate_batch, run_part,  # noqa: E402
+                          worker_drivers, worker_extractions)
+from study.run import fmu_model, part_designs, run_design  # noqa: E402
+from study.signals import time_axis, waveform  # noqa: E402
+from study.simulate import install_fmu  # noqa: E402
 from study.store import PartStore  # noqa: E402
 
 SMALL = ["--steps-per-period", "250", "--no-progress"]
@@ -86,6 +92,20 @@ def test_local_cluster_equals_serial_bit_for_bit(fmu_path, tmp_path, cluster2):
         assert count == 1
         dirs.add(where)
     assert len(dirs) == 2 and str(fmu_path.parent) not in "".join(dirs)
+    # the native driver too: each worker loaded the client's copy from its own directory
+    assert_shipped_driver(cluster2.client)
+
+
+def assert_shipped_driver(client):
+    """Every worker ran the client's native driver, loaded from the copy in its own local
+    directory (not from an installed module)."""
+    loaded = client.run(worker_drivers)
+    where = client.run(lambda dask_worker: dask_worker.local_directory)
+    assert loaded and set(loaded) == set(where)
+    for worker, modules in loaded.items():
+        ((sha, path),) = modules.items()
+        assert sha == native.installed_sha()
+        assert path.startswith(where[worker] + os.sep), (path, where[worker])
 
 
 def test_existing_cluster_by_address_without_the_repository(fmu_path, tmp_path):
@@ -120,6 +140,7 @@ def test_existing_cluster_by_address_without_the_repository(fmu_path, tmp_path):
             store = PartStore(str(tmp_path / "ext"), "p", model.describe(), design, model.inputs)
             got = run_part(engine, store, model, design, 4)
             paths = engine.client.run(lambda: list(sys.path))
+            assert_shipped_driver(engine.client)
         assert_same(got, ref)
         (path,) = paths.values()
         assert str(EXAMPLES) not in path and str(REPO) not in path
@@ -214,9 +235,11 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
     """The real command on a 2-worker LocalCluster, stopped by SIGINT after its first
     batches; the same command with --serial finishes it: no duplicates, no gaps, and the same
     numbers as one uninterrupted serial run."""
-    # full-length signals, so that the run is still going when the signal arrives
+    # full-length signals and many small batches, so that the run is still going when the
+    # signal arrives
+    points = 101
     args = ["--fmu", str(fmu_path), "--no-progress", "--parts", "mismatch", "--mismatch-params",
-            "Ms,a,k", "--mismatch-points", "15", "--mismatch-signals",
+            "Ms,a,k", "--mismatch-points", str(points), "--mismatch-signals",
             "triangle:6.5e5,sine:0.5Ms", "--batch-size", "2"]
     env = dict(os.environ, PYTHONPATH=str(EXAMPLES))
     out = tmp_path / "interrupted"
@@ -237,7 +260,7 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
     assert "resumes" in err
     (part_dir,) = runs.iterdir()
     n_before = len(list(part_dir.glob("batch-*.parquet")))
-    total = 3 * 15 * 2 + 2 * 2
+    total = 3 * points * 2 + 2 * 2
     assert 3 <= n_before < total // 2
 
     resumed = subprocess.run([sys.executable, "-m", "study", *args, "--serial", "--out",
@@ -334,6 +357,200 @@ def test_amplifier_cases_equal_main_job_fig6(fmu_path, main_job):
     # and without the amplifier the same chain is exact
     free = fmu_model(cfg)(pd.DataFrame(rows).assign(amp_limit=inf, amp_slew=inf))
     assert free["max_err"].max() < 1e-5
+
+
+# ------------------------------------------------------------------------ the two drivers
+def both_drivers(cfg):
+    base = fmu_model(cfg)
+    return (dataclasses.replace(base, driver="fmpy", driver_sha=None),
+            dataclasses.replace(base, driver="native", driver_sha=native.installed_sha()))
+
+
+def test_native_driver_is_the_default_and_fmpy_an_option(fmu_path, tmp_path):
+    cfg = make_cfg(fmu_path, tmp_path)
+    assert cfg.driver == "native" and fmu_model(cfg).driver == "native"
+    assert fmu_model(cfg).driver_sha == native.installed_sha() is not None
+    fmpy = make_cfg(fmu_path, tmp_path, "--driver", "fmpy")
+    assert fmpy.driver == "fmpy" and fmu_model(fmpy).driver_sha is None
+    # the driver is no part of the stored results' key: both give the same results
+    assert fmu_model(cfg).describe() == fmu_model(fmpy).describe()
+
+
+def test_drivers_equal_bit_for_bit_on_a_sample_of_every_part(fmu_path):
+    """Every 512th simulation of each part of the default study (full resolution, a batch
+    per part): the native driver's outputs equal FMPy's bit for bit. The sample has the
+    amplifier's limits at work and mismatched actuators with errors of several %."""
+    cfg = cli.config(["--fmu", str(fmu_path), "--no-progress"])
+    parts = part_designs(cfg)
+    assert set(parts) == set(cli.PARTS)
+    fmpy, nat = both_drivers(cfg)
+    SerialEngine(cfg.fmu_data)
+    cols = list(fmpy.inputs)
+    for part, design in parts.items():
+        sample = design.iloc[::512] if part == "sobol" else design.iloc[::12]
+        ref = fmpy(sample[cols])
+        got = nat(sample[cols])
+        assert_same(got, ref)
+        assert len(got) >= 40 and np.all(np.isfinite(got.to_numpy(dtype=float)))
+        if part == "envelope":
+            assert (got["limited"] > 0).any() and (got["limited"] == 0).any()
+        else:
+            assert got["max_err"].max() > 1.0
+
+
+def trajectory_cases(nominal):
+    """(compensator, actuator, wave, amplitude, frequency, amp_limit, amp_slew): mismatched,
+    both curves, a compensator at a low v_max (saturated steps), the amplifier's limits;
+    every instance also sets a Boolean (series, at its start value false); all of one
+    length, with different step sizes."""
+    inf = float("inf")
+    ising = {**nominal, "anhysteretic": 1, "v_max": 1e6, "series": False}
+    langevin = dict(ising, anhysteretic=2)
+    off = dict(ising, k=nominal["k"] * 1.1, a=nominal["a"] * 1.1)
+    low = dict(ising, v_max=1.2e5)
+    return [
+        (ising, off, "triangle", 6.5e5, 1.0, inf, inf),
+        (langevin, dict(langevin, Ms=nominal["Ms"] * 0.95), "sine", 3e5, 2.5, inf, inf),
+        (low, ising, "triangle", 6.5e5, 1.0, inf, inf),
+        (ising, ising, "triangle", 5e5, 4.0, 1.3e5, 2e6),
+        (ising, off, "sine", 6e5, 0.1, 1.3e5, 2e6),
+    ]
+
+
+def test_drivers_equal_trajectories_bit_for_bit(fmu_path):
+    """The whole trajectories v, H, u and the saturated steps of FMPy's run and the native
+    batch, simulation by simulation, including parameters beyond the study's five (v_max, a
+    Real; series, a Boolean) that the native code knows nothing of."""
+    cfg = cli.config(["--fmu", str(fmu_path), "--no-progress"])
+    runner = install_fmu(cfg.fmu_data)
+    cases = trajectory_cases(cfg.nominal)
+    uds, steps = [], []
+    refs = []
+    for comp, act, wave, A, f, lim, slew in cases:
+        ud = waveform(wave, time_axis(f, cfg.timing), A, f)
+        step = cfg.timing.step(f)
+        uds.append(ud)
+        steps.append(step)
+        refs.append(runner.run(comp, act, ud, step, lim, slew))
+    got = runner.run_batch([c[0] for c in cases], [c[1] for c in cases], np.array(uds),
+                           np.array(steps), np.array([c[5] for c in cases]),
+                           np.array([c[6] for c in cases]), native.installed_sha())
+    for i, ref in enumerate(refs):
+        for k in ("v", "H", "u"):
+            assert got[k][i].tobytes() == ref[k].tobytes(), (i, k)
+        assert got["saturated"][i] == ref["saturated"], i
+    assert refs[2]["saturated"] > 0  # v_max was set: the compensator saturates
+    assert refs[0]["saturated"] == 0
+    assert np.any(refs[3]["H"] != refs[3]["v"])  # the amplifier limits
+
+
+def test_native_driver_errors_are_clear_exceptions(fmu_path, tmp_path):
+    """A library that cannot be loaded, one without the FMI functions, a wrong GUID, a
+    parameter or an input the FMU refuses, an unknown variable, arrays of the wrong size:
+    each raises a Python exception that says what is wrong, with the FMU's own message where
+    it logged one; the process goes on, and the chain works again afterwards."""
+    import ctypes.util
+
+    mod = native.module_for(None)
+    cfg = cli.config(["--fmu", str(fmu_path), "--no-progress"])
+    runner = install_fmu(cfg.fmu_data)
+    with pytest.raises(mod.LibraryError, match=r"cannot load the FMU's library .*none\.so"):
+        mod.Chain(str(tmp_path / "none.so"), runner.md.guid, runner.resource_uri)
+    text = tmp_path / "text.so"
+    text.write_text("not a library")
+    with pytest.raises(mod.LibraryError, match=r"cannot load the FMU's library .*text\.so"):
+        mod.Chain(str(text), runner.md.guid, runner.resource_uri)
+    with pytest.raises(mod.LibraryError, match=r"lacks the FMI 2.0 function\(s\) "
+                       r"fmi2GetTypesPlatform, .*fmi2DoStep"):
+        mod.Chain(ctypes.util.find_library("m"), runner.md.guid, runner.resource_uri)
+
+    comp = {**cfg.nominal, "anhysteretic": 1}
+    n = 200
+    ud = np.linspace(0.0, 4e5, n)
+
+    def run(chain, act=comp, ud=ud, limits=(np.inf,)):
+        v, H, u = np.empty((1, n)), np.empty((1, n)), np.empty((1, n))
+        sat = np.zeros(1, dtype=np.int64)
+        chain.run(np.array([1e-3]), ud.reshape(1, n), np.array(limits), np.array([np.inf]),
+                  tuple(runner.vr[x] for x in ("u_d", "v", "H", "M")),
+                  runner._native_settings([comp]), runner._native_settings([act]), v, H, u, sat)
+        return u
+
+    wrong = mod.Chain(runner.library, "{00000000-0000-0000-0000-000000000000}",
+                      runner.resource_uri)
+    with pytest.raises(mod.FmuError, match=r"fmi2Instantiate of instance 'compensator' failed"
+                       r".*the FMU logged: .*fmuGUID \{00000000-.*does not match"):
+        run(wrong)
+
+    chain = mod.Chain(runner.library, runner.md.guid, runner.resource_uri)
+    good = run(chain)
+    assert chain.has_instances
+    with pytest.raises(mod.FmuError, match=r"fmi2SetReal of the parameters of instance "
+                       r"'actuator' returned fmi2Error \(3\); the FMU logged: .*c = 1.5"):
+        run(chain, act=dict(comp, c=1.5))
+    assert not chain.has_instances  # freed after the failure
+    bad = ud.copy()
+    bad[5] = np.nan
+    with pytest.raises(mod.FmuError, match=r"fmi2SetRealInputDerivatives at step 5 .* of "
+                       r"instance 'compensator' returned fmi2Error.*must be finite"):
+        run(chain, ud=bad)
+    assert run(chain).tobytes() == good.tobytes()  # new instances, the same numbers
+    with pytest.raises(ValueError, match="amp_limit: 2 values for 1 simulations"):
+        run(chain, limits=(np.inf, np.inf))
+    with pytest.raises(ValueError, match="has no variable.*beta"):
+        runner.settings(["Ms", "beta"])
+    model = dataclasses.replace(fmu_model(cfg), nominal=(("Ms", 7.65e5), ("beta", 1.0)))
+    with pytest.raises(ValueError, match="has no variable.*beta"):
+        model(designs.envelope(cfg.nominal, ("sine",), (0.5,), (1.0,), np.inf, np.inf)
+              .assign(beta=1.0))
+
+
+def test_native_driver_refuses_a_bad_fmu_binary(fmu_path, tmp_path):
+    """An FMU whose library is not a shared library: the simulation raises LibraryError
+    naming the library, in the process that runs it."""
+    bad = tmp_path / "badlib.fmu"
+    with zipfile.ZipFile(fmu_path) as src, zipfile.ZipFile(bad, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename.startswith("binaries/") and item.filename.endswith(".so"):
+                data = b"garbage" * 100
+            dst.writestr(item, data)
+    cfg = cli.config(["--fmu", str(bad), "--no-progress"])
+    SerialEngine(cfg.fmu_data)
+    design = designs.envelope(cfg.nominal, ("sine",), (0.5,), (1.0,), np.inf, np.inf)
+    mod = native.module_for(None)
+    with pytest.raises(mod.LibraryError, match=r"cannot load the FMU's library .*\.so"):
+        fmu_model(cfg)(design[list(fmu_model(cfg).inputs)])
+
+
+def test_native_failure_in_a_worker_reaches_the_client_and_the_worker_lives(fmu_path,
+                                                                            cluster2):
+    cfg = cli.config(["--fmu", str(fmu_path), "--no-progress"])
+    model = fmu_model(cfg)
+    design = designs.envelope(cfg.nominal, ("sine",), (0.5,), (1.0, 2.0), np.inf, np.inf)
+    design = design[list(model.inputs)]
+    pids = set(cluster2.client.run(os.getpid).values())
+    bad = design.assign(c=1.5)
+    fut = cluster2.client.submit(evaluate_batch, model, bad, pure=False)
+    with pytest.raises(RuntimeError, match=r"invalid parameter c = 1.5"):
+        fut.result()
+    assert set(cluster2.client.run(os.getpid).values()) == pids
+    SerialEngine(cfg.fmu_data)
+    good = cluster2.client.submit(evaluate_batch, model, design, pure=False).result()
+    assert_same(good, model(design))
+
+
+def test_native_driver_missing_is_refused_before_any_work(fmu_path, tmp_path, capsys,
+                                                          monkeypatch):
+    monkeypatch.setattr(native, "_INSTALLED", {"path": None, "sha": None})
+    out = tmp_path / "out"
+    code = cli.main(["--fmu", str(fmu_path), "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith("study: error: --driver native: the native driver (ja_study_driver) "
+                          "is not installed"), err
+    assert not out.exists()
+    assert cli.config(["--fmu", str(fmu_path), "--driver", "fmpy"]).driver == "fmpy"
 
 
 # ------------------------------------------------------------------------ bad input
