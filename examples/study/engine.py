@@ -18,9 +18,9 @@ processor; no file system is shared:
 * on an existing cluster, the study's own code travels too (client.upload_file of a zip of
   this package); a LocalCluster's worker processes import it from this process's path.
 
-Tasks are whole batches of at most `batch_size` simulations, fewer where a part would
-otherwise have fewer than 2 batches per worker thread (batch_for), so that a small part
-still spreads over the cluster. At most 2 batches per worker thread (of the cluster as it is
+Tasks are whole batches of at most `batch_size` simulations, fewer (down to MIN_BATCH) where
+a part would otherwise have fewer than 2 batches per worker thread (batch_for), so that a
+small part still spreads over the cluster. At most 2 batches per worker thread (of the cluster as it is
 at the time) are in flight; each finished batch is written to the store (store.py) by this process at
 once, so an interrupted run loses only the batches in flight. When a worker dies, the scheduler gives its batches to another worker;
 the batch results reach this process once per batch, whichever worker computed them.
@@ -218,10 +218,16 @@ def make_engine(fmu_data: bytes | None, serial: bool = False, workers: int | Non
                       connect_timeout=connect_timeout)
 
 
+#: the smallest batch batch_for makes of a larger one: with the native driver, about twice
+#: the client's and the scheduler's cost per batch in a worker's time (bench.py)
+MIN_BATCH = 32
+
+
 def batch_for(todo: int, batch_size: int, threads: int) -> int:
-    """The batch size for `todo` simulations: batch_size, or less, down to 2 batches per
-    worker thread."""
-    return max(1, min(batch_size, math.ceil(todo / (2 * max(1, threads)))))
+    """The batch size for `todo` simulations: batch_size, or less where that gives fewer than
+    2 batches per worker thread, but not less than MIN_BATCH (or batch_size if smaller)."""
+    per_thread = math.ceil(todo / (2 * max(1, threads)))
+    return max(1, min(batch_size, max(per_thread, MIN_BATCH)))
 
 
 def run_part(engine, store: PartStore, model, design: pd.DataFrame, batch_size: int,
