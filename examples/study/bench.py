@@ -67,8 +67,8 @@ def drivers(cfg, design, repeat: int, native_repeat: int) -> dict:
     cols = list(base.inputs)
     d = design[cols]
     pd.testing.assert_frame_equal(fmpy(d), nat(d), check_exact=True)  # warm, and the same
-    rates = dict(fmpy=[], native=[], profiled=[])
-    fmu_per_sim = []
+    rates = dict(fmpy=[], native=[])
+    fmu_per_sim, same_run = [], []
     import ja_study_driver
 
     for _ in range(repeat):
@@ -76,10 +76,14 @@ def drivers(cfg, design, repeat: int, native_repeat: int) -> dict:
         rates["native"].append(native_repeat * len(d)
                                / sum(timed(nat, d) for _ in range(native_repeat)))
         prof: dict = {}
-        rates["profiled"].append(len(d) / timed(nat, d, prof))
-        overhead = ja_study_driver.timer_overhead_ns(200_000)
-        fmu_per_sim.append((prof["fmu_ns"] - overhead * prof["steps"]) * 1e-9 / len(d))
-    return dict(rates=rates, fmu_per_sim=fmu_per_sim, steps_per_sim=prof["steps"] / len(d))
+        total = timed(nat, d, prof)
+        overhead = ja_study_driver.timer_overhead_ns(200_000) * prof["steps"] * 1e-9
+        fmu = prof["fmu_ns"] * 1e-9 - overhead
+        fmu_per_sim.append(fmu / len(d))
+        # the profiled run's own time less the timer's, over the FMU's time in it
+        same_run.append((total - overhead) / fmu)
+    return dict(rates=rates, fmu_per_sim=fmu_per_sim, same_run=same_run,
+                steps_per_sim=prof["steps"] / len(d))
 
 
 def cpu_times(engine) -> tuple[float, float, dict]:
@@ -194,6 +198,7 @@ def main(argv=None) -> int:
     p.add_argument("--batch-sizes", default="16,32,64,128,256,512",
                    help="batch sizes of the engine's rounds")
     p.add_argument("--quick", action="store_true", help="fewer and smaller rounds")
+    p.add_argument("--drivers-only", action="store_true", help="only 1.: the drivers")
     a = p.parse_args(argv)
     if a.quick:
         a.repeat, a.engine_repeat, a.sims, a.stride, a.batch_sizes = 2, 1, 1024, 1024, "32,256"
@@ -227,8 +232,13 @@ def main(argv=None) -> int:
           f"{r['steps_per_sim']:.0f} per simulation, less the timer's cost): "
           f"{', '.join(f'{x * 1e3:.3f}' for x in r['fmu_per_sim'])} ms per simulation "
           f"({min(r['fmu_per_sim']) / r['steps_per_sim'] * 1e9:.0f} ns per call at best); "
-          f"native time per simulation / FMU time, per round: "
+          f"native time per simulation / FMU time: in the same (profiled) run "
+          f"{', '.join(f'{x:.2f}' for x in r['same_run'])}x (median "
+          f"{statistics.median(r['same_run']):.2f}x); the unprofiled rounds' time over it "
           f"{', '.join(f'{x:.2f}' for x in own)}x (median {statistics.median(own):.2f}x)")
+
+    if a.drivers_only:
+        return 0
 
     # 2. engine per batch, 3. scaling
     model = fmu_model(cfg)
