@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The robustness and sensitivity study: sets up the machine (scripts/setup.sh),
-# packages the FMU if it is missing (./package.sh), then runs the study through
-# it in FMPy on Dask (examples/study/, docs/study.md). Figures, data and a
+# The robustness and sensitivity study: sets up the machine (scripts/setup.sh,
+# which also builds the study's native driver), packages the FMU if it is
+# missing (./package.sh), then runs the study through it on Dask
+# (examples/study/, docs/study.md). Figures, data and a
 # summary table land in results/study/ (or --out DIR). Arguments are passed on
 # to the study (`scripts/study.sh --help` lists them); relative paths are taken
 # from the repository root. An interrupted study resumes when run again with

@@ -142,8 +142,8 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--connect-timeout", type=float, default=10.0,
                    help="seconds to wait for --scheduler")
     g.add_argument("--batch-size", type=int, default=256,
-                   help="simulations per task (at most: fewer where a part would have fewer "
-                   "than 2 tasks per worker thread)")
+                   help="simulations per task (at most: fewer, down to 32, where a part would "
+                   "have fewer than 2 tasks per worker thread)")
     g.add_argument("--driver", choices=native.DRIVERS, default="native",
                    help="what runs the FMU: native, the compiled driver (examples/study/driver/, "
                    "built by scripts/setup.sh), whole batches through the FMU's C ABI; fmpy, "
