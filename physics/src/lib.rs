@@ -20,11 +20,14 @@
 //! * [`field`]: the field path `dM/dH = F` as the integrator's system.
 //! * [`forward`] / [`inverse`]: the actuator `N` and the compensator `N^-1`;
 //!   [`memory`]: their memory as plain data, to store and restore.
+//! * [`adaptive`]: the compensator that estimates its parameters from the
+//!   actuator's measured magnetization.
 //! * [`dynamic`]: the dynamic field of eddy-current and excess losses on
 //!   top of the static model, and the operators with it.
 //! * [`sampling`]: sampled input paths.
 //! * [`parameter_file`]: the file of an identified actuator's parameters.
 
+pub mod adaptive;
 pub mod anhysteretic;
 pub mod anisotropic;
 pub mod anisotropy;

@@ -2,6 +2,7 @@
 //! average of the anisotropic curve, and field paths.
 #![allow(dead_code)]
 
+pub mod cosim;
 pub mod energy_average;
 pub mod uncondensed;
 
