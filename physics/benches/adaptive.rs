@@ -12,7 +12,10 @@
 //! 4. no excitation: u_d held for 100 periods' time in the middle of the
 //!    triangle, then the triangle again; and triangles of 1 % and 5 % of Ms;
 //! 5. the cost of one communication step of the compensator with and without
-//!    adaptation, on the same inputs.
+//!    adaptation, on the same inputs;
+//!
+//! and a sensor with a zero error of 1 % of Ms, with the offset estimated
+//! and not.
 //!
 //! Tracking errors are the largest |M - u_d| of each period in % of the
 //! amplitude, M the actuator's response to the command for u_d. The goals:
@@ -125,6 +128,7 @@ fn run(
         steps_per_second: STEPS,
         seconds,
         noise: NOISE,
+        offset: 0.0,
         seed,
         tolerance: DEFAULT_TOLERANCE,
         adapt,
@@ -321,6 +325,7 @@ fn scenarios(seed: u64, print: bool) -> Vec<(Wave, Goals)> {
                 steps_per_second: STEPS,
                 seconds: 115,
                 noise: NOISE,
+                offset: 0.0,
                 seed,
                 tolerance: DEFAULT_TOLERANCE,
                 adapt: Some(s),
@@ -357,6 +362,7 @@ fn scenarios(seed: u64, print: bool) -> Vec<(Wave, Goals)> {
                     steps_per_second: STEPS,
                     seconds: 100,
                     noise: NOISE,
+                    offset: 0.0,
                     seed,
                     tolerance: DEFAULT_TOLERANCE,
                     adapt: Some(s),
@@ -444,6 +450,36 @@ fn main() {
     }
     println!("co-simulation: 1 Hz, {STEPS} steps per period, u_d of 0.85 Ms, sensor noise 0.5 % of Ms, seed 1, Ising curve, paper parameters; defaults: {:?}", AdaptSettings::new(PAPER.ms));
     let seed1 = scenarios(1, true);
+
+    // A sensor with a zero error: what the offset estimate is for.
+    let zero_error = 0.01 * PAPER.ms;
+    for offset in [true, false] {
+        let mut s = settings(&[Estimated::Ms, Estimated::A]);
+        s.offset = offset;
+        let records = Run {
+            curve: Curve::Ising,
+            nominal: PAPER,
+            actuator: Box::new(exact),
+            demand: periodic(Wave::Triangle),
+            steps_per_second: STEPS,
+            seconds: 30,
+            noise: NOISE,
+            offset: zero_error,
+            seed: 1,
+            tolerance: DEFAULT_TOLERANCE,
+            adapt: Some(s),
+        }
+        .run();
+        let e = errors_per_period(&records, STEPS, AMPLITUDE);
+        let est = estimate_errors(&records, STEPS, &[Estimated::Ms, Estimated::A]);
+        let worst = est.iter().flatten().fold(0.0f64, |m, &x| m.max(x));
+        println!(
+            "\nsensor zero error of 1 % of Ms, exact actuator, triangle, 30 periods, offset {}: max tracking error {} %, estimates within {} % of nominal",
+            if offset { "estimated" } else { "not estimated" },
+            pct(max_from(&e, 0)),
+            pct(worst)
+        );
+    }
 
     // 5. Cost.
     let inputs = recorded_inputs();

@@ -38,6 +38,7 @@ fn run(
         steps_per_second: STEPS,
         seconds,
         noise: NOISE,
+        offset: 0.0,
         seed: 11,
         tolerance: DEFAULT_TOLERANCE,
         adapt,
@@ -162,6 +163,31 @@ fn an_exact_actuator_is_not_harmed() {
 }
 
 #[test]
+fn a_sensors_zero_error_is_taken_by_the_offset() {
+    // A zero error of 1 % of Ms on every measurement of an exact actuator:
+    // the offset estimate takes it, the parameters stay.
+    let records = Run {
+        curve: Curve::Ising,
+        nominal: PAPER,
+        actuator: Box::new(|_| PAPER),
+        demand: Box::new(|t| AMPLITUDE * Wave::Triangle.at(t)),
+        steps_per_second: STEPS,
+        seconds: 20,
+        noise: NOISE,
+        offset: 0.01 * PAPER.ms,
+        seed: 4,
+        tolerance: DEFAULT_TOLERANCE,
+        adapt: Some(AdaptSettings::new(PAPER.ms)),
+    }
+    .run();
+    let estimates = estimate_errors(&records, STEPS, &[Estimated::Ms, Estimated::A]);
+    let worst = estimates.iter().flatten().fold(0.0f64, |m, &x| m.max(x));
+    assert!(worst <= 2e-3, "estimates {worst} from nominal");
+    let errors = errors_per_period(&records, STEPS, AMPLITUDE);
+    assert!(max_from(&errors, 0) <= 5e-4, "{errors:?}");
+}
+
+#[test]
 fn a_constant_or_tiny_demand_leaves_the_estimates_alone() {
     // The triangle, held for 100 periods' time at half its amplitude while
     // rising, then resumed; the actuator's Ms and a wrong, so that the
@@ -191,6 +217,7 @@ fn a_constant_or_tiny_demand_leaves_the_estimates_alone() {
         steps_per_second: STEPS,
         seconds: 110,
         noise: NOISE,
+        offset: 0.0,
         seed: 5,
         tolerance: DEFAULT_TOLERANCE,
         adapt: Some(AdaptSettings::new(PAPER.ms)),
@@ -394,6 +421,7 @@ fn estimates_stay_valid_and_move_by_bounded_steps() {
         steps_per_second: STEPS,
         seconds: 10,
         noise: NOISE,
+        offset: 0.0,
         seed: 2,
         tolerance: DEFAULT_TOLERANCE,
         adapt: Some(s),
@@ -432,6 +460,7 @@ fn the_memory_continues_bit_identically() {
         steps_per_second: STEPS,
         seconds: 4,
         noise: NOISE,
+        offset: 0.0,
         seed: 8,
         tolerance: DEFAULT_TOLERANCE,
         adapt: Some(AdaptSettings::new(PAPER.ms)),

@@ -96,7 +96,10 @@ impl Estimator {
             fit: [0.0; symmetric::MAX],
             information: [[0.0; symmetric::MAX]; symmetric::MAX],
         };
-        e.information = e.prior();
+        let prior = e.prior();
+        for i in 0..symmetric::MAX {
+            e.information[i][i] = prior[i];
+        }
         e
     }
 
@@ -169,21 +172,21 @@ impl Estimator {
         Layout::of(&self.settings)
     }
 
-    /// The prior information: the estimates' prior spread (relative), the
-    /// rates' (per time constant) and the offset's.
-    fn prior(&self) -> Matrix {
+    /// The prior information, a diagonal: the estimates' prior spread
+    /// (relative), the rates' (per time constant) and the offset's.
+    fn prior(&self) -> Vector {
         let layout = self.layout();
-        let mut j = [[0.0; symmetric::MAX]; symmetric::MAX];
+        let mut j = [0.0; symmetric::MAX];
         let level = 1.0 / (self.settings.prior * self.settings.prior);
         let rate = self.settings.drift_rate * self.settings.time_constant;
         for i in 0..layout.n {
-            j[i][i] = level;
+            j[i] = level;
             if let Some(r) = layout.rate(i) {
-                j[r][r] = 1.0 / (rate * rate);
+                j[r] = 1.0 / (rate * rate);
             }
         }
         if let Some(o) = layout.offset {
-            j[o][o] = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
+            j[o] = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
         }
         j
     }
@@ -263,13 +266,14 @@ impl Estimator {
         for a in 0..m {
             others[a][..m].copy_from_slice(&j[n + a][n..n + m]);
         }
+        let factor = symmetric::Cholesky::factor(&others, m)
+            .expect("the information stays positive definite");
         for s in 0..n {
             let mut column = [0.0; symmetric::MAX];
             for a in 0..m {
                 column[a] = j[n + a][s];
             }
-            let x = symmetric::solve(&others, &column, m)
-                .expect("the information stays positive definite");
+            let x = factor.solve(&column);
             for r in 0..n {
                 c[r][s] -= (0..m).map(|a| j[r][n + a] * x[a]).sum::<f64>();
             }
@@ -342,9 +346,9 @@ impl Estimator {
         let prior = self.prior();
         for i in 0..unknowns {
             for j in 0..unknowns {
-                next.information[i][j] =
-                    lambda * self.information[i][j] + (1.0 - lambda) * prior[i][j];
+                next.information[i][j] = lambda * self.information[i][j];
             }
+            next.information[i][i] += (1.0 - lambda) * prior[i];
         }
         // The drift over the step: the fit's parameters move at their
         // rates, and the information is carried to the new time. Only
@@ -399,10 +403,11 @@ impl Estimator {
                 next.information[i][j] += psi[i] * psi[j] / r;
             }
         }
-        let gain = symmetric::solve(&next.information, &psi, unknowns)
-            .expect("the information stays positive definite");
+        // The gain J_new^-1 psi / r = J^-1 psi / (r + psi^T J^-1 psi)
+        // (Sherman and Morrison), from the spread's.
+        let shrink = 1.0 / spread2;
         for i in 0..unknowns {
-            next.fit[i] += gain[i] * e / r;
+            next.fit[i] += p_psi[i] * shrink * e;
         }
         next.clamp_fit();
         if let Some(o) = layout.offset {
@@ -482,27 +487,25 @@ impl Estimator {
         for i in 0..n {
             self.fit[i] += h * self.fit[n + i];
         }
-        // F^-1 = I - h E, E the map from the rates to the parameters.
-        let j = self.information;
-        let mut g = j;
-        for row in g.iter_mut().take(unknowns) {
+        // F^-1 = I - h E, E the map from the rates to the parameters:
+        // first J F^-1 (columns), then F^-T of that (rows).
+        let j = &mut self.information;
+        for row in j.iter_mut().take(unknowns) {
             for b in n..2 * n {
                 row[b] -= h * row[b - n];
             }
         }
-        let mut out = g;
         for a in n..2 * n {
             for b in 0..unknowns {
-                out[a][b] -= h * g[a - n][b];
+                j[a][b] -= h * j[a - n][b];
             }
         }
         // Exactly symmetric, as the stored state must be.
         for a in 0..unknowns {
             for b in 0..a {
-                out[a][b] = out[b][a];
+                j[a][b] = j[b][a];
             }
         }
-        self.information = out;
     }
 
     /// The fit's parameters within their range (a direction the data do

@@ -14,43 +14,64 @@ pub const MAX: usize = 2 * PARAMETER_COUNT + 1;
 pub type Vector = [f64; MAX];
 pub type Matrix = [[f64; MAX]; MAX];
 
+/// The Cholesky factor `L` (`A = L L^T`) of the leading `n x n` block of a
+/// symmetric positive definite `A`, to solve with it for several right-hand
+/// sides.
+pub struct Cholesky {
+    l: Matrix,
+    n: usize,
+}
+
+impl Cholesky {
+    /// `None` where the factorization meets a non-positive pivot.
+    pub fn factor(a: &Matrix, n: usize) -> Option<Cholesky> {
+        let mut l = [[0.0; MAX]; MAX];
+        for i in 0..n {
+            for j in 0..=i {
+                let mut sum = a[i][j];
+                for k in 0..j {
+                    sum -= l[i][k] * l[j][k];
+                }
+                if i == j {
+                    if sum.is_nan() || sum <= 0.0 {
+                        return None;
+                    }
+                    l[i][i] = sum.sqrt();
+                } else {
+                    l[i][j] = sum / l[j][j];
+                }
+            }
+        }
+        Some(Cholesky { l, n })
+    }
+
+    /// `x` with `A x = b`.
+    pub fn solve(&self, b: &Vector) -> Vector {
+        let (l, n) = (&self.l, self.n);
+        let mut y = [0.0; MAX];
+        for i in 0..n {
+            let mut sum = b[i];
+            for k in 0..i {
+                sum -= l[i][k] * y[k];
+            }
+            y[i] = sum / l[i][i];
+        }
+        let mut x = [0.0; MAX];
+        for i in (0..n).rev() {
+            let mut sum = y[i];
+            for k in i + 1..n {
+                sum -= l[k][i] * x[k];
+            }
+            x[i] = sum / l[i][i];
+        }
+        x
+    }
+}
+
 /// `A x = b` for the leading `n x n` block of a symmetric positive definite
 /// `A`; `None` where the factorization meets a non-positive pivot.
 pub fn solve(a: &Matrix, b: &Vector, n: usize) -> Option<Vector> {
-    let mut l = [[0.0; MAX]; MAX];
-    for i in 0..n {
-        for j in 0..=i {
-            let mut sum = a[i][j];
-            for k in 0..j {
-                sum -= l[i][k] * l[j][k];
-            }
-            if i == j {
-                if sum.is_nan() || sum <= 0.0 {
-                    return None;
-                }
-                l[i][i] = sum.sqrt();
-            } else {
-                l[i][j] = sum / l[j][j];
-            }
-        }
-    }
-    let mut y = [0.0; MAX];
-    for i in 0..n {
-        let mut sum = b[i];
-        for k in 0..i {
-            sum -= l[i][k] * y[k];
-        }
-        y[i] = sum / l[i][i];
-    }
-    let mut x = [0.0; MAX];
-    for i in (0..n).rev() {
-        let mut sum = y[i];
-        for k in i + 1..n {
-            sum -= l[k][i] * x[k];
-        }
-        x[i] = sum / l[i][i];
-    }
-    Some(x)
+    Cholesky::factor(a, n).map(|c| c.solve(b))
 }
 
 /// The eigenvalues and eigenvectors (the columns of the matrix returned) of

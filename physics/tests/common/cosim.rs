@@ -95,6 +95,8 @@ pub struct Run {
     pub seconds: usize,
     /// Standard deviation of the sensor noise, A/m.
     pub noise: f64,
+    /// The sensor's zero error, A/m, added to every measurement.
+    pub offset: f64,
     pub seed: u64,
     pub tolerance: f64,
     /// `None`: the compensator without adaptation.
@@ -133,7 +135,7 @@ impl Run {
         let mut actuator = Forward::new(model((self.actuator)(0.0)), self.tolerance);
         let mut noise = Gaussian::new(self.seed);
         let dt = 1.0 / self.steps_per_second as f64;
-        let mut m_meas = actuator.m() + self.noise * noise.next();
+        let mut m_meas = actuator.m() + self.offset + self.noise * noise.next();
         let n = self.steps_per_second * self.seconds;
         let mut out = Vec::with_capacity(n);
         for k in 0..n {
@@ -145,7 +147,7 @@ impl Run {
             let truth = (self.actuator)(t);
             actuator.set_model(model(truth));
             let m = actuator.step(v).expect("an actuator step");
-            m_meas = m + self.noise * noise.next();
+            m_meas = m + self.offset + self.noise * noise.next();
             out.push(Record {
                 u_d,
                 v,
