@@ -8,8 +8,7 @@
 //! its state (v, M) carried over, and moves to `u_d`. Without adaptation it
 //! is the compensator, bit for bit.
 
-pub use super::estimator::Estimator;
-use super::estimator::{EstimatorMemory, Update, MEASUREMENT_LIMIT};
+use super::estimator::{Estimator, EstimatorMemory, Update, MEASUREMENT_LIMIT};
 use super::parameters::{Estimated, PARAMETER_COUNT};
 use super::sensitivity::PathSensitivity;
 use super::settings::AdaptSettings;
@@ -67,6 +66,14 @@ impl AdaptiveEval {
     /// The estimates after the measurement.
     pub fn estimates(&self) -> RawParams {
         self.estimator.estimates()
+    }
+    /// Their standard deviations, as [`Adaptive::uncertainty`].
+    pub fn uncertainty(&self) -> [Option<f64>; PARAMETER_COUNT] {
+        self.estimator.uncertainty()
+    }
+    /// The measurement offset estimated, A/m.
+    pub fn offset(&self) -> f64 {
+        self.estimator.offset()
     }
 }
 

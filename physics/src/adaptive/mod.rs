@@ -24,7 +24,7 @@ pub mod settings;
 pub mod symmetric;
 
 pub use compensator::{Adaptive, AdaptiveEval, AdaptiveMemory};
-pub use estimator::{EstimatorMemory, Update, MEASUREMENT_LIMIT};
+pub use estimator::{Estimator, EstimatorMemory, Update, MEASUREMENT_LIMIT};
 pub use parameters::{Estimated, ParameterSet, PARAMETER_COUNT};
 pub use sensitivity::PathSensitivity;
 pub use settings::{AdaptSettings, SettingError};
@@ -86,8 +86,8 @@ impl fmt::Display for AdaptError {
                 limit,
             } => write!(
                 f,
-                "M_meas differs from the prediction by {residual:e} A/m, {:.1} times its \
-                 predicted standard deviation {spread:e} A/m (at most {limit}); the \
+                "M_meas differs from the prediction by {residual:.3e} A/m, {:.1} times its \
+                 predicted standard deviation {spread:.3e} A/m (at most {limit}); the \
                  measurement is refused",
                 residual.abs() / spread
             ),
