@@ -292,6 +292,8 @@ fn without_adaptation_it_is_the_compensator_bit_for_bit() {
             let e = c.evaluate(u, f64::NAN, -1.0).expect("a finite demand");
             let p = plain.evaluate(u).expect("a finite demand");
             assert_eq!(e.inverse, p, "{curve:?} sample {i}");
+            let unmeasured = c.evaluate_unmeasured(u).expect("a finite demand");
+            assert_eq!(unmeasured.inverse, p, "{curve:?} sample {i}");
             if i % 2 == 0 {
                 c.commit(&e);
                 plain.commit(&p);
@@ -305,6 +307,25 @@ fn without_adaptation_it_is_the_compensator_bit_for_bit() {
         }
         assert_eq!(c.estimates(), PAPER);
     }
+}
+
+#[test]
+fn a_move_without_a_measurement_keeps_the_estimator() {
+    // The move that leaves initialization: no response is measured yet.
+    // The estimator stays as it is; the first measurement afterwards pairs
+    // with the moved point (a fresh one).
+    let mut c = compensator(Curve::Ising, AdaptSettings::new(PAPER.ms), true);
+    let before = c.memory().estimator;
+    let eval = c.evaluate_unmeasured(0.3 * PAPER.ms).expect("reachable");
+    assert!(eval.update.is_none());
+    c.commit(&eval);
+    assert_eq!(c.memory().estimator, before);
+    assert!(c.memory().fresh);
+    assert!(c.sensitivity().iter().any(|&s| s != 0.0));
+    let eval = c
+        .evaluate(0.31 * PAPER.ms, 1.01 * c.m(), 1e-3)
+        .expect("plausible");
+    assert!(eval.update.is_some_and(|u| u.fresh));
 }
 
 #[test]

@@ -210,6 +210,28 @@ impl Adaptive {
         let (estimator, update) =
             self.estimator
                 .update(residual, &self.sensitivity.s, self.fresh, dt)?;
+        self.moved(u_d, estimator, Some(update))
+    }
+
+    /// The state after the move to `u_d` without a measurement (the move
+    /// that leaves initialization, where no response to a command is
+    /// measured yet): the estimates stay, the sensitivities follow the move.
+    /// Without adaptation the compensator's move.
+    pub fn evaluate_unmeasured(&self, u_d: f64) -> Result<AdaptiveEval, AdaptError> {
+        if !self.adapt {
+            return self.evaluate(u_d, 0.0, 0.0);
+        }
+        self.moved(u_d, self.estimator, None)
+    }
+
+    /// The move to `u_d` with the estimator's model, and the sensitivities
+    /// along it.
+    fn moved(
+        &self,
+        u_d: f64,
+        estimator: Estimator,
+        update: Option<Update>,
+    ) -> Result<AdaptiveEval, AdaptError> {
         let model = estimator.model();
         let inverse = if model == *self.inverse.model() {
             self.inverse.evaluate(u_d)
@@ -228,7 +250,7 @@ impl Adaptive {
         Ok(AdaptiveEval {
             fresh: inverse.v != self.inverse.v(),
             inverse,
-            update: Some(update),
+            update,
             sensitivity_evaluations: moved.evaluations,
             model,
             estimator,
