@@ -144,13 +144,7 @@ mod tests {
 
     fn with(raw: RawParams, p: Estimated, value: f64) -> RawParams {
         let mut r = raw;
-        match p {
-            Estimated::Ms => r.ms = value,
-            Estimated::A => r.a = value,
-            Estimated::Alpha => r.alpha = value,
-            Estimated::K => r.k = value,
-            Estimated::C => r.c = value,
-        }
+        p.set_in(&mut r, value);
         r
     }
 

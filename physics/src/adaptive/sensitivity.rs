@@ -21,7 +21,9 @@ use crate::integrator::dormand_prince::{
     C2, C3, C4, C5, E1, E3, E4, E5, E6, E7,
 };
 use crate::integrator::{PathError, MAX_STEPS};
+use crate::roots::illinois;
 use crate::susceptibility::Model;
+use std::convert::Infallible;
 
 /// Components of the integrated system: M, then the sensitivities of the
 /// estimated parameters in the order of [`super::Estimated::ALL`].
@@ -315,7 +317,7 @@ impl System<'_> {
 
 /// The field in `(x0, x1]` where the switch changes sign, on the cubic
 /// Hermite interpolant of M over the step (the Illinois variant of regula
-/// falsi): its error is the interpolant's, far below what a misplaced kink
+/// falsi, [`illinois`]): its error is the interpolant's, far below what a misplaced kink
 /// costs at the tolerance (docs/adaptive.md).
 fn locate_switch(
     system: &System,
@@ -333,44 +335,18 @@ fn locate_switch(
         m0 * u * u * (1.0 + 2.0 * t) + m1 * t * t * (3.0 - 2.0 * t) + f0 * t * u * u
             - f1 * t * t * u
     };
-    let g = |t: f64| switch(system.model, x0 + t * h, m_at(t), system.dir);
-    let (mut a, mut b) = (0.0, 1.0);
-    let (mut ga, mut gb) = (g(a), trial.end.switch);
-    *evaluations += 1;
-    if ga == 0.0 || (ga > 0.0) == (gb > 0.0) {
+    let mut g = |t: f64| -> Result<f64, Infallible> {
+        *evaluations += 1;
+        Ok(switch(system.model, x0 + t * h, m_at(t), system.dir))
+    };
+    let Ok(g0) = g(0.0);
+    let g1 = trial.end.switch;
+    if g0 == 0.0 || (g0 > 0.0) == (g1 > 0.0) {
         // The start is on the end's side already (by rounding, at the
         // switch itself): the switch is at the start.
         return x0;
     }
-    let mut side = 0;
-    for _ in 0..60 {
-        if b - a <= 1e-12 {
-            break;
-        }
-        let t = (a * gb - b * ga) / (gb - ga);
-        let t = if t > a && t < b { t } else { 0.5 * (a + b) };
-        let gt = g(t);
-        *evaluations += 1;
-        if gt == 0.0 {
-            return x0 + t * h;
-        }
-        if (gt > 0.0) == (ga > 0.0) {
-            a = t;
-            ga = gt;
-            if side == -1 {
-                gb *= 0.5;
-            }
-            side = -1;
-        } else {
-            b = t;
-            gb = gt;
-            if side == 1 {
-                ga *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    // The end of the bracket on the starting side's far edge: the step to
-    // it stays on its branch.
-    x0 + b * h
+    let close = |_: f64, _: f64, a: f64, b: f64| (b - a).abs() <= 1e-12;
+    let Ok(t) = illinois(g, (0.0, g0), (1.0, g1), close, 60);
+    x0 + t * h
 }
