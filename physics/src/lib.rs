@@ -22,6 +22,7 @@
 //!   [`memory`]: their memory as plain data, to store and restore.
 //! * [`dynamic`]: the dynamic field of eddy-current and excess losses on
 //!   top of the static model, and the operators with it.
+//! * [`temperature`]: the parameters at a temperature.
 //! * [`sampling`]: sampled input paths.
 //! * [`parameter_file`]: the file of an identified actuator's parameters.
 
@@ -44,6 +45,7 @@ pub mod roots;
 pub mod sampling;
 pub mod series;
 pub mod susceptibility;
+pub mod temperature;
 
 pub use anhysteretic::{Curve, CurveFraction};
 pub use anisotropy::{Anisotropy, MU0};

@@ -59,6 +59,12 @@ pub enum ParamName {
     Thickness,
     /// Excess-loss coefficient.
     Excess,
+    /// The reference temperature of the temperature coefficients.
+    TRef,
+    /// A temperature coefficient (of the parameter named).
+    TemperatureCoefficient(&'static str),
+    /// The temperature the parameters are taken at.
+    Temperature,
 }
 
 impl ParamName {
@@ -77,6 +83,9 @@ impl ParamName {
             ParamName::Sigma => "sigma",
             ParamName::Thickness => "d",
             ParamName::Excess => "k_exc",
+            ParamName::TRef => "T_ref",
+            ParamName::TemperatureCoefficient(name) => name,
+            ParamName::Temperature => "T",
         }
     }
 }

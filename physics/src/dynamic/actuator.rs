@@ -39,8 +39,10 @@ pub struct DynamicForward {
 /// The state [`DynamicForward::evaluate`] ends in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynamicForwardEval {
-    forward: Forward,
-    step: f64,
+    /// The static operator at the end.
+    pub forward: Forward,
+    /// The time step to try next.
+    pub step: f64,
     /// The applied field at the end.
     pub h: f64,
     /// `dB/dt` at the end (T/s).
@@ -143,114 +145,7 @@ impl DynamicForward {
         field: &F,
         duration: f64,
     ) -> Result<DynamicForwardEval, TimeError> {
-        let mut forward = self.forward.clone();
-        // The direction the static field moves in: the sign of H_a - H_hyst,
-        // kept where that is within the step's tolerance of 0 (at a turn).
-        let mut dir = forward.direction();
-        let mut tau = 0.0;
-        let mut h = self.step.min(duration);
-        let mut next_step = self.step;
-        let mut steps = 0usize;
-        let work = Cell::new(0u32);
-        // A turn located at a step's start flips the direction once there.
-        let mut flipped_here = false;
-        let min_step = 1e-14 * duration;
-        while tau < duration {
-            if steps >= super::rosenbrock::MAX_STEPS {
-                return Err(TimeError::TooManySteps { at: tau });
-            }
-            steps += 1;
-            let last = tau + h >= duration * (1.0 - 1e-14);
-            let h_here = if last { duration - tau } else { h };
-            let shifted = |t: f64| field(tau + t);
-            let y0 = forward.h();
-            let g0 = shifted(0.0).0 - y0;
-            // The step's tolerance in the static field: the flux's error is
-            // (1 + F) times its own.
-            let f0 = forward.model().susceptibility(y0, forward.m(), dir).value;
-            let atol = forward.tolerance() * forward.model().params.ms() / (1.0 + f0);
-            if g0.abs() > atol {
-                dir = if g0 > 0.0 {
-                    Direction::Up
-                } else {
-                    Direction::Down
-                };
-            }
-            let ode = FieldDriven {
-                forward: &forward,
-                losses: &self.losses,
-                field: &shifted,
-                resting: dir,
-                work: &work,
-            };
-            let (y1, y_hat) = step(&ode, 0.0, &[y0], h_here);
-            let err = ((y1[0] - y_hat[0]) / atol).abs();
-            if !(y1[0].is_finite() && err <= 1.0) {
-                let shrink = if err.is_finite() {
-                    (0.9 * inverse_cube_root(err)).clamp(0.1, 0.9)
-                } else {
-                    0.25
-                };
-                h = h_here * shrink;
-                if h < min_step {
-                    return Err(if y1[0].is_finite() {
-                        TimeError::StepUnderflow { at: tau }
-                    } else {
-                        TimeError::NonFinite { at: tau }
-                    });
-                }
-                continue;
-            }
-            let g1 = shifted(h_here).0 - y1[0];
-            let turns = dir.sign() * g1 < 0.0 && g1.abs() > atol;
-            let (h_taken, y_end) = if turns {
-                // The static field turns inside the step: step to where it
-                // meets the applied field, found on the step's cubic.
-                let slope0 = ode.rate(0.0, y0);
-                let slope1 = ode.rate(h_here, y1[0]);
-                let at = turning_point(&shifted, (y0, slope0), (y1[0], slope1), h_here, g0, g1);
-                if at * h_here < min_step && !flipped_here {
-                    // At its start: the step before ended at the turn.
-                    dir = dir.opposite();
-                    flipped_here = true;
-                    continue;
-                }
-                let h_turn = (at * h_here).max(min_step);
-                steps += 1;
-                (h_turn, step(&ode, 0.0, &[y0], h_turn).0[0])
-            } else {
-                (h_here, y1[0])
-            };
-            let e = forward
-                .evaluate(y_end)
-                .map_err(|_| TimeError::NonFinite { at: tau })?;
-            work.set(work.get().saturating_add(e.evaluations));
-            forward.commit(&e);
-            flipped_here = false;
-            if turns {
-                dir = dir.opposite();
-                tau += h_taken;
-            } else {
-                tau = if last { duration } else { tau + h_taken };
-                let grow = if err == 0.0 {
-                    5.0
-                } else {
-                    (0.9 * inverse_cube_root(err)).clamp(0.2, 5.0)
-                };
-                next_step = h * grow;
-                h = next_step;
-            }
-        }
-        let (h_end, _) = field(duration);
-        let g = h_end - forward.h();
-        let b_rate = if g == 0.0 { 0.0 } else { self.losses.rate(g).0 };
-        Ok(DynamicForwardEval {
-            forward,
-            step: next_step,
-            h: h_end,
-            b_rate,
-            evaluations: work.get(),
-        })
+        advance(&self.forward, &self.losses, self.step, field, duration)
     }
 
     /// Makes an evaluation of this operator the committed state.
@@ -280,6 +175,127 @@ impl DynamicForward {
     pub fn losses(&self) -> &Losses {
         &self.losses
     }
+}
+
+/// The dynamic actuator from the static operator `forward` (committed at
+/// the static field), its next time step `first_step`, after `duration`
+/// seconds of the applied field `field(tau) = (H_a, dH_a/dtau)`: see the
+/// module.
+pub fn advance<F: Fn(f64) -> (f64, f64)>(
+    forward: &Forward,
+    losses: &Losses,
+    first_step: f64,
+    field: &F,
+    duration: f64,
+) -> Result<DynamicForwardEval, TimeError> {
+    let mut forward = forward.clone();
+    // The direction the static field moves in: the sign of H_a - H_hyst,
+    // kept where that is within the step's tolerance of 0 (at a turn).
+    let mut dir = forward.direction();
+    let mut tau = 0.0;
+    let mut h = first_step.min(duration);
+    let mut next_step = first_step;
+    let mut steps = 0usize;
+    let work = Cell::new(0u32);
+    // A turn located at a step's start flips the direction once there.
+    let mut flipped_here = false;
+    let min_step = 1e-14 * duration;
+    while tau < duration {
+        if steps >= super::rosenbrock::MAX_STEPS {
+            return Err(TimeError::TooManySteps { at: tau });
+        }
+        steps += 1;
+        let last = tau + h >= duration * (1.0 - 1e-14);
+        let h_here = if last { duration - tau } else { h };
+        let shifted = |t: f64| field(tau + t);
+        let y0 = forward.h();
+        let g0 = shifted(0.0).0 - y0;
+        // The step's tolerance in the static field: the flux's error is
+        // (1 + F) times its own.
+        let f0 = forward.model().susceptibility(y0, forward.m(), dir).value;
+        let atol = forward.tolerance() * forward.model().params.ms() / (1.0 + f0);
+        if g0.abs() > atol {
+            dir = if g0 > 0.0 {
+                Direction::Up
+            } else {
+                Direction::Down
+            };
+        }
+        let ode = FieldDriven {
+            forward: &forward,
+            losses,
+            field: &shifted,
+            resting: dir,
+            work: &work,
+        };
+        let (y1, y_hat) = step(&ode, 0.0, &[y0], h_here);
+        let err = ((y1[0] - y_hat[0]) / atol).abs();
+        if !(y1[0].is_finite() && err <= 1.0) {
+            let shrink = if err.is_finite() {
+                (0.9 * inverse_cube_root(err)).clamp(0.1, 0.9)
+            } else {
+                0.25
+            };
+            h = h_here * shrink;
+            if h < min_step {
+                return Err(if y1[0].is_finite() {
+                    TimeError::StepUnderflow { at: tau }
+                } else {
+                    TimeError::NonFinite { at: tau }
+                });
+            }
+            continue;
+        }
+        let g1 = shifted(h_here).0 - y1[0];
+        let turns = dir.sign() * g1 < 0.0 && g1.abs() > atol;
+        let (h_taken, y_end) = if turns {
+            // The static field turns inside the step: step to where it
+            // meets the applied field, found on the step's cubic.
+            let slope0 = ode.rate(0.0, y0);
+            let slope1 = ode.rate(h_here, y1[0]);
+            let at = turning_point(&shifted, (y0, slope0), (y1[0], slope1), h_here, g0, g1);
+            if at * h_here < min_step && !flipped_here {
+                // At its start: the step before ended at the turn.
+                dir = dir.opposite();
+                flipped_here = true;
+                continue;
+            }
+            let h_turn = (at * h_here).max(min_step);
+            steps += 1;
+            (h_turn, step(&ode, 0.0, &[y0], h_turn).0[0])
+        } else {
+            (h_here, y1[0])
+        };
+        let e = forward
+            .evaluate(y_end)
+            .map_err(|_| TimeError::NonFinite { at: tau })?;
+        work.set(work.get().saturating_add(e.evaluations));
+        forward.commit(&e);
+        flipped_here = false;
+        if turns {
+            dir = dir.opposite();
+            tau += h_taken;
+        } else {
+            tau = if last { duration } else { tau + h_taken };
+            let grow = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * inverse_cube_root(err)).clamp(0.2, 5.0)
+            };
+            next_step = h * grow;
+            h = next_step;
+        }
+    }
+    let (h_end, _) = field(duration);
+    let g = h_end - forward.h();
+    let b_rate = if g == 0.0 { 0.0 } else { losses.rate(g).0 };
+    Ok(DynamicForwardEval {
+        forward,
+        step: next_step,
+        h: h_end,
+        b_rate,
+        evaluations: work.get(),
+    })
 }
 
 /// Where in a step of `h` the static field `y` (from `(y0, slope0)` to

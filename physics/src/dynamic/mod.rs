@@ -83,6 +83,32 @@ impl EddyGeometry {
     }
 }
 
+/// The dynamic field's parameters as given (unchecked): conductivity
+/// `sigma` (S/m), the size `d` (m) of the eddy currents' `geometry`, and the
+/// excess coefficient `k_exc` (A/m per (T/s)^(1/2)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicParams {
+    pub sigma: f64,
+    pub d: f64,
+    pub geometry: EddyGeometry,
+    pub k_exc: f64,
+}
+
+impl DynamicParams {
+    /// No dynamic field, 1 mm laminations.
+    pub const NONE: DynamicParams = DynamicParams {
+        sigma: 0.0,
+        d: 1e-3,
+        geometry: EddyGeometry::Lamination,
+        k_exc: 0.0,
+    };
+
+    /// The coefficients, checked.
+    pub fn losses(&self) -> Result<Losses, ParamError> {
+        Losses::new(self.sigma, self.d, self.geometry, self.k_exc)
+    }
+}
+
 /// The coefficients of the dynamic field, checked: finite and `>= 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Losses {
