@@ -24,7 +24,6 @@
 //!   top of the static model, and the operators with it.
 //! * [`temperature`]: the parameters at a temperature.
 //! * [`sampling`]: sampled input paths.
-//! * [`parameter_file`]: the file of an identified actuator's parameters.
 
 pub mod anhysteretic;
 pub mod anisotropic;
@@ -38,7 +37,6 @@ pub mod gauss;
 pub mod integrator;
 pub mod inverse;
 pub mod memory;
-pub mod parameter_file;
 pub mod params;
 pub mod polynomial;
 pub mod roots;
@@ -56,7 +54,6 @@ pub use inverse::{
     check_field_limit, FluxDriven, Inverse, InverseEval, LevelOperator, DEFAULT_FIELD_LIMIT,
 };
 pub use memory::{ForwardMemory, InverseMemory, MemoryError, PathMemory};
-pub use parameter_file::ParameterFile;
 pub use params::{
     check_tolerance, clamp_tolerance, ParamError, ParamName, Params, RawParams, DEFAULT_TOLERANCE,
     PAPER, TOLERANCE_RANGE,
