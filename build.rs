@@ -127,9 +127,19 @@ fn generate(iface: &Interface) -> Result<String, String> {
     // Value references and start values, as constants.
     let mut vr = String::new();
     let mut start = String::new();
+    // Names that differ only in case (the input `T`, the parameter `t`) share
+    // a constant name: each of them then carries its causality (`T_INPUT`,
+    // `T_PARAMETER`).
+    let mut count = BTreeMap::new();
+    for v in &iface.variables {
+        *count.entry(const_name(&v.name)).or_insert(0) += 1;
+    }
     let mut seen = std::collections::HashSet::new();
     for v in &iface.variables {
-        let c = const_name(&v.name);
+        let mut c = const_name(&v.name);
+        if count[&c] > 1 {
+            c = format!("{c}_{}", const_name(&v.causality));
+        }
         if !seen.insert(c.clone()) {
             return Err(format!("two variables map to the constant name {c}"));
         }

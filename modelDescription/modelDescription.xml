@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{4948d3af-0696-590a-a236-2fcc0882e42e}"
+  guid="{42770680-27e9-502c-a7e5-b9a84d7f26a7}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -32,6 +32,27 @@
     <Unit name="rad">
       <BaseUnit rad="1"/>
     </Unit>
+    <Unit name="T">
+      <BaseUnit kg="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="K">
+      <BaseUnit K="1"/>
+    </Unit>
+    <Unit name="1/K">
+      <BaseUnit K="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="S/m">
+      <BaseUnit kg="-1" m="-3" s="3" A="2"/>
+    </Unit>
+    <Unit name="A/m/(T/s)^0.5">
+      <BaseUnit kg="-0.5" m="-1" s="0.5" A="1.5"/>
+    </Unit>
+    <Unit name="W/m3">
+      <BaseUnit kg="1" m="-1" s="-3"/>
+    </Unit>
     <!-- the unit of the independent variable time, which only the FMI 3.0
          translation declares (build_support/interface.rs, INDEPENDENT) -->
     <Unit name="s">
@@ -48,6 +69,30 @@
     </SimpleType>
     <SimpleType name="Dimensionless">
       <Real unit="1"/>
+    </SimpleType>
+    <SimpleType name="MagneticFluxDensity">
+      <Real quantity="MagneticFluxDensity" unit="T"/>
+    </SimpleType>
+    <SimpleType name="ThermodynamicTemperature">
+      <Real quantity="ThermodynamicTemperature" unit="K"/>
+    </SimpleType>
+    <SimpleType name="TemperatureCoefficient">
+      <Real unit="1/K"/>
+    </SimpleType>
+    <SimpleType name="PowerDensity">
+      <Real quantity="PowerDensity" unit="W/m3"/>
+    </SimpleType>
+    <SimpleType name="Drive" description="What drives the actuator">
+      <Enumeration>
+        <Item name="field" value="1" description="the field: the input H (or the compensator's v in series); outputs M and B_of_H"/>
+        <Item name="flux" value="2" description="the flux density: the input B; outputs H_of_B and M"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="EddyGeometry" description="The cross-section of the eddy currents">
+      <Enumeration>
+        <Item name="lamination" value="1" description="laminations of thickness d: the eddy field is sigma*d^2/12*dB/dt"/>
+        <Item name="rod" value="2" description="a round rod of radius d: the eddy field is sigma*d^2/8*dB/dt"/>
+      </Enumeration>
     </SimpleType>
     <SimpleType name="Anhysteretic" description="Anhysteretic magnetization curve">
       <Enumeration>
@@ -148,19 +193,137 @@
       description="Fraction of the anisotropic phase of the Anisotropic curve, 0 &lt;= t &lt;= 1 (the rest is Langevin)">
       <Real declaredType="Dimensionless" start="1" min="0" max="1"/>
     </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="B" valueReference="17" causality="input" variability="continuous"
+      description="Flux density, input of the actuator when drive = flux">
+      <Real declaredType="MagneticFluxDensity" start="0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="T" valueReference="18" causality="input" variability="continuous"
+      description="Temperature of the material: the parameters with a temperature coefficient take their values at T">
+      <Real declaredType="ThermodynamicTemperature" start="293.15" min="0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="H_of_B" valueReference="19" causality="output" variability="continuous" initial="calculated"
+      description="Applied field of the actuator: the field the flux density B demands (drive = flux), else the field that drives it">
+      <Real declaredType="MagneticFieldStrength"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="B_of_H" valueReference="20" causality="output" variability="continuous" initial="calculated"
+      description="Flux density of the actuator, mu0*(H_hyst + M) (drive = flux: the input B)">
+      <Real declaredType="MagneticFluxDensity"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="p_hyst" valueReference="21" causality="output" variability="continuous" initial="calculated"
+      description="Loss power density of the actuator, static part H_hyst*dB/dt">
+      <Real declaredType="PowerDensity"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="p_eddy" valueReference="22" causality="output" variability="continuous" initial="calculated"
+      description="Loss power density of the actuator, eddy-current part">
+      <Real declaredType="PowerDensity"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="p_exc" valueReference="23" causality="output" variability="continuous" initial="calculated"
+      description="Loss power density of the actuator, excess part">
+      <Real declaredType="PowerDensity"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="w_cycle" valueReference="24" causality="output" variability="continuous" initial="calculated"
+      description="Energy density the actuator took in over its last complete cycle (between the last two maxima of its flux density)">
+      <Real unit="J/m3"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="drive" valueReference="25" causality="parameter" variability="fixed" initial="exact"
+      description="What drives the actuator: the field H (field) or the flux density B (flux)">
+      <Enumeration declaredType="Drive" start="1"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="sigma" valueReference="26" causality="parameter" variability="tunable" initial="exact"
+      description="Electrical conductivity of the eddy-current field, sigma &gt;= 0 (0: no eddy currents)">
+      <Real unit="S/m" start="0" min="0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="d" valueReference="27" causality="parameter" variability="tunable" initial="exact"
+      description="Lamination thickness (or rod radius, see geometry) of the eddy-current field, d &gt; 0">
+      <Real unit="m" start="0.001" min="0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="geometry" valueReference="28" causality="parameter" variability="tunable" initial="exact"
+      description="Cross-section of the eddy currents: laminations of thickness d or a rod of radius d">
+      <Enumeration declaredType="EddyGeometry" start="1"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="k_exc" valueReference="29" causality="parameter" variability="tunable" initial="exact"
+      description="Excess-loss coefficient: the excess field is k_exc*|dB/dt|^(1/2)*sign(dB/dt), k_exc &gt;= 0">
+      <Real unit="A/m/(T/s)^0.5" start="0" min="0"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="T_ref" valueReference="30" causality="parameter" variability="tunable" initial="exact"
+      description="Reference temperature of the parameters: at T = T_ref every parameter has its value, elsewhere p*(1 + p_T*(T - T_ref))">
+      <Real declaredType="ThermodynamicTemperature" start="293.15" min="0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="Ms_T" valueReference="31" causality="parameter" variability="tunable" initial="exact"
+      description="Temperature coefficient of Ms: Ms(T) = Ms*(1 + Ms_T*(T - T_ref))">
+      <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="a_T" valueReference="32" causality="parameter" variability="tunable" initial="exact"
+      description="Temperature coefficient of a: a(T) = a*(1 + a_T*(T - T_ref))">
+      <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="alpha_T" valueReference="33" causality="parameter" variability="tunable" initial="exact"
+      description="Temperature coefficient of alpha: alpha(T) = alpha*(1 + alpha_T*(T - T_ref))">
+      <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="k_T" valueReference="34" causality="parameter" variability="tunable" initial="exact"
+      description="Temperature coefficient of k: k(T) = k*(1 + k_T*(T - T_ref))">
+      <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="c_T" valueReference="35" causality="parameter" variability="tunable" initial="exact"
+      description="Temperature coefficient of c: c(T) = c*(1 + c_T*(T - T_ref))">
+      <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="sigma_T" valueReference="36" causality="parameter" variability="tunable" initial="exact"
+      description="Temperature coefficient of sigma: sigma(T) = sigma*(1 + sigma_T*(T - T_ref))">
+      <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="k_exc_T" valueReference="37" causality="parameter" variability="tunable" initial="exact"
+      description="Temperature coefficient of k_exc: k_exc(T) = k_exc*(1 + k_exc_T*(T - T_ref))">
+      <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <!-- v = N^-1(u_d) -->
+      <!-- v = N^-1(u_d) (with the dynamic field of the rate of the last step) -->
       <Unknown index="3" dependencies="1" dependenciesKind="dependent"/>
-      <!-- M = N(H), or N(N^-1(u_d)) in series mode: the union of both -->
-      <Unknown index="4" dependencies="1 2" dependenciesKind="dependent dependent"/>
+      <!-- the actuator: M = N(H), N(v) in series, or driven by B: the union -->
+      <Unknown index="4" dependencies="1 2 17" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="19" dependencies="1 2 17" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="20" dependencies="1 2 17" dependenciesKind="dependent dependent dependent"/>
+      <!-- the loss power and energy are those of the last step: no input acts at an instant -->
+      <Unknown index="21" dependencies="" dependenciesKind=""/>
+      <Unknown index="22" dependencies="" dependenciesKind=""/>
+      <Unknown index="23" dependencies="" dependenciesKind=""/>
+      <Unknown index="24" dependencies="" dependenciesKind=""/>
     </Outputs>
     <InitialUnknowns>
-      <!-- in initialization mode the parameters are knowns too -->
-      <Unknown index="3" dependencies="1 5 6 7 8 9 10 11 13 14 15 16"/>
-      <Unknown index="4" dependencies="1 2 5 6 7 8 9 10 11 12 13 14 15 16"/>
+      <!-- in initialization mode the parameters are knowns too; the dynamic field has no rate there -->
+      <Unknown index="3" dependencies="1 5 6 7 8 9 10 11 13 14 15 16 18 30 31 32 33 34 35"/>
+      <Unknown index="4" dependencies="1 2 5 6 7 8 9 10 11 12 13 14 15 16 17 18 25 30 31 32 33 34 35"/>
+      <Unknown index="19" dependencies="1 2 5 6 7 8 9 10 11 12 13 14 15 16 17 18 25 30 31 32 33 34 35"/>
+      <Unknown index="20" dependencies="1 2 5 6 7 8 9 10 11 12 13 14 15 16 17 18 25 30 31 32 33 34 35"/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

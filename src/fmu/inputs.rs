@@ -1,23 +1,37 @@
-//! The real inputs of an instance: their values, their time derivatives set
-//! for the next step (over which the inputs then move linearly), and those of
-//! the last step, which the output derivatives use until new ones are set.
+//! The real inputs of an instance: their values, where they were at the end
+//! of the last step, their time derivatives set for the next step, and those
+//! of the last step, which the output derivatives use until new ones are set.
+//!
+//! Over a step an input moves along a line ([`Inputs::ramps`]): with a
+//! derivative set, from the value set along it; else from where it was at the
+//! end of the last step to the value set, which it reaches at the step's end.
+//! A held input (the same value step after step) does not move. The static
+//! model's results depend on the end of that line only (docs/model.md, "Time
+//! semantics"); the dynamic field on its rate.
 //!
 //! Its section of the serialized state ([`super::state_format`]):
 //!
 //! | field | encoding |
 //! |---|---|
-//! | u_d, H | f64, f64 |
-//! | du_d/dt, dH/dt for the next step, and whether they were set | f64, f64, bool |
-//! | du_d/dt, dH/dt of the last step | f64, f64 |
+//! | u_d, H, B, T | f64 each |
+//! | u_d, H, B, T at the end of the last step | f64 each |
+//! | their derivatives for the next step, and whether they were set | f64 each, bool |
+//! | their derivatives of the last step | f64 each |
 
 use super::interface::{start, RealInput};
+use super::operators::Ramps;
 use super::state_format::{Reader, Section, Writer, NOT_FINITE};
+use ja_physics::dynamic::Ramp;
 
 /// A number for each real input: their values, or their time derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RealInputs {
     pub u_d: f64,
     pub h: f64,
+    /// T.
+    pub b: f64,
+    /// The temperature, K.
+    pub t: f64,
 }
 
 impl RealInputs {
@@ -25,6 +39,8 @@ impl RealInputs {
         match input {
             RealInput::UD => self.u_d,
             RealInput::H => self.h,
+            RealInput::B => self.b,
+            RealInput::T => self.t,
         }
     }
 
@@ -33,22 +49,38 @@ impl RealInputs {
         match input {
             RealInput::UD => self.u_d = x,
             RealInput::H => self.h = x,
+            RealInput::B => self.b = x,
+            RealInput::T => self.t = x,
         }
     }
 
     pub fn is_finite(self) -> bool {
-        self.u_d.is_finite() && self.h.is_finite()
+        self.u_d.is_finite() && self.h.is_finite() && self.b.is_finite() && self.t.is_finite()
+    }
+
+    /// Each input plus `rate` times `duration`.
+    #[inline(always)]
+    fn moved(self, rate: RealInputs, duration: f64) -> RealInputs {
+        RealInputs {
+            u_d: self.u_d + rate.u_d * duration,
+            h: self.h + rate.h * duration,
+            b: self.b + rate.b * duration,
+            t: self.t + rate.t * duration,
+        }
     }
 
     fn write(self, w: &mut Writer) {
-        w.f64(self.u_d);
-        w.f64(self.h);
+        for x in [self.u_d, self.h, self.b, self.t] {
+            w.f64(x);
+        }
     }
 
     fn read(r: &mut Reader, what: &str) -> Result<RealInputs, String> {
         Ok(RealInputs {
             u_d: r.f64(what)?,
             h: r.f64(what)?,
+            b: r.f64(what)?,
+            t: r.f64(what)?,
         })
     }
 }
@@ -56,6 +88,9 @@ impl RealInputs {
 #[derive(Debug, Clone)]
 pub struct Inputs {
     values: RealInputs,
+    /// The inputs at the end of the last step (or of initialization): where a
+    /// step without derivatives starts its lines.
+    line_start: RealInputs,
     /// For the next step: 0 unless set since the last one.
     derivatives: RealInputs,
     /// `derivatives` were set since the last step.
@@ -67,11 +102,15 @@ pub struct Inputs {
 impl Inputs {
     /// The start values of the model description, not moving.
     pub(super) fn start() -> Inputs {
+        let values = RealInputs {
+            u_d: start::U_D,
+            h: start::H,
+            b: start::B,
+            t: start::T_INPUT,
+        };
         Inputs {
-            values: RealInputs {
-                u_d: start::U_D,
-                h: start::H,
-            },
+            values,
+            line_start: values,
             derivatives: RealInputs::default(),
             derivatives_set: false,
             last_derivatives: RealInputs::default(),
@@ -117,25 +156,53 @@ impl Inputs {
     /// The inputs at the end of a step of length `h`.
     #[inline(always)]
     pub(super) fn at_end_of_step(&self, h: f64) -> RealInputs {
-        RealInputs {
-            u_d: self.values.u_d + self.derivatives.u_d * h,
-            h: self.values.h + self.derivatives.h * h,
+        self.values.moved(self.derivatives, h)
+    }
+
+    /// The lines the inputs move along over a step of length `h` (see the
+    /// module).
+    pub(super) fn ramps(&self, h: f64) -> Ramps {
+        let ramp = |value: f64, start: f64, rate: f64| {
+            if self.derivatives_set {
+                Ramp {
+                    start: value,
+                    rate,
+                    duration: h,
+                }
+            } else {
+                Ramp::between(start, value, h)
+            }
+        };
+        let (v, s, d) = (self.values, self.line_start, self.derivatives);
+        Ramps {
+            u_d: ramp(v.u_d, s.u_d, d.u_d),
+            h: ramp(v.h, s.h, d.h),
+            b: ramp(v.b, s.b, d.b),
         }
     }
 
-    /// A step ended at `end`: its derivatives become the last step's.
+    /// A step ended at `end`: its derivatives become the last step's, and the
+    /// next step's lines start there.
     #[inline(always)]
     pub(super) fn finish_step(&mut self, end: RealInputs) {
         self.values = end;
+        self.line_start = end;
         self.last_derivatives = self.derivatives;
         self.derivatives = RealInputs::default();
         self.derivatives_set = false;
+    }
+
+    /// Initialization ended at the values set: the first step's lines start
+    /// there.
+    pub(super) fn finish_initialization(&mut self) {
+        self.line_start = self.values;
     }
 }
 
 impl Section for Inputs {
     fn write(&self, w: &mut Writer) {
         self.values.write(w);
+        self.line_start.write(w);
         self.derivatives.write(w);
         w.bool(self.derivatives_set);
         self.last_derivatives.write(w);
@@ -143,11 +210,13 @@ impl Section for Inputs {
 
     fn read(r: &mut Reader) -> Result<Inputs, String> {
         let values = RealInputs::read(r, "the inputs")?;
+        let line_start = RealInputs::read(r, "the inputs at the end of the last step")?;
         let derivatives = RealInputs::read(r, "the input derivatives")?;
         let derivatives_set = r.bool("the input derivatives' flag")?;
         let last_derivatives = RealInputs::read(r, "the last input derivatives")?;
         Ok(Inputs {
             values,
+            line_start,
             derivatives,
             derivatives_set,
             last_derivatives,
@@ -155,7 +224,12 @@ impl Section for Inputs {
     }
 
     fn validate(&self) -> Result<(), String> {
-        let all = [self.values, self.derivatives, self.last_derivatives];
+        let all = [
+            self.values,
+            self.line_start,
+            self.derivatives,
+            self.last_derivatives,
+        ];
         if !all.iter().all(|x| x.is_finite()) {
             return Err(NOT_FINITE.into());
         }

@@ -10,26 +10,37 @@
 //! | field | encoding |
 //! |---|---|
 //! | saturated, pole rule in use | bool, bool |
-//! | initialized | bool; if 1: compensator, then actuator |
+//! | initialized | bool; if 1: the operators |
+//!
+//! The operators: the compensator, its command and the temperature of the
+//! commit (f64 each), the dynamic field's
+//! coefficients k_e, k_x (f64 each), the actuator (u8: 1 field-driven, 2
+//! flux-driven, then its operator), the actuator's outputs.
 //!
 //! compensator: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
-//! 1 down), saturated (bool), path. actuator: model, tolerance, H, M (f64),
-//! direction, path. path: present (bool); if 1: x0, x1, the 5 dense-output
-//! coefficients (f64 each), the last coefficient (optional f64), f(x1), next
-//! step (f64 each), direction, above the switch (bool), the Taylor series of
-//! a series step (bool present; if 1: its 13 coefficients, f64 each).
+//! 1 down), saturated (bool), path. field-driven actuator: model, tolerance,
+//! H (the static field), M (f64), direction, path, the next time step (f64).
+//! flux-driven actuator: as the compensator, with H + M for M. path: present
+//! (bool); if 1: x0, x1, the 5 dense-output coefficients (f64 each), the last
+//! coefficient (optional f64), f(x1), next step (f64 each), direction, above
+//! the switch (bool), the Taylor series of a series step (bool present; if 1:
+//! its 13 coefficients, f64 each). The actuator's outputs: applied field, M,
+//! B, dB/dt, the three loss powers, the energy since the last maximum and of
+//! the last cycle (f64 each), rising, a maximum passed (bool each).
 //!
-//! The compensator's path, like the actuator's, is a step of the field path:
-//! x is the field, y the magnetization.
+//! Every path is a step of the field path: x is the field, y the
+//! magnetization (for the flux-driven actuator `H + M`).
 
 use super::inputs::RealInputs;
 use super::notices::{Excursions, Notices};
-use super::operators::{Evaluation, Operators};
+use super::operators::{Actuator, Element, Energy, Evaluation, Operators, Ramps};
 use super::parameters::{check_model, tolerance_in_range, Parameters};
 use super::state_format::{Reader, Section, Writer};
+use ja_physics::dynamic::{Losses, Power};
 use ja_physics::series::SERIES_TERMS;
 use ja_physics::{
-    check_field_limit, Direction, Forward, ForwardMemory, Inverse, InverseMemory, PathMemory,
+    check_field_limit, Direction, FluxDriven, Forward, ForwardMemory, Inverse, InverseMemory,
+    PathMemory,
 };
 
 #[derive(Debug, Clone)]
@@ -69,8 +80,8 @@ impl Memory {
         slot: &mut Evaluation,
     ) -> Result<(), String> {
         self.operators = None;
-        let operators = Operators::fresh(parameters)?;
-        operators.evaluate_into(parameters.series(), inputs, slot)?;
+        let operators = Operators::fresh(parameters, inputs.t)?;
+        operators.evaluate_into(parameters.series(), inputs, &Ramps::at_rest(inputs), slot)?;
         self.operators = Some(operators);
         Ok(())
     }
@@ -84,9 +95,11 @@ impl Memory {
     ) -> Result<Evaluation, String> {
         let mut eval = Evaluation::EMPTY;
         let series = parameters.series();
+        let ramps = Ramps::at_rest(inputs);
         match &self.operators {
-            Some(ops) => ops.evaluate_into(series, inputs, &mut eval)?,
-            None => Operators::fresh(parameters)?.evaluate_into(series, inputs, &mut eval)?,
+            Some(ops) => ops.evaluate_into(series, inputs, &ramps, &mut eval)?,
+            None => Operators::fresh(parameters, inputs.t)?
+                .evaluate_into(series, inputs, &ramps, &mut eval)?,
         }
         Ok(eval)
     }
@@ -102,8 +115,8 @@ impl Memory {
     #[inline(always)]
     pub(super) fn commit(&mut self, eval: &Evaluation) -> Notices {
         let excursions = Excursions {
-            saturated: eval.inverse.saturated,
-            pole: eval.inverse.pole || eval.forward.pole,
+            saturated: eval.command.saturated,
+            pole: eval.pole,
         };
         if let Some(ops) = &mut self.operators {
             ops.commit(eval);
@@ -196,27 +209,18 @@ fn read_path(r: &mut Reader, what: &str) -> Result<Option<PathMemory>, String> {
     }))
 }
 
-fn write_operators(w: &mut Writer, ops: &Operators) {
-    let inv = ops.inverse.memory();
-    w.model(&inv.model);
-    for x in [inv.tolerance, inv.v_max, inv.v, inv.m] {
+fn write_level(w: &mut Writer, m: &InverseMemory) {
+    w.model(&m.model);
+    for x in [m.tolerance, m.v_max, m.v, m.m] {
         w.f64(x);
     }
-    write_direction(w, inv.dir);
-    w.bool(inv.saturated);
-    write_path(w, &inv.path);
-    let fwd = ops.forward.memory();
-    w.model(&fwd.model);
-    for x in [fwd.tolerance, fwd.h, fwd.m] {
-        w.f64(x);
-    }
-    write_direction(w, fwd.dir);
-    write_path(w, &fwd.path);
+    write_direction(w, m.dir);
+    w.bool(m.saturated);
+    write_path(w, &m.path);
 }
 
-fn read_operators(r: &mut Reader) -> Result<Operators, String> {
-    let what = "the compensator";
-    let inverse = InverseMemory {
+fn read_level(r: &mut Reader, what: &str) -> Result<InverseMemory, String> {
+    Ok(InverseMemory {
         model: r.model(what)?,
         tolerance: r.f64(what)?,
         v_max: r.f64(what)?,
@@ -225,19 +229,121 @@ fn read_operators(r: &mut Reader) -> Result<Operators, String> {
         dir: read_direction(r, what)?,
         saturated: r.bool(what)?,
         path: read_path(r, what)?,
+    })
+}
+
+fn write_element(w: &mut Writer, e: &Element) {
+    let p = e.power;
+    let n = e.energy;
+    for x in [
+        e.h,
+        e.m,
+        e.b,
+        e.b_rate,
+        p.hysteresis,
+        p.eddy,
+        p.excess,
+        n.since_peak,
+        n.last_cycle,
+    ] {
+        w.f64(x);
+    }
+    w.bool(n.rising);
+    w.bool(n.peaked);
+}
+
+fn read_element(r: &mut Reader) -> Result<Element, String> {
+    let what = "the actuator's outputs";
+    let mut x = [0.0; 9];
+    for v in &mut x {
+        *v = r.f64(what)?;
+    }
+    Ok(Element {
+        h: x[0],
+        m: x[1],
+        b: x[2],
+        b_rate: x[3],
+        power: Power {
+            hysteresis: x[4],
+            eddy: x[5],
+            excess: x[6],
+        },
+        energy: Energy {
+            since_peak: x[7],
+            last_cycle: x[8],
+            rising: r.bool(what)?,
+            peaked: r.bool(what)?,
+        },
+    })
+}
+
+fn write_operators(w: &mut Writer, ops: &Operators) {
+    write_level(w, &ops.inverse.memory());
+    w.f64(ops.command);
+    w.f64(ops.temperature);
+    w.f64(ops.losses.eddy());
+    w.f64(ops.losses.excess());
+    match &ops.actuator {
+        Actuator::Field { forward, time_step } => {
+            w.u8(1);
+            let fwd = forward.memory();
+            w.model(&fwd.model);
+            for x in [fwd.tolerance, fwd.h, fwd.m] {
+                w.f64(x);
+            }
+            write_direction(w, fwd.dir);
+            write_path(w, &fwd.path);
+            w.f64(*time_step);
+        }
+        Actuator::Flux { flux } => {
+            w.u8(2);
+            write_level(w, &flux.memory());
+        }
+    }
+    write_element(w, &ops.element);
+}
+
+fn read_operators(r: &mut Reader) -> Result<Operators, String> {
+    let inverse = read_level(r, "the compensator")?;
+    let command = r.f64("the compensator's command")?;
+    let temperature = r.f64("the temperature")?;
+    let what = "the dynamic field";
+    let (eddy, excess) = (r.f64(what)?, r.f64(what)?);
+    let losses = Losses::from_coefficients(eddy, excess).map_err(|e| format!("{what}: {e}"))?;
+    let actuator = match r.u8("the actuator's drive")? {
+        1 => {
+            let what = "the actuator";
+            let forward = ForwardMemory {
+                model: r.model(what)?,
+                tolerance: r.f64(what)?,
+                h: r.f64(what)?,
+                m: r.f64(what)?,
+                dir: read_direction(r, what)?,
+                path: read_path(r, what)?,
+            };
+            let time_step = r.f64(what)?;
+            Actuator::Field {
+                forward: Forward::from_memory(&forward).map_err(|e| format!("{what}: {e}"))?,
+                time_step,
+            }
+        }
+        2 => {
+            let what = "the flux-driven actuator";
+            let flux = read_level(r, what)?;
+            Actuator::Flux {
+                flux: FluxDriven::from_memory(&flux).map_err(|e| format!("{what}: {e}"))?,
+            }
+        }
+        x => return Err(format!("the actuator's drive: {x} is none (1 field, 2 flux)")),
     };
-    let what = "the actuator";
-    let forward = ForwardMemory {
-        model: r.model(what)?,
-        tolerance: r.f64(what)?,
-        h: r.f64(what)?,
-        m: r.f64(what)?,
-        dir: read_direction(r, what)?,
-        path: read_path(r, what)?,
-    };
+    let element = read_element(r)?;
     Ok(Operators {
         inverse: Inverse::from_memory(&inverse).map_err(|e| format!("the compensator: {e}"))?,
-        forward: Forward::from_memory(&forward).map_err(|e| format!("the actuator: {e}"))?,
+        command,
+        actuator,
+        element,
+        losses,
+        temperature,
     })
 }
 
@@ -272,22 +378,49 @@ impl Section for Memory {
             return Ok(());
         };
         check_model(ops.inverse.model(), "compensator parameters")?;
-        check_model(ops.forward.model(), "actuator parameters")?;
         check_field_limit(ops.inverse.field_limit()).map_err(|e| e.to_string())?;
+        let (actuator_model, h, m, tolerance, step) = match &ops.actuator {
+            Actuator::Field { forward, time_step } => (
+                forward.model(),
+                forward.h(),
+                forward.m(),
+                forward.tolerance(),
+                *time_step,
+            ),
+            Actuator::Flux { flux } => (
+                flux.model(),
+                flux.v(),
+                flux.magnetization(),
+                flux.tolerance(),
+                f64::INFINITY,
+            ),
+        };
+        check_model(actuator_model, "actuator parameters")?;
+        let e = &ops.element;
         let state = [
             ops.inverse.v(),
             ops.inverse.m(),
-            ops.forward.h(),
-            ops.forward.m(),
+            ops.command,
+            h,
+            m,
             ops.inverse.tolerance(),
-            ops.forward.tolerance(),
+            tolerance,
+            ops.temperature,
+            e.h,
+            e.m,
+            e.b,
+            e.b_rate,
+            e.power.total(),
+            e.energy.since_peak,
+            e.energy.last_cycle,
         ];
         if state.iter().any(|x| !x.is_finite()) {
             return Err("the hysteresis state is not finite".into());
         }
-        if !(tolerance_in_range(ops.inverse.tolerance())
-            && tolerance_in_range(ops.forward.tolerance()))
-        {
+        if !(step > 0.0) {
+            return Err("the actuator's time step is not > 0".into());
+        }
+        if !(tolerance_in_range(ops.inverse.tolerance()) && tolerance_in_range(tolerance)) {
             return Err("a tolerance is out of range".into());
         }
         Ok(())

@@ -1,6 +1,8 @@
 //! The parameters of an instance, checked as a whole: the material (Ms, a,
 //! alpha, k, c) with its anhysteretic curve, the compensator's field limit
-//! `v_max`, series mode, and the integration tolerance with the importer's.
+//! `v_max`, series mode, what drives the actuator, the dynamic field's
+//! parameters, the temperature law, and the integration tolerance with the
+//! importer's.
 //! A change is made on [`ParameterValues`] and becomes the parameters only if
 //! all of them are valid together ([`Parameters::with`]), so that parameters
 //! that depend on each other (alpha, Ms, a) can change in one call.
@@ -13,11 +15,16 @@
 //! | anhysteretic, K_an, psi, t | u8 (1, 2, 3), f64, f64, f64 |
 //! | v_max, series, the parameter tolerance | f64, bool, f64 |
 //! | the importer's tolerance | optional f64 |
+//! | drive | u8 (1 field, 2 flux) |
+//! | sigma, d, geometry, k_exc | f64, f64, u8 (1 lamination, 2 rod), f64 |
+//! | T_ref and the temperature coefficients of Ms, a, alpha, k, c, sigma, k_exc | f64 each |
 
 use super::interface::{
     items, start, BooleanParameter, Enumeration, EnumerationParameter, RealParameter,
 };
 use super::state_format::{Reader, Section, Writer};
+use ja_physics::dynamic::{DynamicParams, EddyGeometry, Losses};
+use ja_physics::temperature::{TemperatureCoefficients, TemperatureLaw};
 use ja_physics::{
     check_field_limit, check_tolerance, clamp_tolerance, Anisotropy, Curve, Model, RawParams,
 };
@@ -40,6 +47,11 @@ pub struct Parameters {
     /// The importer's tolerance from the setup, clamped into the integrator's
     /// range; it can only tighten the integration.
     importer_tolerance: Option<f64>,
+    drive: Drive,
+    dynamic: DynamicParams,
+    /// The dynamic field's coefficients of `dynamic`, checked.
+    losses: Losses,
+    law: TemperatureLaw,
 }
 
 /// The values of the parameters that variables set, before they are checked
@@ -52,6 +64,50 @@ pub struct ParameterValues {
     v_max: f64,
     series: bool,
     tolerance: f64,
+    drive: Drive,
+    dynamic: DynamicParams,
+    law: TemperatureLaw,
+}
+
+/// The items of the parameter `drive`: what drives the actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Drive {
+    /// The field: the input H, or in series the compensator's command.
+    Field,
+    /// The flux density: the input B.
+    Flux,
+}
+
+impl Drive {
+    pub fn of_item(item: i32) -> Option<Drive> {
+        match item {
+            items::DRIVE_FIELD => Some(Drive::Field),
+            items::DRIVE_FLUX => Some(Drive::Flux),
+            _ => None,
+        }
+    }
+
+    pub fn item(self) -> i32 {
+        match self {
+            Drive::Field => items::DRIVE_FIELD,
+            Drive::Flux => items::DRIVE_FLUX,
+        }
+    }
+}
+
+fn geometry_of_item(item: i32) -> Option<EddyGeometry> {
+    match item {
+        items::EDDYGEOMETRY_LAMINATION => Some(EddyGeometry::Lamination),
+        items::EDDYGEOMETRY_ROD => Some(EddyGeometry::Rod),
+        _ => None,
+    }
+}
+
+fn geometry_item(g: EddyGeometry) -> i32 {
+    match g {
+        EddyGeometry::Lamination => items::EDDYGEOMETRY_LAMINATION,
+        EddyGeometry::Rod => items::EDDYGEOMETRY_ROD,
+    }
 }
 
 /// The items of the parameter `anhysteretic`.
@@ -139,11 +195,33 @@ impl Parameters {
             anisotropy: Anisotropy {
                 k_an: start::K_AN,
                 psi: start::PSI,
-                t: start::T,
+                t: start::T_PARAMETER,
             },
             v_max: start::V_MAX,
             series: start::SERIES,
             tolerance: start::TOLERANCE,
+            drive: Drive::of_item(start::DRIVE)
+                .ok_or_else(|| format!("start value of drive {} is no item", start::DRIVE))?,
+            dynamic: DynamicParams {
+                sigma: start::SIGMA,
+                d: start::D,
+                geometry: geometry_of_item(start::GEOMETRY).ok_or_else(|| {
+                    format!("start value of geometry {} is no item", start::GEOMETRY)
+                })?,
+                k_exc: start::K_EXC,
+            },
+            law: TemperatureLaw {
+                t_ref: start::T_REF,
+                coefficients: TemperatureCoefficients {
+                    ms: start::MS_T,
+                    a: start::A_T,
+                    alpha: start::ALPHA_T,
+                    k: start::K_T,
+                    c: start::C_T,
+                    sigma: start::SIGMA_T,
+                    k_exc: start::K_EXC_T,
+                },
+            },
         };
         Parameters::checked(values, None).map_err(|e| format!("start values: {e}"))
     }
@@ -157,6 +235,14 @@ impl Parameters {
         let model = model_of(values.raw, values.curve_choice, values.anisotropy)?;
         check_field_limit(values.v_max).map_err(|e| e.to_string())?;
         check_tolerance(values.tolerance).map_err(|e| e.to_string())?;
+        let losses = values.dynamic.losses().map_err(|e| e.to_string())?;
+        values.law.check().map_err(|e| e.to_string())?;
+        if values.series && values.drive == Drive::Flux {
+            return Err(
+                "series = true drives the actuator by the compensator's field: it needs drive = field"
+                    .into(),
+            );
+        }
         Ok(Parameters {
             model,
             curve_choice: values.curve_choice,
@@ -165,6 +251,10 @@ impl Parameters {
             series: values.series,
             tolerance: values.tolerance,
             importer_tolerance,
+            drive: values.drive,
+            dynamic: values.dynamic,
+            losses,
+            law: values.law,
         })
     }
 
@@ -177,6 +267,9 @@ impl Parameters {
             v_max: self.v_max,
             series: self.series,
             tolerance: self.tolerance,
+            drive: self.drive,
+            dynamic: self.dynamic,
+            law: self.law,
         }
     }
 
@@ -219,8 +312,32 @@ impl Parameters {
         })
     }
 
-    pub(super) fn model(&self) -> Model {
-        self.model
+    pub(super) fn drive(&self) -> Drive {
+        self.drive
+    }
+
+    /// The parameters depend on the temperature.
+    #[inline(always)]
+    pub(super) fn thermal(&self) -> bool {
+        !self.law.coefficients.is_zero()
+    }
+
+    /// The model and the dynamic field at the temperature `t` (K): the
+    /// parameters themselves where none has a temperature coefficient.
+    pub(super) fn at_temperature(&self, t: f64) -> Result<(Model, Losses), String> {
+        if !self.thermal() {
+            return Ok((self.model, self.losses));
+        }
+        let at = |e: String| format!("at T = {t} K: {e}");
+        TemperatureLaw::check_temperature(t).map_err(|e| at(e.to_string()))?;
+        let raw = self.law.params_at(self.model.params.raw(), t);
+        let model = model_of(raw, self.curve_choice, self.anisotropy).map_err(at)?;
+        let losses = self
+            .law
+            .dynamic_at(self.dynamic, t)
+            .losses()
+            .map_err(|e| at(e.to_string()))?;
+        Ok((model, losses))
     }
 
     /// The actuator is driven by the compensator's command (else by H).
@@ -256,12 +373,25 @@ impl Parameters {
             RealParameter::KAn => self.anisotropy.k_an,
             RealParameter::Psi => self.anisotropy.psi,
             RealParameter::T => self.anisotropy.t,
+            RealParameter::Sigma => self.dynamic.sigma,
+            RealParameter::D => self.dynamic.d,
+            RealParameter::KExc => self.dynamic.k_exc,
+            RealParameter::TRef => self.law.t_ref,
+            RealParameter::MsT => self.law.coefficients.ms,
+            RealParameter::AT => self.law.coefficients.a,
+            RealParameter::AlphaT => self.law.coefficients.alpha,
+            RealParameter::KT => self.law.coefficients.k,
+            RealParameter::CT => self.law.coefficients.c,
+            RealParameter::SigmaT => self.law.coefficients.sigma,
+            RealParameter::KExcT => self.law.coefficients.k_exc,
         }
     }
 
     pub(super) fn enumeration(&self, p: EnumerationParameter) -> i32 {
         match p {
             EnumerationParameter::Anhysteretic => self.curve_choice.item(),
+            EnumerationParameter::Drive => self.drive.item(),
+            EnumerationParameter::Geometry => geometry_item(self.dynamic.geometry),
         }
     }
 
@@ -285,6 +415,17 @@ impl ParameterValues {
             RealParameter::KAn => self.anisotropy.k_an = x,
             RealParameter::Psi => self.anisotropy.psi = x,
             RealParameter::T => self.anisotropy.t = x,
+            RealParameter::Sigma => self.dynamic.sigma = x,
+            RealParameter::D => self.dynamic.d = x,
+            RealParameter::KExc => self.dynamic.k_exc = x,
+            RealParameter::TRef => self.law.t_ref = x,
+            RealParameter::MsT => self.law.coefficients.ms = x,
+            RealParameter::AT => self.law.coefficients.a = x,
+            RealParameter::AlphaT => self.law.coefficients.alpha = x,
+            RealParameter::KT => self.law.coefficients.k = x,
+            RealParameter::CT => self.law.coefficients.c = x,
+            RealParameter::SigmaT => self.law.coefficients.sigma = x,
+            RealParameter::KExcT => self.law.coefficients.k_exc = x,
         }
     }
 
@@ -306,6 +447,29 @@ impl ParameterValues {
                             items::ANHYSTERETIC_ISING,
                             items::ANHYSTERETIC_LANGEVIN,
                             items::ANHYSTERETIC_ANISOTROPIC
+                        )
+                    })?;
+            }
+            EnumerationParameter::Drive => {
+                self.drive = i32::try_from(x).ok().and_then(Drive::of_item).ok_or_else(|| {
+                    format!(
+                        "{} = {x}: must be {} (field) or {} (flux)",
+                        Enumeration::Parameter(p).name(),
+                        items::DRIVE_FIELD,
+                        items::DRIVE_FLUX
+                    )
+                })?;
+            }
+            EnumerationParameter::Geometry => {
+                self.dynamic.geometry = i32::try_from(x)
+                    .ok()
+                    .and_then(geometry_of_item)
+                    .ok_or_else(|| {
+                        format!(
+                            "{} = {x}: must be {} (lamination) or {} (rod)",
+                            Enumeration::Parameter(p).name(),
+                            items::EDDYGEOMETRY_LAMINATION,
+                            items::EDDYGEOMETRY_ROD
                         )
                     })?;
             }
@@ -335,6 +499,15 @@ impl Section for Parameters {
         w.bool(self.series);
         w.f64(self.tolerance);
         w.optional_f64(self.importer_tolerance);
+        w.u8(self.drive.item() as u8);
+        w.f64(self.dynamic.sigma);
+        w.f64(self.dynamic.d);
+        w.u8(geometry_item(self.dynamic.geometry) as u8);
+        w.f64(self.dynamic.k_exc);
+        w.f64(self.law.t_ref);
+        for (_, x) in self.law.coefficients.named() {
+            w.f64(x);
+        }
     }
 
     fn read(r: &mut Reader) -> Result<Parameters, String> {
@@ -351,6 +524,40 @@ impl Section for Parameters {
         let series = r.bool("series")?;
         let tolerance = r.f64("the tolerance")?;
         let importer_tolerance = r.optional_f64("the importer's tolerance")?;
+        let item = r.u8("drive")?;
+        let drive = Drive::of_item(i32::from(item))
+            .ok_or_else(|| format!("drive {item} is no item (1 field, 2 flux)"))?;
+        let sigma = r.f64("sigma")?;
+        let d = r.f64("d")?;
+        let item = r.u8("geometry")?;
+        let geometry = geometry_of_item(i32::from(item))
+            .ok_or_else(|| format!("geometry {item} is no item (1 lamination, 2 rod)"))?;
+        let k_exc = r.f64("k_exc")?;
+        let dynamic = DynamicParams {
+            sigma,
+            d,
+            geometry,
+            k_exc,
+        };
+        let t_ref = r.f64("T_ref")?;
+        let mut c = [0.0; 7];
+        for x in &mut c {
+            *x = r.f64("a temperature coefficient")?;
+        }
+        let law = TemperatureLaw {
+            t_ref,
+            coefficients: TemperatureCoefficients {
+                ms: c[0],
+                a: c[1],
+                alpha: c[2],
+                k: c[3],
+                c: c[4],
+                sigma: c[5],
+                k_exc: c[6],
+            },
+        };
+        // Checked in validate, as the other values are.
+        let losses = dynamic.losses().unwrap_or(Losses::NONE);
         Ok(Parameters {
             model,
             curve_choice,
@@ -359,6 +566,10 @@ impl Section for Parameters {
             series,
             tolerance,
             importer_tolerance,
+            drive,
+            dynamic,
+            losses,
+            law,
         })
     }
 
@@ -375,6 +586,14 @@ impl Section for Parameters {
         check_tolerance(self.tolerance).map_err(|e| e.to_string())?;
         if !self.importer_tolerance.is_none_or(tolerance_in_range) {
             return Err("a tolerance is out of range".into());
+        }
+        let losses = self.dynamic.losses().map_err(|e| e.to_string())?;
+        if losses != self.losses {
+            return Err("the dynamic field does not follow from its parameters".into());
+        }
+        self.law.check().map_err(|e| e.to_string())?;
+        if self.series && self.drive == Drive::Flux {
+            return Err("series with drive = flux".into());
         }
         Ok(())
     }

@@ -14,15 +14,15 @@
 //! | 4 | CRC-32 of the payload (u32) |
 //! | n | payload |
 //!
-//! The payload, version 5: the call state, then each part of the simulation
+//! The payload, version 6: the call state, then each part of the simulation
 //! in a section of its own, which the part writes, reads and checks itself
 //! ([`Section`]; each part's module documents its fields):
 //!
 //! | section | content |
 //! |---|---|
 //! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error |
-//! | [`Parameters`] | the model's parameters and curve, v_max, series, the tolerances |
-//! | [`Inputs`] | the inputs and their derivatives |
+//! | [`Parameters`] | the model's parameters and curve, v_max, series, the tolerances, the drive, the dynamic field's parameters, the temperature law |
+//! | [`Inputs`] | the inputs, where they were at the end of the last step, and their derivatives |
 //! | [`Experiment`] | start, stop and current time |
 //! | [`Memory`] | the committed hysteresis memory: the operators' state |
 //!
@@ -33,7 +33,8 @@
 //! k, c (f64 each) and the curve (u8: 1 Ising, 2 Langevin, 3 anisotropic; for
 //! 3 then beta and t, f64).
 //!
-//! Version 5 added the series step (the Ising curve's steps are its Taylor
+//! Version 6 added the flux-driven actuator, the dynamic field, the
+//! temperature and the actuator's loss outputs. Version 5 added the series step (the Ising curve's steps are its Taylor
 //! series, whose polynomial is the dense output). Version 4 made the
 //! compensator's path a step of the field path (the compensator integrated in
 //! the magnetization before, with x and y the other way round); version 3
@@ -63,7 +64,7 @@ pub struct Snapshot {
 }
 
 const MAGIC: [u8; 8] = *b"JAFMUST\0";
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 const GUID_LEN: usize = 38;
 pub const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
 
@@ -192,9 +193,13 @@ impl<'a> Reader<'a> {
         let curve = match self.u8(what)? {
             1 => Curve::Ising,
             2 => Curve::Langevin,
+            3 => Curve::Anisotropic {
+                beta: self.f64(what)?,
+                t: self.f64(what)?,
+            },
             x => {
                 return Err(format!(
-                    "{what}: anhysteretic {x} is no curve (1 Ising, 2 Langevin)"
+                    "{what}: anhysteretic {x} is no curve (1 Ising, 2 Langevin, 3 anisotropic)"
                 ))
             }
         };

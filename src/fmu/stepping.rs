@@ -6,7 +6,7 @@
 use super::experiment::Experiment;
 use super::inputs::RealInputs;
 use super::notices::{Committed, Notice, Notices};
-use super::operators::Evaluation;
+use super::operators::{Evaluation, Ramps};
 use super::parameters::ToleranceNote;
 use super::simulation::Simulation;
 
@@ -43,6 +43,7 @@ impl Simulation {
             self.inputs.values(),
             self.scratch.step_slot(),
         )?;
+        self.inputs.finish_initialization();
         self.experiment.restart();
         Ok(self.commit())
     }
@@ -55,8 +56,9 @@ impl Simulation {
         notices
     }
 
-    /// The step `(t, t+h)`: the inputs move over it (linearly with input
-    /// derivatives, else held) and the state is committed at its end.
+    /// The step `(t, t+h)`: the inputs move over it along their lines
+    /// ([`super::inputs::Inputs::ramps`]), the parameters are taken at the
+    /// temperature of its end, and the state is committed there.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<Notices, StepFailure> {
         use StepFailure::Refused;
         let end_time = self.experiment.step_end(t, h).map_err(Refused)?;
@@ -66,14 +68,16 @@ impl Simulation {
         let end = self.inputs.at_end_of_step(h);
         if !end.is_finite() {
             return Err(Refused(format!(
-                "the inputs at the end of the step are not finite (u_d = {}, H = {})",
-                end.u_d, end.h
+                "the inputs at the end of the step are not finite (u_d = {}, H = {}, B = {}, T = {})",
+                end.u_d, end.h, end.b, end.t
             )));
         }
-        if self.inputs.held_in_next_step() {
-            ops.evaluate_into(self.parameters.series(), end, self.scratch.step_slot())
+        let ramps = self.inputs.ramps(h);
+        let warmer = self.parameters.thermal() && end.t != ops.temperature;
+        if self.inputs.held_in_next_step() && !warmer {
+            ops.evaluate_into(self.parameters.series(), end, &ramps, self.scratch.step_slot())
         } else {
-            self.evaluate_along_line(end)
+            self.evaluate_along_line(end, &ramps, warmer)
         }
         .map_err(StepFailure::Failed)?;
         self.inputs.finish_step(end);
@@ -84,25 +88,37 @@ impl Simulation {
     /// With input derivatives the path runs from the committed state to the
     /// inputs set at t (a jump if they differ from the last step's end), then
     /// along the line to `end`: two monotone moves, since hysteresis depends on
-    /// the path and not only on its end. The operators moved to the inputs at
-    /// t replace the committed ones and the evaluation from them to `end` is
-    /// the step's (an evaluation belongs to the operators it came from); on an
-    /// error nothing changes.
-    fn evaluate_along_line(&mut self, end: RealInputs) -> Result<(), String> {
-        let at_t = self
-            .memory
-            .evaluate_at(&self.parameters, self.inputs.values())?;
+    /// the path and not only on its end. At a new temperature (`warmer`) the
+    /// parameters change between the two, as a tunable parameter would. The
+    /// operators so moved and retuned replace the committed ones and the
+    /// evaluation from them to `end` is the step's (an evaluation belongs to
+    /// the operators it came from); on an error nothing changes.
+    fn evaluate_along_line(
+        &mut self,
+        end: RealInputs,
+        ramps: &Ramps,
+        warmer: bool,
+    ) -> Result<(), String> {
         let mut ops = self
             .memory
             .operators()
             .cloned()
             .ok_or_else(|| "the instance is not initialized".to_string())?;
-        ops.commit(&at_t);
+        let mut first_pole = false;
+        if !self.inputs.held_in_next_step() {
+            let at_t = self
+                .memory
+                .evaluate_at(&self.parameters, self.inputs.values())?;
+            first_pole = at_t.pole;
+            ops.commit(&at_t);
+        }
+        if warmer {
+            ops.retune_to_temperature(&self.parameters, end.t)?;
+        }
         let mut e = Evaluation::EMPTY;
-        ops.evaluate_into(self.parameters.series(), end, &mut e)?;
+        ops.evaluate_into(self.parameters.series(), end, ramps, &mut e)?;
         // Report the pole rule for either leg.
-        e.inverse.pole |= at_t.inverse.pole;
-        e.forward.pole |= at_t.forward.pole;
+        e.pole |= first_pole;
         self.memory.replace_operators(ops);
         *self.scratch.step_slot() = e;
         Ok(())

@@ -194,6 +194,7 @@ impl Simulation {
         accessed_as: &str,
     ) -> Result<(), String> {
         let mut parameters = self.parameters.values();
+        let mut set = vec![];
         for (&r, &x) in refs.iter().zip(values) {
             let var = Enumeration::from_vr(r).ok_or_else(|| not_of_type(r, accessed_as))?;
             check_settable(
@@ -204,11 +205,19 @@ impl Simulation {
             match var {
                 Enumeration::Parameter(p) => parameters.set_enumeration(p, x)?,
             }
+            set.push(format!("{} = {x}", var.name()));
         }
-        self.parameters = self
-            .parameters
-            .with(parameters)
-            .map_err(|e| format!("anhysteretic = {:?}: {e}", parameters.curve_choice()))?;
+        // A message that names the curve as the one chosen (the values set
+        // are checked with the other parameters as a whole).
+        let named = |e: String| match set.as_slice() {
+            [one] if one.starts_with("anhysteretic") => {
+                format!("anhysteretic = {:?}: {e}", parameters.curve_choice())
+            }
+            _ => format!("{}: {e}", set.join(", ")),
+        };
+        let parameters = self.parameters.with(parameters).map_err(named)?;
+        self.memory.retune(&self.parameters, &parameters)?;
+        self.parameters = parameters;
         self.invalidate();
         Ok(())
     }
