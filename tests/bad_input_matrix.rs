@@ -236,6 +236,23 @@ fn cases() -> Vec<Case> {
         case!("fmi2SetBoolean", "series", "set after initialization (fixed)", StepComplete, fmi2Error, "fmi2SetBoolean: series is a fixed parameter", |f| f.set_boolean(vr::SERIES, true)),
         case!("fmi2SetBoolean", "series", "value 7 (not 0/1): taken as true", Instantiated, fmi2OK, "", |f| { let (r, x) = (vr::SERIES, 7); unsafe { fmi2SetBoolean(f.c, &r, 1, &x) } }),
 
+        // --- the dynamic field, the drive, the temperature law ---
+        case!("fmi2SetReal", "sigma", "-1", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter sigma = -1: must satisfy finite and sigma >= 0", |f| set1(f, vr::SIGMA, -1.0)),
+        case!("fmi2SetReal", "sigma", "NaN while stepping (tunable)", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter sigma = NaN", |f| set1(f, vr::SIGMA, f64::NAN)),
+        case!("fmi2SetReal", "d", "0", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter d = 0: must satisfy finite and d > 0", |f| set1(f, vr::D, 0.0)),
+        case!("fmi2SetReal", "sigma", "1e300 with d = 1e200 (k_e not finite)", Instantiated, fmi2Error, "must satisfy sigma*d^2 finite", |f| f.set_real(&[vr::SIGMA, vr::D], &[1e300, 1e200])),
+        case!("fmi2SetReal", "k_exc", "-Inf", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter k_exc = -inf: must satisfy finite and k_exc >= 0", |f| set1(f, vr::K_EXC, f64::NEG_INFINITY)),
+        case!("fmi2SetReal", "T_ref", "0", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter T_ref = 0: must satisfy finite and T_ref > 0", |f| set1(f, vr::T_REF, 0.0)),
+        case!("fmi2SetReal", "Ms_T", "NaN", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter Ms_T = NaN: must satisfy finite", |f| set1(f, vr::MS_T, f64::NAN)),
+        case!("fmi2SetInteger", "drive", "3 (no item)", Instantiated, fmi2Error, "fmi2SetInteger: drive = 3: must be 1 (field) or 2 (flux)", |f| f.set_integer(vr::DRIVE, 3)),
+        case!("fmi2SetInteger", "drive", "flux with series = true", Instantiated, fmi2Error, "drive = 2: series = true drives the actuator by the compensator's field: it needs drive = field", |f| { f.set_boolean(vr::SERIES, true); f.set_integer(vr::DRIVE, 2) }),
+        case!("fmi2SetInteger", "drive", "set after initialization (fixed)", StepComplete, fmi2Error, "fmi2SetInteger: drive is a fixed parameter", |f| f.set_integer(vr::DRIVE, 2)),
+        case!("fmi2SetInteger", "geometry", "0 (no item)", StepComplete, fmi2Error, "fmi2SetInteger: geometry = 0: must be 1 (lamination) or 2 (rod)", |f| f.set_integer(vr::GEOMETRY, 0)),
+        case!("fmi2DoStep", "T", "a temperature at which Ms(T) <= 0: the step fails, nothing committed", StepComplete, fmi2Discard, "at T = 1293.15 K: invalid parameter Ms", |f| { set1(f, vr::MS_T, -2e-3); set1(f, vr::T_INPUT, 1293.15); f.step(0.0, 1e-3) }),
+        case!("fmi2DoStep", "T", "0 K (not a temperature): the step fails", StepComplete, fmi2Discard, "at T = 0 K: invalid parameter T = 0: must satisfy finite and T > 0 (K)", |f| { set1(f, vr::MS_T, -1e-3); set1(f, vr::T_INPUT, 0.0); f.step(0.0, 1e-3) }),
+        case!("fmi2SetReal", "B", "NaN", StepComplete, fmi2Error, "fmi2SetReal: input B = NaN: inputs must be finite", |f| set1(f, vr::B, f64::NAN)),
+        case!("fmi2SetReal", "T", "+Inf", StepComplete, fmi2Error, "fmi2SetReal: input T = inf: inputs must be finite", |f| set1(f, vr::T_INPUT, f64::INFINITY)),
+
         // --- inputs ---
         case!("fmi2SetReal", "u_d", "NaN", StepComplete, fmi2Error, "fmi2SetReal: input u_d = NaN: inputs must be finite", |f| set1(f, vr::U_D, f64::NAN)),
         case!("fmi2SetReal", "u_d", "+Inf", StepComplete, fmi2Error, "fmi2SetReal: input u_d = inf: inputs must be finite", |f| set1(f, vr::U_D, f64::INFINITY)),

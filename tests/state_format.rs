@@ -1,5 +1,5 @@
-//! The serialized FMU state as a contract: `tests/data/fmu_state_v5.bin` is a
-//! state serialized by this format's version 5 (after the run of
+//! The serialized FMU state as a contract: `tests/data/fmu_state_v6.bin` is a
+//! state serialized by this format's version 6 (after the run of
 //! [`recorded_run`]), checked in. Whatever changes inside the code, that file
 //! must keep meaning what it meant: the values below are read back from it
 //! exactly, re-encoding it gives its bytes back, and continuing from it
@@ -21,26 +21,35 @@ use jiles_atherton::fmi2::types::*;
 use jiles_atherton::fmu::interface::{vr, GUID};
 use jiles_atherton::fmu::state_format::{FORMAT_VERSION, HEADER_LEN};
 
-const BLOB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v5.bin");
-/// The previous version's file (of the build without the series step):
-/// refused.
-const BLOB_V4: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v4.bin");
+const BLOB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v6.bin");
+/// The previous version's file (of the build without the dynamic field, the
+/// flux drive and the temperature): refused.
+const BLOB_PREVIOUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fmu_state_v5.bin");
 
 /// The run the file was saved after: initialization at u_d = 1e5, H = -5e4
-/// with tolerance 1e-9 and k = 4000, steps up and back down (a reversal), a
-/// v_max of 5e5, and input derivatives set for the next step.
+/// with tolerance 1e-9 and k = 4000, a dynamic field (sigma 1e6 S/m, 1 mm
+/// laminae, k_exc 2) and Ms falling with the temperature, steps up and back
+/// down (a reversal) at rising temperature, a v_max of 5e5, and input
+/// derivatives set for the next step.
 fn recorded_run(f: &Fmu) {
     assert_eq!(
         unsafe { fmi2SetupExperiment(f.c, fmi2True, 1e-9, 0.5, fmi2False, 0.0) },
         fmi2OK
     );
     assert_eq!(f.set_real(&[vr::K, vr::V_MAX], &[4000.0, 5e5]), fmi2OK);
+    assert_eq!(
+        f.set_real(&[vr::SIGMA, vr::K_EXC, vr::MS_T], &[1e6, 2.0, -1e-3]),
+        fmi2OK
+    );
     assert_eq!(f.enter(), fmi2OK);
     assert_eq!(f.set_real(&[vr::U_D, vr::H], &[1e5, -5e4]), fmi2OK);
     assert_eq!(f.exit(), fmi2OK);
     let mut t = 0.5;
-    for (u, h) in [(3e5, 1e5), (4e5, 2.5e5), (2e5, 1.5e5)] {
-        assert_eq!(f.set_real(&[vr::U_D, vr::H], &[u, h]), fmi2OK);
+    for (u, h, temperature) in [(3e5, 1e5, 300.0), (4e5, 2.5e5, 310.0), (2e5, 1.5e5, 320.0)] {
+        assert_eq!(
+            f.set_real(&[vr::U_D, vr::H, vr::T_INPUT], &[u, h, temperature]),
+            fmi2OK
+        );
         assert_eq!(f.step(t, 0.01), fmi2OK);
         t += 0.01;
     }
@@ -53,17 +62,21 @@ fn recorded_run(f: &Fmu) {
 
 /// What the file holds, as read through the FMI functions: (value
 /// reference, value as bits).
-const RECORDED: [(u32, u64); 10] = [
+const RECORDED: [(u32, u64); 14] = [
     (vr::U_D, 0x4108_6a00_0000_0000),
     (vr::H, 0x4102_4f80_0000_0000),
-    (vr::V, 0x40dd_c7af_63ef_774e),
-    (vr::M, 0x4123_2152_a83e_d5d0),
+    (vr::V, 0x40de_e774_940c_b09a),
+    (vr::M, 0x4122_96c3_f069_07fc),
     (vr::MS, 0x4127_5890_0000_0000),
     (vr::A, 0x4102_4f80_0000_0000),
     (vr::ALPHA, 0x3fa0_624d_d2f1_a9fc),
     (vr::K, 0x40af_4000_0000_0000),
     (vr::C, 0x3fc7_0a3d_70a3_d70a),
     (vr::V_MAX, 0x411e_8480_0000_0000),
+    (vr::T_INPUT, 0x4074_0000_0000_0000),
+    (vr::B_OF_H, 0x3fee_86d5_4562_5133),
+    (vr::P_EDDY, 0x4058_8887_09de_a755),
+    (vr::SIGMA, 0x412e_8480_0000_0000),
 ];
 const RECORDED_TIME: u64 = 0x3fe0_f5c2_8f5c_28f6;
 
@@ -75,7 +88,7 @@ fn with_current_guid(mut bytes: Vec<u8>) -> Vec<u8> {
 }
 
 fn restored() -> (Fmu, Vec<u8>) {
-    let bytes = with_current_guid(std::fs::read(BLOB).expect("tests/data/fmu_state_v5.bin"));
+    let bytes = with_current_guid(std::fs::read(BLOB).expect("tests/data/fmu_state_v6.bin"));
     let f = Fmu::new();
     let (s, st) = f.deserialize(&bytes);
     assert_eq!(s, fmi2OK, "{}", f.last_error());
@@ -85,11 +98,11 @@ fn restored() -> (Fmu, Vec<u8>) {
 
 #[test]
 fn the_file_is_of_this_format_version() {
-    let bytes = std::fs::read(BLOB).expect("tests/data/fmu_state_v5.bin");
+    let bytes = std::fs::read(BLOB).expect("tests/data/fmu_state_v6.bin");
     assert_eq!(&bytes[..8], b"JAFMUST\0");
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 5);
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 6);
     assert_eq!(
-        FORMAT_VERSION, 5,
+        FORMAT_VERSION, 6,
         "a new version needs a new checked-in state"
     );
     assert!(bytes.len() > HEADER_LEN);
@@ -97,14 +110,15 @@ fn the_file_is_of_this_format_version() {
 
 #[test]
 fn the_previous_versions_file_is_refused_with_its_version_named() {
-    let bytes = with_current_guid(std::fs::read(BLOB_V4).expect("tests/data/fmu_state_v4.bin"));
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 4);
+    let bytes =
+        with_current_guid(std::fs::read(BLOB_PREVIOUS).expect("tests/data/fmu_state_v5.bin"));
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 5);
     let f = Fmu::new();
     let (s, _) = f.deserialize(&bytes);
     assert_eq!(s, fmi2Error);
     let msg = f.last_error();
     assert!(
-        msg.contains("format version 4, this FMU reads version 5"),
+        msg.contains("format version 5, this FMU reads version 6"),
         "{msg}"
     );
 }
@@ -166,7 +180,7 @@ fn continuing_from_the_file_follows_the_recorded_run() {
 
 /// Not a check: writes the file, for a new format version.
 #[test]
-#[ignore = "writes tests/data/fmu_state_v5.bin"]
+#[ignore = "writes tests/data/fmu_state_v6.bin"]
 fn write_the_file() {
     let f = Fmu::new();
     recorded_run(&f);

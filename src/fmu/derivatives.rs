@@ -113,11 +113,7 @@ impl Simulation {
                     _ => 0.0,
                 };
                 let dm = if dynamic { 0.0 } else { s.f * applied };
-                let db = if dynamic {
-                    0.0
-                } else {
-                    MU0 * (applied + dm)
-                };
+                let db = if dynamic { 0.0 } else { MU0 * (applied + dm) };
                 (applied, dm, db)
             }
             Driven::Flux => match known {

@@ -334,7 +334,11 @@ fn read_operators(r: &mut Reader) -> Result<Operators, String> {
                 flux: FluxDriven::from_memory(&flux).map_err(|e| format!("{what}: {e}"))?,
             }
         }
-        x => return Err(format!("the actuator's drive: {x} is none (1 field, 2 flux)")),
+        x => {
+            return Err(format!(
+                "the actuator's drive: {x} is none (1 field, 2 flux)"
+            ))
+        }
     };
     let element = read_element(r)?;
     Ok(Operators {
@@ -417,7 +421,7 @@ impl Section for Memory {
         if state.iter().any(|x| !x.is_finite()) {
             return Err("the hysteresis state is not finite".into());
         }
-        if !(step > 0.0) {
+        if step.is_nan() || step <= 0.0 {
             return Err("the actuator's time step is not > 0".into());
         }
         if !(tolerance_in_range(ops.inverse.tolerance()) && tolerance_in_range(tolerance)) {

@@ -14,9 +14,7 @@ use super::interface::RealOutput;
 use super::parameters::{Drive, Parameters};
 use ja_physics::dynamic::actuator::{advance, DynamicForwardEval};
 use ja_physics::dynamic::{compensator, Losses, Power, Ramp};
-use ja_physics::{
-    Direction, FluxDriven, Forward, ForwardEval, Inverse, InverseEval, Model, MU0,
-};
+use ja_physics::{Direction, FluxDriven, Forward, ForwardEval, Inverse, InverseEval, Model, MU0};
 
 /// A field limit for the flux-driven actuator that no flux density a
 /// material takes comes near: the field a flux demands is finite.
@@ -203,6 +201,18 @@ fn element_output(command: f64, e: &Element, output: RealOutput) -> f64 {
     }
 }
 
+/// The static field `now` with the dynamic field of the committed state,
+/// whose static field was `static_then` and its total `total_then`: exactly
+/// the committed total where the static field did not move.
+#[inline]
+fn kept_dynamic_field(now: f64, static_then: f64, total_then: f64) -> f64 {
+    if now == static_then {
+        total_then
+    } else {
+        now + (total_then - static_then)
+    }
+}
+
 /// The direction of a slope: that of `rate`, or `last` where it is 0.
 fn toward(rate: f64, last: Direction) -> Direction {
     Direction::between(0.0, rate).unwrap_or(last)
@@ -254,7 +264,17 @@ impl Operators {
             .evaluate_into(end.u_d, &mut eval.inverse)
             .map_err(|e| format!("compensator at u_d = {:?}: {e}", end.u_d))?;
         let dynamic = !self.losses.is_static();
-        eval.command = if dynamic {
+        let at_rest = ramps.duration() <= 0.0;
+        eval.command = if dynamic && at_rest {
+            // Between steps the dynamic field is the last step's.
+            let v = kept_dynamic_field(eval.inverse.v, self.inverse.v(), self.command);
+            let v_max = self.inverse.field_limit();
+            compensator::Command {
+                v: v.clamp(-v_max, v_max),
+                b_rate: 0.0,
+                saturated: eval.inverse.saturated || v.abs() > v_max,
+            }
+        } else if dynamic {
             compensator::command(
                 self.model(),
                 &self.losses,
@@ -295,13 +315,20 @@ impl Operators {
                     self.series_actuator(forward, *time_step, ramps)
                 } else {
                     let h = ramps.h;
-                    advance(forward, &self.losses, *time_step, &|tau| (h.at(tau), h.rate), h.duration)
-                        .map_err(|e| format!("actuator at H = {:?}: {e}", h.end()))
+                    advance(
+                        forward,
+                        &self.losses,
+                        *time_step,
+                        &|tau| (h.at(tau), h.rate),
+                        h.duration,
+                    )
+                    .map_err(|e| format!("actuator at H = {:?}: {e}", h.end()))
                 }?;
                 let (h_hyst, m) = (e.forward.h(), e.forward.m());
                 let power = self.losses.power(h_hyst, e.b_rate);
                 eval.pole = eval.inverse.pole;
-                eval.element = self.element_after(e.h, m, h_hyst, ramps.duration(), Some((e.b_rate, power)));
+                eval.element =
+                    self.element_after(e.h, m, h_hyst, ramps.duration(), Some((e.b_rate, power)));
                 eval.actuator = ActuatorEval::Dynamic(Box::new(e));
             }
             Actuator::Flux { flux } => {
@@ -310,7 +337,12 @@ impl Operators {
                 flux.evaluate_into(b / MU0, &mut e)
                     .map_err(|err| format!("actuator at B = {b:?}: {err}"))?;
                 let rate = ramps.b.rate;
-                let h = e.v + self.losses.field(rate);
+                let h = if at_rest {
+                    // Between steps the dynamic field is the last step's.
+                    kept_dynamic_field(e.v, flux.v(), self.element.h)
+                } else {
+                    e.v + self.losses.field(rate)
+                };
                 let m = e.m - e.v;
                 let power = self.losses.power(e.v, rate);
                 eval.pole = eval.inverse.pole || e.pole;
@@ -343,7 +375,13 @@ impl Operators {
         let dir = toward(u.rate, self.inverse.direction());
         let field = |tau: f64| match self.inverse.evaluate(u.at(tau)) {
             Ok(e) => {
-                let c = compensator::command(model, &self.losses, &e, u.rate, self.inverse.field_limit());
+                let c = compensator::command(
+                    model,
+                    &self.losses,
+                    &e,
+                    u.rate,
+                    self.inverse.field_limit(),
+                );
                 let f = model.susceptibility(e.v, e.m, dir).value;
                 let rate = if f > 0.0 { u.rate / f } else { 0.0 };
                 (c.v, rate)
@@ -370,8 +408,13 @@ impl Operators {
         dynamic: Option<(f64, Power)>,
     ) -> Element {
         let b = MU0 * (h_hyst + m);
-        if !(duration > 0.0) {
-            return Element { h, m, b, ..self.element };
+        if duration <= 0.0 {
+            return Element {
+                h,
+                m,
+                b,
+                ..self.element
+            };
         }
         let (b_rate, power) = match dynamic {
             Some(d) => d,

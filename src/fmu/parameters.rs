@@ -451,14 +451,17 @@ impl ParameterValues {
                     })?;
             }
             EnumerationParameter::Drive => {
-                self.drive = i32::try_from(x).ok().and_then(Drive::of_item).ok_or_else(|| {
-                    format!(
-                        "{} = {x}: must be {} (field) or {} (flux)",
-                        Enumeration::Parameter(p).name(),
-                        items::DRIVE_FIELD,
-                        items::DRIVE_FLUX
-                    )
-                })?;
+                self.drive = i32::try_from(x)
+                    .ok()
+                    .and_then(Drive::of_item)
+                    .ok_or_else(|| {
+                        format!(
+                            "{} = {x}: must be {} (field) or {} (flux)",
+                            Enumeration::Parameter(p).name(),
+                            items::DRIVE_FIELD,
+                            items::DRIVE_FLUX
+                        )
+                    })?;
             }
             EnumerationParameter::Geometry => {
                 self.dynamic.geometry = i32::try_from(x)

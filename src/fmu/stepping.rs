@@ -75,7 +75,12 @@ impl Simulation {
         let ramps = self.inputs.ramps(h);
         let warmer = self.parameters.thermal() && end.t != ops.temperature;
         if self.inputs.held_in_next_step() && !warmer {
-            ops.evaluate_into(self.parameters.series(), end, &ramps, self.scratch.step_slot())
+            ops.evaluate_into(
+                self.parameters.series(),
+                end,
+                &ramps,
+                self.scratch.step_slot(),
+            )
         } else {
             self.evaluate_along_line(end, &ramps, warmer)
         }
