@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{42770680-27e9-502c-a7e5-b9a84d7f26a7}"
+  guid="{c254e7d4-6c7f-52db-8819-037a876f9ce0}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -47,9 +47,8 @@
     <Unit name="S/m">
       <BaseUnit kg="-1" m="-3" s="3" A="2"/>
     </Unit>
-    <Unit name="A/m/(T/s)^0.5">
-      <BaseUnit kg="-0.5" m="-1" s="0.5" A="1.5"/>
-    </Unit>
+    <!-- the excess coefficient's dimensions have half-integer exponents, which a BaseUnit cannot carry -->
+    <Unit name="A/m/(T/s)^0.5"/>
     <Unit name="W/m3">
       <BaseUnit kg="1" m="-1" s="-3"/>
     </Unit>
