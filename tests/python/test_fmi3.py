@@ -131,7 +131,10 @@ def test_variable_dependencies_are_the_model_structures(slave3):
 
     # after initialization: the outputs' runtime dependencies; 5 = fmi3Dependent
     assert deps(VR["v"]) == ([VR["u_d"]], {5})
-    assert deps(VR["M"]) == ([VR["u_d"], VR["H"]], {5})
+    assert deps(VR["M"]) == ([VR["u_d"], VR["H"], VR["B"]], {5})
+    assert deps(VR["H_of_B"]) == ([VR["u_d"], VR["H"], VR["B"]], {5})
+    # the loss outputs are the last step's: no input acts at an instant
+    assert deps(VR["p_hyst"]) == ([], set())
     assert deps(VR["u_d"]) == ([], set())
     s.log.assert_clean()
 

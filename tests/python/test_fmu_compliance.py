@@ -85,6 +85,22 @@ EXPECTED = {
     "K_an": (14, "parameter", "tunable", "Real", "J/m3", "0"),
     "psi": (15, "parameter", "tunable", "Real", "rad", "0"),
     "t": (16, "parameter", "tunable", "Real", "1", "1"),
+    "B": (17, "input", "continuous", "Real", "T", "0"),
+    "T": (18, "input", "continuous", "Real", "K", "293.15"),
+    "H_of_B": (19, "output", "continuous", "Real", "A/m", None),
+    "B_of_H": (20, "output", "continuous", "Real", "T", None),
+    "p_hyst": (21, "output", "continuous", "Real", "W/m3", None),
+    "p_eddy": (22, "output", "continuous", "Real", "W/m3", None),
+    "p_exc": (23, "output", "continuous", "Real", "W/m3", None),
+    "w_cycle": (24, "output", "continuous", "Real", "J/m3", None),
+    "drive": (25, "parameter", "fixed", "Enumeration", None, "1"),
+    "sigma": (26, "parameter", "tunable", "Real", "S/m", "0"),
+    "d": (27, "parameter", "tunable", "Real", "m", "0.001"),
+    "geometry": (28, "parameter", "tunable", "Enumeration", None, "1"),
+    "k_exc": (29, "parameter", "tunable", "Real", "A/m/(T/s)^0.5", "0"),
+    "T_ref": (30, "parameter", "tunable", "Real", "K", "293.15"),
+    **{f"{p}_T": (31 + i, "parameter", "tunable", "Real", "1/K", "0")
+       for i, p in enumerate(("Ms", "a", "alpha", "k", "c", "sigma", "k_exc"))},
     # declared in FMI 3.0 only, which requires an independent variable
     "time": (0, "independent", "continuous", "Real", "s", None),
 }
@@ -182,7 +198,9 @@ def test_the_two_model_descriptions_describe_one_interface(model_description, mo
 def test_model_structure(any_md):
     md = any_md
     outs = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
-    assert outs == {"v": ["u_d"], "M": ["H", "u_d"]}, outs
+    actuator = ["B", "H", "u_d"]
+    assert outs == {"v": ["u_d"], "M": actuator, "H_of_B": actuator, "B_of_H": actuator,
+                    "p_hyst": [], "p_eddy": [], "p_exc": [], "w_cycle": []}, outs
 
 
 def test_default_experiment(any_md):

@@ -166,11 +166,19 @@ def _libcosim_run(fmu_path, two_instances):
     return v, M
 
 
-LIBCOSIM_ENUM_WARNING = "FMI 2.0 Enumeration variable type not supported, variable with name anhysteretic will be ignored"
+#: libcosim's one warning per Enumeration variable of the FMU
+LIBCOSIM_ENUM_WARNINGS = [
+    f"FMI 2.0 Enumeration variable type not supported, variable with name {name} will be ignored"
+    for name in ("anhysteretic", "drive", "geometry")
+]
+
+
+def _known(line):
+    return any(w in line for w in LIBCOSIM_ENUM_WARNINGS)
 
 
 def _libcosim_complaints(text):
-    return [ln for ln in _complaints(text) if LIBCOSIM_ENUM_WARNING not in ln]
+    return [ln for ln in _complaints(text) if not _known(ln)]
 
 
 def test_libcosim_two_instances(fmu_path, capfd, record_err):
@@ -200,10 +208,11 @@ def test_libcosim_series(fmu_path, capfd, record_err):
 
 def test_libcosim_loads_with_only_its_known_enumeration_limitation(fmu_path, capfd):
     """What libcosim prints while loading the FMU. libcosim 0.0.6 has no FMI 2.0
-    Enumeration support: it prints one warning and ignores `anhysteretic`, so
-    the Langevin curve cannot be selected from libcosim (the importer's
-    limitation, documented in docs/importers.md; the interface keeps the
-    Enumeration type the FMI standard provides for such a choice). Anything
+    Enumeration support: it prints one warning for each Enumeration variable and
+    ignores `anhysteretic`, `drive` and `geometry`, so the Langevin curve, the
+    flux drive and the rod geometry cannot be selected from libcosim (the
+    importer's limitation, documented in docs/importers.md; the interface keeps
+    the Enumeration type the FMI standard provides for such a choice). Anything
     else it prints about the FMU fails the test."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -216,8 +225,8 @@ def test_libcosim_loads_with_only_its_known_enumeration_limitation(fmu_path, cap
     text = out.out + out.err
     bad = _libcosim_complaints(text)
     assert not bad, "libcosim warned about the FMU:\n" + "\n".join(bad)
-    known = [ln for ln in _complaints(text) if LIBCOSIM_ENUM_WARNING in ln]
-    assert len(known) <= 1, known
+    known = [ln for ln in _complaints(text) if _known(ln)]
+    assert len(known) <= len(LIBCOSIM_ENUM_WARNINGS), known
 
 
 # --------------------------------------------------------------------------
