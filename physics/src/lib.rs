@@ -24,6 +24,7 @@
 //!   actuator's measured magnetization.
 //! * [`dynamic`]: the dynamic field of eddy-current and excess losses on
 //!   top of the static model, and the operators with it.
+//! * [`temperature`]: the parameters at a temperature.
 //! * [`sampling`]: sampled input paths.
 
 pub mod adaptive;
@@ -45,6 +46,7 @@ pub mod roots;
 pub mod sampling;
 pub mod series;
 pub mod susceptibility;
+pub mod temperature;
 
 pub use anhysteretic::{Curve, CurveFraction};
 pub use anisotropy::{Anisotropy, MU0};
