@@ -59,6 +59,10 @@ pub enum ParamName {
     Thickness,
     /// Excess-loss coefficient.
     Excess,
+    /// Permittivity of the second-order term.
+    Epsilon,
+    /// Relaxation time of the linear dynamic field.
+    Tau,
     /// The reference temperature of the temperature coefficients.
     TRef,
     /// A temperature coefficient (of the parameter named).
@@ -83,6 +87,8 @@ impl ParamName {
             ParamName::Sigma => "sigma",
             ParamName::Thickness => "d",
             ParamName::Excess => "k_exc",
+            ParamName::Epsilon => "epsilon",
+            ParamName::Tau => "tau",
             ParamName::TRef => "T_ref",
             ParamName::TemperatureCoefficient(name) => name,
             ParamName::Temperature => "T",

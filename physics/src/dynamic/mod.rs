@@ -4,12 +4,17 @@
 //!
 //! The applied field is the static model's field for the flux density plus
 //! a field that grows with the rate of the flux:
-//! `H = H_hyst(B) + R(dB/dt)`, `R(x) = k_e x + k_x |x|^(1/2) sign(x)`, with
+//! `H = H_hyst(B) + H_lin + k_x |dB/dt|^(1/2) sign(dB/dt)`, with
 //! `B = mu0 (H_hyst + M)` and `M` the static model's magnetization at
-//! `H_hyst`. `k_e = sigma d^2 / 12` for laminations of thickness `d` and
-//! conductivity `sigma` (`sigma r^2 / 8` for a round rod of radius `r`),
-//! `k_x` the excess coefficient (Bertotti; the terms of Jiles' 1994
-//! frequency-dependent model). With both zero the model is the static one.
+//! `H_hyst`. `H_lin` is linear in B: `H_lin = k_e dB/dt` with
+//! `k_e = sigma d^2 / 12` for laminations of thickness `d` and conductivity
+//! `sigma` (`sigma r^2 / 8` for a round rod of radius `r`) and `k_x` the
+//! excess coefficient (Bertotti; the terms of Jiles' 1994 frequency-dependent
+//! model); with a relaxation time `tau > 0` and the second-order term of the
+//! lamination's expansion `k_2 = epsilon d^2 / 12` (the permittivity
+//! `epsilon`, which makes the high-permeability ferrites' dimensional
+//! resonance), `H_lin = G(s) B`, `G(s) = (k_e s + k_2 s^2) / (1 + tau s)`
+//! (docs/model.md, "The dynamic field"). All zero: the static model.
 //!
 //! Driven by the flux ([`flux`]) or by the desired magnetization (the
 //! compensator, [`compensator`]) the dynamic field is explicit: the static
@@ -92,6 +97,10 @@ pub struct DynamicParams {
     pub d: f64,
     pub geometry: EddyGeometry,
     pub k_exc: f64,
+    /// The permittivity of the second-order term, F/m.
+    pub epsilon: f64,
+    /// The relaxation time of the linear dynamic field, s.
+    pub tau: f64,
 }
 
 impl DynamicParams {
@@ -101,11 +110,42 @@ impl DynamicParams {
         d: 1e-3,
         geometry: EddyGeometry::Lamination,
         k_exc: 0.0,
+        epsilon: 0.0,
+        tau: 0.0,
     };
 
     /// The coefficients, checked.
     pub fn losses(&self) -> Result<Losses, ParamError> {
-        Losses::new(self.sigma, self.d, self.geometry, self.k_exc)
+        let err = |name, value, condition| {
+            Err(ParamError {
+                name,
+                value,
+                condition,
+            })
+        };
+        if !(self.epsilon.is_finite() && self.epsilon >= 0.0) {
+            return err(ParamName::Epsilon, self.epsilon, "finite and epsilon >= 0");
+        }
+        if !(self.tau.is_finite() && self.tau >= 0.0) {
+            return err(ParamName::Tau, self.tau, "finite and tau >= 0");
+        }
+        if self.epsilon > 0.0 && self.tau == 0.0 {
+            return err(
+                ParamName::Epsilon,
+                self.epsilon,
+                "epsilon = 0 where tau = 0 (the second-order term acts through the relaxation)",
+            );
+        }
+        let losses = Losses::new(self.sigma, self.d, self.geometry, self.k_exc)?;
+        let second = self.geometry.coefficient(self.epsilon, self.d);
+        if !second.is_finite() {
+            return err(ParamName::Epsilon, self.epsilon, "epsilon*d^2 finite");
+        }
+        Ok(Losses {
+            second,
+            tau: self.tau,
+            ..losses
+        })
     }
 }
 
@@ -116,6 +156,10 @@ pub struct Losses {
     eddy: f64,
     /// `k_x`, A/m per (T/s)^(1/2): the excess field.
     excess: f64,
+    /// `k_2`, A s^2/(m T): the second-order term (with `tau > 0` only).
+    second: f64,
+    /// `tau`, s: the linear field's relaxation time (0: none).
+    tau: f64,
 }
 
 /// The loss power density `H dB/dt` (W/m^3) split into its parts.
@@ -141,6 +185,8 @@ impl Losses {
     pub const NONE: Losses = Losses {
         eddy: 0.0,
         excess: 0.0,
+        second: 0.0,
+        tau: 0.0,
     };
 
     /// From the conductivity `sigma` (S/m), the size `d` (m) of `geometry`
@@ -174,6 +220,8 @@ impl Losses {
         Ok(Losses {
             eddy,
             excess: k_exc,
+            second: 0.0,
+            tau: 0.0,
         })
     }
 
@@ -182,7 +230,77 @@ impl Losses {
         Losses::new(k_e, 1.0, EddyGeometry::Lamination, k_x).map(|_| Losses {
             eddy: k_e,
             excess: k_x,
+            second: 0.0,
+            tau: 0.0,
         })
+    }
+
+    /// With the relaxation: `k_2` (A s^2/(m T)) and `tau` (s) beside `k_e`
+    /// and `k_x` (checked as [`DynamicParams::losses`] does).
+    pub fn with_relaxation(k_e: f64, k_x: f64, k_2: f64, tau: f64) -> Result<Losses, ParamError> {
+        DynamicParams {
+            sigma: k_e,
+            d: 1.0,
+            geometry: EddyGeometry::Lamination,
+            k_exc: k_x,
+            epsilon: k_2,
+            tau,
+        }
+        .losses()
+        .map(|_| Losses {
+            eddy: k_e,
+            excess: k_x,
+            second: k_2,
+            tau,
+        })
+    }
+
+    pub fn second(&self) -> f64 {
+        self.second
+    }
+
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+
+    /// The linear field relaxes (`tau > 0`): it has a state.
+    pub fn relaxes(&self) -> bool {
+        self.tau > 0.0
+    }
+
+    /// `G(j omega)` as `(re, im)`: the linear dynamic field of a flux
+    /// `B = Re(b e^(j omega t))` is `Re(G(j omega) b e^(j omega t))`.
+    pub fn linear_response(&self, omega: f64) -> (f64, f64) {
+        let (ke, k2, tau) = (self.eddy, self.second, self.tau);
+        let w2 = omega * omega;
+        let den = 1.0 + tau * tau * w2;
+        (
+            (ke * tau - k2) * w2 / den,
+            (ke * omega + k2 * tau * w2 * omega) / den,
+        )
+    }
+
+    /// The linear field's state after `duration` of a flux rate `rate`
+    /// (T/s) from the state `w`: `tau dw/dt = rate - w`, exactly (the rate
+    /// without a relaxation).
+    pub fn relaxed(&self, w: f64, rate: f64, duration: f64) -> f64 {
+        if self.tau > 0.0 {
+            rate + (w - rate) * (-duration / self.tau).exp()
+        } else {
+            rate
+        }
+    }
+
+    /// The linear field at the flux rate `rate` with the state `w`:
+    /// `G(s) = k_2/tau s + (k_e - k_2/tau) s/(1 + tau s)`.
+    #[inline]
+    pub fn linear_field(&self, rate: f64, w: f64) -> f64 {
+        if self.tau > 0.0 {
+            let instant = self.second / self.tau;
+            instant * rate + (self.eddy - instant) * w
+        } else {
+            self.eddy * rate
+        }
     }
 
     pub fn eddy(&self) -> f64 {
@@ -197,7 +315,7 @@ impl Losses {
     /// run as they do without this module.
     #[inline]
     pub fn is_static(&self) -> bool {
-        self.eddy == 0.0 && self.excess == 0.0
+        self.eddy == 0.0 && self.excess == 0.0 && self.second == 0.0
     }
 
     /// The dynamic field `R(b_rate)` at the flux rate `b_rate` (T/s).
@@ -261,6 +379,63 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_relaxing_linear_field_is_its_transfer_function() {
+        // A sine of B through the time-domain state (exact per step for a
+        // piecewise-linear flux, fine steps here) against G(j omega):
+        // the steady state's amplitude and phase.
+        let l = Losses::with_relaxation(0.2, 0.0, 3e-7, 2e-6).unwrap();
+        let omega = 2.0 * std::f64::consts::PI * 2e5;
+        let n = 20_000usize;
+        let period = 2.0 * std::f64::consts::PI / omega;
+        let dt = period / n as f64;
+        let mut w = 0.0;
+        let mut b_prev = 0.0f64;
+        let mut h = vec![];
+        for i in 1..=5 * n {
+            let b = (omega * i as f64 * dt).sin();
+            let rate = (b - b_prev) / dt;
+            w = l.relaxed(w, rate, dt);
+            if i > 4 * n {
+                h.push(l.linear_field(rate, w));
+            }
+            b_prev = b;
+        }
+        let (re, im) = l.linear_response(omega);
+        let mut worst: f64 = 0.0;
+        for (k, hk) in h.iter().enumerate() {
+            // The rate over a step is that of its midpoint.
+            let t = (4 * n + k + 1) as f64 * dt - 0.5 * dt;
+            let want = re * (omega * t).sin() + im * (omega * t).cos();
+            worst = worst.max((hk - want).abs());
+        }
+        let scale = (re * re + im * im).sqrt();
+        assert!(worst < 1e-3 * scale, "{worst:e} of {scale:e}");
+        // Without a relaxation: the classical eddy field.
+        let plain = Losses::from_coefficients(0.2, 0.0).unwrap();
+        assert_eq!(plain.linear_response(omega), (0.0, 0.2 * omega));
+        assert_eq!(plain.linear_field(3.0, 7.0), 0.2 * 3.0);
+    }
+
+    #[test]
+    fn a_second_order_term_needs_a_relaxation() {
+        let mut p = DynamicParams::NONE;
+        p.epsilon = 1e-6;
+        assert!(p
+            .losses()
+            .unwrap_err()
+            .to_string()
+            .contains("where tau = 0"));
+        p.tau = 1e-6;
+        assert!(!p.losses().unwrap().is_static());
+        p.tau = -1.0;
+        assert!(p
+            .losses()
+            .unwrap_err()
+            .to_string()
+            .contains("invalid parameter tau"));
     }
 
     #[test]
