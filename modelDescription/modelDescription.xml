@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{c254e7d4-6c7f-52db-8819-037a876f9ce0}"
+  guid="{f996d1c5-d6c3-5873-843a-498171b8811b}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -49,10 +49,13 @@
     </Unit>
     <!-- the excess coefficient's dimensions have half-integer exponents, which a BaseUnit cannot carry -->
     <Unit name="A/m/(T/s)^0.5"/>
+    <Unit name="F/m">
+      <BaseUnit kg="-1" m="-3" s="4" A="2"/>
+    </Unit>
     <Unit name="W/m3">
       <BaseUnit kg="1" m="-1" s="-3"/>
     </Unit>
-    <!-- the unit of the independent variable time, which only the FMI 3.0
+    <!-- of tau, and of the independent variable time, which only the FMI 3.0
          translation declares (build_support/interface.rs, INDEPENDENT) -->
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -77,6 +80,9 @@
     </SimpleType>
     <SimpleType name="TemperatureCoefficient">
       <Real unit="1/K"/>
+    </SimpleType>
+    <SimpleType name="Time">
+      <Real quantity="Time" unit="s"/>
     </SimpleType>
     <SimpleType name="PowerDensity">
       <Real quantity="PowerDensity" unit="W/m3"/>
@@ -296,6 +302,16 @@
     <ScalarVariable name="k_exc_T" valueReference="37" causality="parameter" variability="tunable" initial="exact"
       description="Temperature coefficient of k_exc: k_exc(T) = k_exc*(1 + k_exc_T*(T - T_ref))">
       <Real declaredType="TemperatureCoefficient" start="0"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="epsilon" valueReference="38" causality="parameter" variability="tunable" initial="exact"
+      description="Permittivity of the dynamic field's second-order term (the dimensional resonance): k_2 = epsilon*d^2/12 (or /8 for a rod), epsilon &gt;= 0, and 0 where tau = 0">
+      <Real unit="F/m" start="0" min="0"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="tau" valueReference="39" causality="parameter" variability="tunable" initial="exact"
+      description="Relaxation time of the linear dynamic field, tau &gt;= 0: H_lin = (k_e s + k_2 s^2)/(1 + tau s) B">
+      <Real declaredType="Time" start="0" min="0"/>
     </ScalarVariable>
   </ModelVariables>
 

@@ -244,6 +244,9 @@ fn cases() -> Vec<Case> {
         case!("fmi2SetReal", "k_exc", "-Inf", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter k_exc = -inf: must satisfy finite and k_exc >= 0", |f| set1(f, vr::K_EXC, f64::NEG_INFINITY)),
         case!("fmi2SetReal", "T_ref", "0", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter T_ref = 0: must satisfy finite and T_ref > 0", |f| set1(f, vr::T_REF, 0.0)),
         case!("fmi2SetReal", "Ms_T", "NaN", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter Ms_T = NaN: must satisfy finite", |f| set1(f, vr::MS_T, f64::NAN)),
+        case!("fmi2SetReal", "epsilon", "1e-9 with tau = 0", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter epsilon = 1e-9: must satisfy epsilon = 0 where tau = 0 (the second-order term acts through the relaxation)", |f| set1(f, vr::EPSILON, 1e-9)),
+        case!("fmi2SetReal", "tau", "-1", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter tau = -1: must satisfy finite and tau >= 0", |f| set1(f, vr::TAU, -1.0)),
+        case!("fmi2SetReal", "tau", "1e-6 with only sigma, driven by the field", StepComplete, fmi2Error, "fmi2SetReal: a relaxing eddy field (tau > 0) without epsilon or k_exc cannot be driven by the field", |f| f.set_real(&[vr::SIGMA, vr::TAU], &[1e6, 1e-6])),
         case!("fmi2SetInteger", "drive", "3 (no item)", Instantiated, fmi2Error, "fmi2SetInteger: drive = 3: must be 1 (field) or 2 (flux)", |f| f.set_integer(vr::DRIVE, 3)),
         case!("fmi2SetInteger", "drive", "flux with series = true", Instantiated, fmi2Error, "drive = 2: series = true drives the actuator by the compensator's field: it needs drive = field", |f| { f.set_boolean(vr::SERIES, true); f.set_integer(vr::DRIVE, 2) }),
         case!("fmi2SetInteger", "drive", "set after initialization (fixed)", StepComplete, fmi2Error, "fmi2SetInteger: drive is a fixed parameter", |f| f.set_integer(vr::DRIVE, 2)),
@@ -273,7 +276,7 @@ fn cases() -> Vec<Case> {
         // --- unknown value references ---
         case!("fmi2GetReal", "vr", "999 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 999", |f| f.get_real(999).0),
         case!("fmi2GetReal", "vr", "4294967295 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 4294967295", |f| f.get_real(u32::MAX).0),
-        case!("fmi2GetReal", "vr", "38 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 38", |f| f.get_real(38).0),
+        case!("fmi2GetReal", "vr", "40 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 40", |f| f.get_real(40).0),
         case!("fmi2SetReal", "time", "the independent variable", StepComplete, fmi2Error, "fmi2SetReal: time is the independent variable and cannot be set", |f| set1(f, vr::TIME, 1.0)),
         case!("fmi2SetReal", "tolerance", "0 (parameter)", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter tolerance = 0: must satisfy 1e-14 <= tolerance <= 1e-3", |f| set1(f, vr::TOLERANCE, 0.0)),
         case!("fmi2SetReal", "tolerance", "1e-2 while stepping (parameter)", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter tolerance = 0.01: must satisfy 1e-14 <= tolerance <= 1e-3", |f| set1(f, vr::TOLERANCE, 1e-2)),

@@ -66,7 +66,7 @@ const RECORDED: [(u32, u64); 14] = [
     (vr::U_D, 0x4108_6a00_0000_0000),
     (vr::H, 0x4102_4f80_0000_0000),
     (vr::V, 0x40de_e774_940c_b09a),
-    (vr::M, 0x4122_96c3_f069_07fc),
+    (vr::M, 0x4122_96c3_f069_07fd),
     (vr::MS, 0x4127_5890_0000_0000),
     (vr::A, 0x4102_4f80_0000_0000),
     (vr::ALPHA, 0x3fa0_624d_d2f1_a9fc),
@@ -74,8 +74,8 @@ const RECORDED: [(u32, u64); 14] = [
     (vr::C, 0x3fc7_0a3d_70a3_d70a),
     (vr::V_MAX, 0x411e_8480_0000_0000),
     (vr::T_INPUT, 0x4074_0000_0000_0000),
-    (vr::B_OF_H, 0x3fee_86d5_4562_5133),
-    (vr::P_EDDY, 0x4058_8887_09de_a755),
+    (vr::B_OF_H, 0x3fee_86d5_4562_5136),
+    (vr::P_EDDY, 0x4058_8887_09e0_0f91),
     (vr::SIGMA, 0x412e_8480_0000_0000),
 ];
 const RECORDED_TIME: u64 = 0x3fe0_f5c2_8f5c_28f6;

@@ -12,9 +12,9 @@
 //! | saturated, pole rule in use | bool, bool |
 //! | initialized | bool; if 1: the operators |
 //!
-//! The operators: the compensator, its command and the temperature of the
-//! commit (f64 each), the dynamic field's
-//! coefficients k_e, k_x (f64 each), the actuator (u8: 1 field-driven, 2
+//! The operators: the compensator, its command, its linear field's relaxation
+//! state and the temperature of the commit (f64 each), the dynamic field's
+//! coefficients k_e, k_x, k_2, tau (f64 each), the actuator (u8: 1 field-driven, 2
 //! flux-driven, then its operator), the actuator's outputs.
 //!
 //! compensator: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
@@ -25,7 +25,7 @@
 //! coefficient (optional f64), f(x1), next step (f64 each), direction, above
 //! the switch (bool), the Taylor series of a series step (bool present; if 1:
 //! its 13 coefficients, f64 each). The actuator's outputs: applied field, M,
-//! B, dB/dt, the three loss powers, the energy since the last maximum and of
+//! B, dB/dt, the relaxation state, the three loss powers, the energy since the last maximum and of
 //! the last cycle (f64 each), rising, a maximum passed (bool each).
 //!
 //! Every path is a step of the field path: x is the field, y the
@@ -240,6 +240,7 @@ fn write_element(w: &mut Writer, e: &Element) {
         e.m,
         e.b,
         e.b_rate,
+        e.w,
         p.hysteresis,
         p.eddy,
         p.excess,
@@ -254,7 +255,7 @@ fn write_element(w: &mut Writer, e: &Element) {
 
 fn read_element(r: &mut Reader) -> Result<Element, String> {
     let what = "the actuator's outputs";
-    let mut x = [0.0; 9];
+    let mut x = [0.0; 10];
     for v in &mut x {
         *v = r.f64(what)?;
     }
@@ -263,14 +264,15 @@ fn read_element(r: &mut Reader) -> Result<Element, String> {
         m: x[1],
         b: x[2],
         b_rate: x[3],
+        w: x[4],
         power: Power {
-            hysteresis: x[4],
-            eddy: x[5],
-            excess: x[6],
+            hysteresis: x[5],
+            eddy: x[6],
+            excess: x[7],
         },
         energy: Energy {
-            since_peak: x[7],
-            last_cycle: x[8],
+            since_peak: x[8],
+            last_cycle: x[9],
             rising: r.bool(what)?,
             peaked: r.bool(what)?,
         },
@@ -280,9 +282,16 @@ fn read_element(r: &mut Reader) -> Result<Element, String> {
 fn write_operators(w: &mut Writer, ops: &Operators) {
     write_level(w, &ops.inverse.memory());
     w.f64(ops.command);
+    w.f64(ops.command_w);
     w.f64(ops.temperature);
-    w.f64(ops.losses.eddy());
-    w.f64(ops.losses.excess());
+    for x in [
+        ops.losses.eddy(),
+        ops.losses.excess(),
+        ops.losses.second(),
+        ops.losses.tau(),
+    ] {
+        w.f64(x);
+    }
     match &ops.actuator {
         Actuator::Field { forward, time_step } => {
             w.u8(1);
@@ -306,10 +315,13 @@ fn write_operators(w: &mut Writer, ops: &Operators) {
 fn read_operators(r: &mut Reader) -> Result<Operators, String> {
     let inverse = read_level(r, "the compensator")?;
     let command = r.f64("the compensator's command")?;
+    let command_w = r.f64("the compensator's relaxation")?;
     let temperature = r.f64("the temperature")?;
     let what = "the dynamic field";
     let (eddy, excess) = (r.f64(what)?, r.f64(what)?);
-    let losses = Losses::from_coefficients(eddy, excess).map_err(|e| format!("{what}: {e}"))?;
+    let (second, tau) = (r.f64(what)?, r.f64(what)?);
+    let losses =
+        Losses::with_relaxation(eddy, excess, second, tau).map_err(|e| format!("{what}: {e}"))?;
     let actuator = match r.u8("the actuator's drive")? {
         1 => {
             let what = "the actuator";
@@ -344,6 +356,7 @@ fn read_operators(r: &mut Reader) -> Result<Operators, String> {
     Ok(Operators {
         inverse: Inverse::from_memory(&inverse).map_err(|e| format!("the compensator: {e}"))?,
         command,
+        command_w,
         actuator,
         element,
         losses,
@@ -405,6 +418,7 @@ impl Section for Memory {
             ops.inverse.v(),
             ops.inverse.m(),
             ops.command,
+            ops.command_w,
             h,
             m,
             ops.inverse.tolerance(),
@@ -414,6 +428,7 @@ impl Section for Memory {
             e.m,
             e.b,
             e.b_rate,
+            e.w,
             e.power.total(),
             e.energy.since_peak,
             e.energy.last_cycle,

@@ -105,6 +105,9 @@ pub struct Element {
     pub b: f64,
     /// T/s, over the step's end.
     pub b_rate: f64,
+    /// The linear dynamic field's relaxation state (T/s; 0 where it does
+    /// not relax).
+    pub w: f64,
     pub power: Power,
     pub energy: Energy,
 }
@@ -115,6 +118,7 @@ impl Element {
         m: 0.0,
         b: 0.0,
         b_rate: 0.0,
+        w: 0.0,
         power: Power {
             hysteresis: 0.0,
             eddy: 0.0,
@@ -137,6 +141,8 @@ pub struct Operators {
     /// The compensator's committed command: the static field with the
     /// dynamic field of the last step's demand rate.
     pub command: f64,
+    /// The compensator's linear field's relaxation state (T/s).
+    pub command_w: f64,
     pub actuator: Actuator,
     pub element: Element,
     /// The dynamic field the operators run with (the parameters at the
@@ -162,6 +168,8 @@ pub enum ActuatorEval {
 pub struct Evaluation {
     pub inverse: InverseEval,
     pub command: compensator::Command,
+    /// The compensator's relaxation state at the end.
+    pub command_w: f64,
     pub actuator: ActuatorEval,
     pub element: Element,
     /// The pole rule was applied on the way (either operator).
@@ -178,6 +186,7 @@ impl Evaluation {
             b_rate: 0.0,
             saturated: false,
         },
+        command_w: 0.0,
         actuator: ActuatorEval::Static(ForwardEval::EMPTY),
         element: Element::ZERO,
         pole: false,
@@ -237,6 +246,7 @@ impl Operators {
         Ok(Operators {
             inverse,
             command: 0.0,
+            command_w: 0.0,
             actuator,
             element: Element::ZERO,
             losses,
@@ -265,6 +275,7 @@ impl Operators {
             .map_err(|e| format!("compensator at u_d = {:?}: {e}", end.u_d))?;
         let dynamic = !self.losses.is_static();
         let at_rest = ramps.duration() <= 0.0;
+        eval.command_w = self.command_w;
         eval.command = if dynamic && at_rest {
             // Between steps the dynamic field is the last step's.
             let v = kept_dynamic_field(eval.inverse.v, self.inverse.v(), self.command);
@@ -274,6 +285,17 @@ impl Operators {
                 b_rate: 0.0,
                 saturated: eval.inverse.saturated || v.abs() > v_max,
             }
+        } else if dynamic && self.losses.relaxes() {
+            let w = self.compensator_relaxation(&eval.inverse, ramps.u_d)?;
+            eval.command_w = w;
+            compensator::command_relaxed(
+                self.model(),
+                &self.losses,
+                &eval.inverse,
+                ramps.u_d.rate,
+                self.inverse.field_limit(),
+                w,
+            )
         } else if dynamic {
             compensator::command(
                 self.model(),
@@ -318,17 +340,18 @@ impl Operators {
                     advance(
                         forward,
                         &self.losses,
-                        *time_step,
+                        (*time_step, self.element.w),
                         &|tau| (h.at(tau), h.rate),
                         h.duration,
                     )
                     .map_err(|e| format!("actuator at H = {:?}: {e}", h.end()))
                 }?;
                 let (h_hyst, m) = (e.forward.h(), e.forward.m());
-                let power = self.losses.power(h_hyst, e.b_rate);
+                let power = self.losses.power_with(h_hyst, e.b_rate, e.w);
                 eval.pole = eval.inverse.pole;
                 eval.element =
                     self.element_after(e.h, m, h_hyst, ramps.duration(), Some((e.b_rate, power)));
+                eval.element.w = e.w;
                 eval.actuator = ActuatorEval::Dynamic(Box::new(e));
             }
             Actuator::Flux { flux } => {
@@ -337,16 +360,20 @@ impl Operators {
                 flux.evaluate_into(b / MU0, &mut e)
                     .map_err(|err| format!("actuator at B = {b:?}: {err}"))?;
                 let rate = ramps.b.rate;
+                let w = self.losses.relaxed(self.element.w, rate, ramps.duration());
                 let h = if at_rest {
                     // Between steps the dynamic field is the last step's.
                     kept_dynamic_field(e.v, flux.v(), self.element.h)
                 } else {
-                    e.v + self.losses.field(rate)
+                    e.v + self.losses.field_with(rate, w)
                 };
                 let m = e.m - e.v;
-                let power = self.losses.power(e.v, rate);
+                let power = self.losses.power_with(e.v, rate, w);
                 eval.pole = eval.inverse.pole || e.pole;
                 eval.element = self.element_after(h, m, e.v, ramps.duration(), Some((rate, power)));
+                if !at_rest {
+                    eval.element.w = w;
+                }
                 eval.actuator = ActuatorEval::Flux(e);
             }
         }
@@ -362,6 +389,30 @@ impl Operators {
         Ok(())
     }
 
+    /// The compensator's relaxation state at the end of the demand's line
+    /// `u`, whose end is `end`: along the flux rate at four equally spaced
+    /// points of the line (the static compensator moved to each).
+    fn compensator_relaxation(&self, end: &InverseEval, u: Ramp) -> Result<f64, String> {
+        let model = self.model();
+        let rate_at =
+            |e: &InverseEval| compensator::flux_rate(model, (e.v, e.m), u.rate, e.saturated);
+        let start = compensator::flux_rate(
+            model,
+            (self.inverse.v(), self.inverse.m()),
+            u.rate,
+            self.inverse.saturated(),
+        );
+        let mut rates = [start, 0.0, 0.0, rate_at(end)];
+        for (k, r) in rates.iter_mut().enumerate().skip(1).take(2) {
+            let e = self
+                .inverse
+                .evaluate(u.at(u.duration * k as f64 / 3.0))
+                .map_err(|e| format!("compensator along u_d: {e}"))?;
+            *r = rate_at(&e);
+        }
+        Ok(self.losses.relaxed_along(self.command_w, rates, u.duration))
+    }
+
     /// The dynamic actuator in series: driven over the step by the dynamic
     /// command along the demand's line.
     fn series_actuator(
@@ -375,21 +426,33 @@ impl Operators {
         let dir = toward(u.rate, self.inverse.direction());
         let field = |tau: f64| match self.inverse.evaluate(u.at(tau)) {
             Ok(e) => {
-                let c = compensator::command(
-                    model,
-                    &self.losses,
-                    &e,
-                    u.rate,
-                    self.inverse.field_limit(),
-                );
+                let v_max = self.inverse.field_limit();
+                let c = if self.losses.relaxes() {
+                    // The command's relaxation state along the line to tau.
+                    let to_tau = Ramp { duration: tau, ..u };
+                    match self.compensator_relaxation(&e, to_tau) {
+                        Ok(w) => {
+                            compensator::command_relaxed(model, &self.losses, &e, u.rate, v_max, w)
+                        }
+                        Err(_) => return (f64::NAN, 0.0),
+                    }
+                } else {
+                    compensator::command(model, &self.losses, &e, u.rate, v_max)
+                };
                 let f = model.susceptibility(e.v, e.m, dir).value;
                 let rate = if f > 0.0 { u.rate / f } else { 0.0 };
                 (c.v, rate)
             }
             Err(_) => (f64::NAN, 0.0),
         };
-        advance(forward, &self.losses, time_step, &field, u.duration)
-            .map_err(|e| format!("actuator in series at u_d = {:?}: {e}", u.end()))
+        advance(
+            forward,
+            &self.losses,
+            (time_step, self.element.w),
+            &field,
+            u.duration,
+        )
+        .map_err(|e| format!("actuator in series at u_d = {:?}: {e}", u.end()))
     }
 
     /// The element's outputs at the end of a step of `duration` to the
@@ -428,6 +491,7 @@ impl Operators {
             m,
             b,
             b_rate,
+            w: self.element.w,
             power,
             energy: self
                 .element
@@ -441,6 +505,7 @@ impl Operators {
     pub(super) fn commit(&mut self, eval: &Evaluation) {
         self.inverse.commit(&eval.inverse);
         self.command = eval.command.v;
+        self.command_w = eval.command_w;
         match (&mut self.actuator, &eval.actuator) {
             (Actuator::Field { forward, .. }, ActuatorEval::Static(e)) => forward.commit(e),
             (Actuator::Field { forward, time_step }, ActuatorEval::Dynamic(e)) => {

@@ -16,7 +16,7 @@
 //! | v_max, series, the parameter tolerance | f64, bool, f64 |
 //! | the importer's tolerance | optional f64 |
 //! | drive | u8 (1 field, 2 flux) |
-//! | sigma, d, geometry, k_exc | f64, f64, u8 (1 lamination, 2 rod), f64 |
+//! | sigma, d, geometry, k_exc, epsilon, tau | f64, f64, u8 (1 lamination, 2 rod), f64, f64, f64 |
 //! | T_ref and the temperature coefficients of Ms, a, alpha, k, c, sigma, k_exc | f64 each |
 
 use super::interface::{
@@ -209,6 +209,8 @@ impl Parameters {
                     format!("start value of geometry {} is no item", start::GEOMETRY)
                 })?,
                 k_exc: start::K_EXC,
+                epsilon: start::EPSILON,
+                tau: start::TAU,
             },
             law: TemperatureLaw {
                 t_ref: start::T_REF,
@@ -237,6 +239,13 @@ impl Parameters {
         check_tolerance(values.tolerance).map_err(|e| e.to_string())?;
         let losses = values.dynamic.losses().map_err(|e| e.to_string())?;
         values.law.check().map_err(|e| e.to_string())?;
+        if values.drive == Drive::Field && !losses.can_be_driven_by_field() {
+            return Err(
+                "a relaxing eddy field (tau > 0) without epsilon or k_exc cannot be driven by \
+                 the field: set epsilon > 0 or k_exc > 0, or drive = flux"
+                    .into(),
+            );
+        }
         if values.series && values.drive == Drive::Flux {
             return Err(
                 "series = true drives the actuator by the compensator's field: it needs drive = field"
@@ -384,6 +393,8 @@ impl Parameters {
             RealParameter::CT => self.law.coefficients.c,
             RealParameter::SigmaT => self.law.coefficients.sigma,
             RealParameter::KExcT => self.law.coefficients.k_exc,
+            RealParameter::Epsilon => self.dynamic.epsilon,
+            RealParameter::Tau => self.dynamic.tau,
         }
     }
 
@@ -426,6 +437,8 @@ impl ParameterValues {
             RealParameter::CT => self.law.coefficients.c = x,
             RealParameter::SigmaT => self.law.coefficients.sigma = x,
             RealParameter::KExcT => self.law.coefficients.k_exc = x,
+            RealParameter::Epsilon => self.dynamic.epsilon = x,
+            RealParameter::Tau => self.dynamic.tau = x,
         }
     }
 
@@ -507,6 +520,8 @@ impl Section for Parameters {
         w.f64(self.dynamic.d);
         w.u8(geometry_item(self.dynamic.geometry) as u8);
         w.f64(self.dynamic.k_exc);
+        w.f64(self.dynamic.epsilon);
+        w.f64(self.dynamic.tau);
         w.f64(self.law.t_ref);
         for (_, x) in self.law.coefficients.named() {
             w.f64(x);
@@ -536,11 +551,15 @@ impl Section for Parameters {
         let geometry = geometry_of_item(i32::from(item))
             .ok_or_else(|| format!("geometry {item} is no item (1 lamination, 2 rod)"))?;
         let k_exc = r.f64("k_exc")?;
+        let epsilon = r.f64("epsilon")?;
+        let tau = r.f64("tau")?;
         let dynamic = DynamicParams {
             sigma,
             d,
             geometry,
             k_exc,
+            epsilon,
+            tau,
         };
         let t_ref = r.f64("T_ref")?;
         let mut c = [0.0; 7];

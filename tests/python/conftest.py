@@ -38,9 +38,11 @@ TOL = 1e-6 * MS
 VR = dict(u_d=1, H=2, v=3, M=4, Ms=5, a=6, alpha=7, k=8, c=9, v_max=10, anhysteretic=11, series=12,
           tolerance=13, K_an=14, psi=15, t=16, time=0, B=17, T=18, H_of_B=19, B_of_H=20,
           p_hyst=21, p_eddy=22, p_exc=23, w_cycle=24, drive=25, sigma=26, d=27, geometry=28,
-          k_exc=29, T_ref=30, Ms_T=31, a_T=32, alpha_T=33, k_T=34, c_T=35, sigma_T=36, k_exc_T=37)
+          k_exc=29, T_ref=30, Ms_T=31, a_T=32, alpha_T=33, k_T=34, c_T=35, sigma_T=36, k_exc_T=37,
+          epsilon=38, tau=39)
 REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max", "tolerance", "K_an", "psi", "t", "sigma", "d",
-               "k_exc", "T_ref", "Ms_T", "a_T", "alpha_T", "k_T", "c_T", "sigma_T", "k_exc_T")
+               "k_exc", "T_ref", "Ms_T", "a_T", "alpha_T", "k_T", "c_T", "sigma_T", "k_exc_T",
+               "epsilon", "tau")
 ENUM_PARAMS = ("anhysteretic", "drive", "geometry")
 CURVE_OF = {1: "ising", 2: "langevin"}
 

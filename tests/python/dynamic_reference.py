@@ -7,8 +7,10 @@ FMU's integrators:
 * Flux-driven static operator: the field H at which H + M(H) reaches B/mu0,
   found by bracketing and brentq on the forward model run monotonically from
   its committed state (H + M is increasing in H on every branch).
-* Dynamic field: H = H_hyst(B) + k_e dB/dt + k_x |dB/dt|^(1/2) sign(dB/dt),
-  k_e = sigma d^2 / 12 (laminations) or sigma d^2 / 8 (a rod of radius d).
+* Dynamic field: H = H_hyst(B) + H_lin + k_x |dB/dt|^(1/2) sign(dB/dt), with the
+  linear field H_lin = k_e dB/dt, k_e = sigma d^2 / 12 (laminations) or sigma d^2 / 8
+  (a rod of radius d); with a relaxation time tau, H_lin solves
+  tau dH_lin/dt + H_lin = k_e dB/dt + k_2 d2B/dt2 (G(s) = (k_e s + k_2 s^2)/(1 + tau s)).
 * Field-driven dynamic actuator: the ODE in time of (H_hyst, Mirr),
   dH_hyst/dt = R^-1(H_a - H_hyst) / (mu0 (1 + dM/dH)),
   dMirr/dt = dMirr/dH * dH_hyst/dt, by classic RK4 in fine fixed steps, with
@@ -81,20 +83,36 @@ class FluxModel:
         return root
 
 
-def flux_response(B, dt, params, curve=None, k_e=0.0, k_x=0.0):
+def relaxed_linear_field(k_e: float, k_2: float, tau: float, rates, dt: float):
+    """H_lin after each step of a piecewise-constant flux rate (a piecewise-linear B):
+    tau dH_lin/dt + H_lin = k_e dB/dt + k_2 d2B/dt2, whose d2B/dt2 is a sum of steps'
+    jumps of the rate. Between the jumps H_lin relaxes to k_e r; at a jump of the rate by
+    dr it jumps by k_2 dr / tau."""
+    h_lin, out, prev = 0.0, [], 0.0
+    for r in rates:
+        h_lin += k_2 * (r - prev) / tau
+        h_lin = k_e * r + (h_lin - k_e * r) * math.exp(-dt / tau)
+        out.append(h_lin)
+        prev = r
+    return np.array(out)
+
+
+def flux_response(B, dt, params, curve=None, k_e=0.0, k_x=0.0, k_2=0.0, tau=0.0):
     """(H_applied, H_hyst, M) after each sample of the flux B (T), moving
     linearly between samples every dt seconds from B = 0."""
     m = FluxModel(params, curve)
-    out_h, out_hh, out_m = [], [], []
-    prev = 0.0
+    out_hh, out_m = [], []
+    rates = np.diff(np.concatenate([[0.0], np.asarray(B, float)])) / dt
     for b in B:
-        hh = m.step(b)
-        rate = (b - prev) / dt
-        out_h.append(hh + dynamic_field(k_e, k_x, rate))
-        out_hh.append(hh)
+        out_hh.append(m.step(b))
         out_m.append(m.M)
-        prev = b
-    return np.array(out_h), np.array(out_hh), np.array(out_m)
+    if tau > 0.0:
+        lin = relaxed_linear_field(k_e, k_2, tau, rates, dt)
+    else:
+        lin = k_e * rates
+    exc = np.array([dynamic_field(0.0, k_x, r) for r in rates])
+    out_hh = np.array(out_hh)
+    return out_hh + lin + exc, out_hh, np.array(out_m)
 
 
 def _susceptibility(H, Mirr, delta, p, curve):
@@ -105,21 +123,27 @@ def _susceptibility(H, Mirr, delta, p, curve):
     return M, (p.c * dman + (1.0 - p.c) * r) / (1.0 - p.c * p.alpha * dman), r
 
 
-def field_driven(H, dt, params, curve=None, k_e=0.0, k_x=0.0, substeps=200):
+def field_driven(H, dt, params, curve=None, k_e=0.0, k_x=0.0, substeps=200, k_2=0.0, tau=0.0):
     """The field-driven dynamic actuator: (H_hyst, M, B) after each sample of
     the applied field H (A/m), moving linearly between samples every dt
-    seconds from H = 0, by RK4 in `substeps` fixed steps per sample."""
+    seconds from H = 0, by RK4 in `substeps` fixed steps per sample. With a
+    relaxation the linear field is k_2/tau dB/dt + (k_e - k_2/tau) w,
+    tau dw/dt = dB/dt - w (the same G(s)), and the rate follows from
+    H_a - H_hyst - (k_e - k_2/tau) w = k_2/tau dB/dt + k_x |dB/dt|^(1/2) sign."""
     p = R.Params.of(params)
     cv = R._curve_of(params, curve)
-    y = np.array([0.0, 0.0])  # H_hyst, Mirr
+    y = np.array([0.0, 0.0, 0.0])  # H_hyst, Mirr, w
+    instant = k_2 / tau if tau > 0.0 else k_e
+    weight = k_e - instant if tau > 0.0 else 0.0
 
     def rhs(h_a, y):
-        g = h_a - y[0]
-        rate = flux_rate(k_e, k_x, g)
+        g = h_a - y[0] - weight * y[2]
+        rate = flux_rate(instant, k_x, g)
         delta = 1.0 if g >= 0.0 else -1.0
         _, F, r = _susceptibility(y[0], y[1], delta, p, cv)
         h_rate = rate / (MU0 * (1.0 + F))
-        return np.array([h_rate, r * h_rate])
+        w_rate = (rate - y[2]) / tau if tau > 0.0 else 0.0
+        return np.array([h_rate, r * h_rate, w_rate])
 
     out = []
     prev = 0.0

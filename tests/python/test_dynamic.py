@@ -85,6 +85,62 @@ def test_the_dynamic_field_of_the_flux_is_the_references(unzipdir, model_descrip
         assert np.abs(got - want).max() <= 1e-6 * np.abs(want).max(), name
 
 
+#: a ferrite-like relaxing dynamic field: k_2 = epsilon d^2/12 with a relaxation time
+EPSILON, TAU = 1e-7, 1e-6
+K_2 = D.eddy_coefficient(EPSILON, D_LAM)
+
+
+def test_the_relaxing_dynamic_field_of_the_flux_is_the_references(unzipdir, model_description):
+    # 100 kHz, 100 samples per period, B of the paper's material: the relaxation's
+    # time constant is a tenth of the period.
+    b = legs([0.0, 0.6 * MS, -0.6 * MS, 0.6 * MS, -0.6 * MS], 25)
+    B = MU0 * b
+    h = 1e-5 / 100
+    params = dict(drive=2, sigma=SIGMA, d=D_LAM, k_exc=K_EXC, tau=TAU, epsilon=EPSILON)
+    with Slave(unzipdir, model_description, params=params) as s:
+        out = drive(s, "B", B, h)
+        s.log.assert_clean()
+    H_ref, Hh_ref, _ = D.flux_response(B, h, PAPER, k_e=K_E, k_x=K_EXC, k_2=K_2, tau=TAU)
+    err = np.abs(out[:, COLS["H_of_B"]] - H_ref).max()
+    dyn = np.abs(H_ref - Hh_ref).max()
+    print(f"relaxing dynamic flux: |H - H_ref| {err / MS:.2e} Ms, dynamic field up to {dyn:.0f} A/m")
+    assert err <= TOL and dyn > 1e4
+
+
+def test_the_field_driven_actuator_with_a_relaxing_field_follows_the_reference(
+        unzipdir, model_description):
+    H = legs([0.0, 3e5, -3e5, 3e5], 20)
+    h = 1e-3 / 60
+    # A relaxation whose instant part (k_2/tau) is most of the eddy field's: the
+    # reference's explicit steps stay stable.
+    epsilon = 120.0
+    params = dict(sigma=SIGMA, d=D_LAM, k_exc=K_EXC, tau=1e-4, epsilon=epsilon)
+    k_2 = D.eddy_coefficient(epsilon, D_LAM)
+    with Slave(unzipdir, model_description, params=params) as s:
+        out = drive(s, "H", H, h)
+        s.log.assert_clean()
+    ref = D.field_driven(H, h, PAPER, k_e=K_E, k_x=K_EXC, substeps=100, k_2=k_2, tau=1e-4)
+    plain = D.field_driven(H, h, PAPER, k_e=K_E, k_x=K_EXC, substeps=100)
+    err = np.abs(out[:, COLS["M"]] - ref[:, 1]).max()
+    effect = np.abs(plain[:, 1] - ref[:, 1]).max()
+    print(f"field-driven, relaxing: |M - M_ref| {err / MS:.2e} Ms; the relaxation moves M by {effect / MS:.2e} Ms")
+    assert err <= 1e-5 * MS and effect > 100 * err
+
+
+def test_in_series_the_relaxing_compensator_makes_the_actuator_follow(unzipdir,
+                                                                      model_description):
+    n = 200
+    u = legs([0.0, 0.85 * MS, -0.85 * MS, 0.85 * MS], n // 2)
+    h = 1.0 / (100.0 * 2 * n)
+    params = dict(series=True, sigma=SIGMA, d=D_LAM, k_exc=K_EXC, tau=1e-4, epsilon=120.0)
+    with Slave(unzipdir, model_description, params=params) as s:
+        out = drive(s, "u_d", u, h)
+        s.log.assert_clean()
+    err = np.abs(out[:, COLS["M"]] - u).max()
+    print(f"100 Hz in series, relaxing: max |M - u_d| {err / MS:.2e} Ms")
+    assert err <= 1e-5 * MS
+
+
 def test_a_held_flux_has_no_dynamic_field(unzipdir, model_description):
     # After a ramp the input stays: the field at once the static one, no spike.
     ramp = MU0 * legs([0.0, 0.8 * MS], 40)

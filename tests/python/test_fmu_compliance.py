@@ -101,6 +101,8 @@ EXPECTED = {
     "T_ref": (30, "parameter", "tunable", "Real", "K", "293.15"),
     **{f"{p}_T": (31 + i, "parameter", "tunable", "Real", "1/K", "0")
        for i, p in enumerate(("Ms", "a", "alpha", "k", "c", "sigma", "k_exc"))},
+    "epsilon": (38, "parameter", "tunable", "Real", "F/m", "0"),
+    "tau": (39, "parameter", "tunable", "Real", "s", "0"),
     # declared in FMI 3.0 only, which requires an independent variable
     "time": (0, "independent", "continuous", "Real", "s", None),
 }

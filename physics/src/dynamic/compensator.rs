@@ -29,9 +29,31 @@ pub struct Command {
     pub saturated: bool,
 }
 
+/// `dB/dt` along the demand moving at `u_rate` (A/m per s) at the static
+/// compensator's point `(v, m)`: `mu0 (1 + 1/F) du_d/dt`, `F` on the branch
+/// the demand moves on (at the start of a move the last move's direction
+/// may still be the compensator's); 0 where it is saturated or at rest.
+pub fn flux_rate(model: &Model, (v, m): (f64, f64), u_rate: f64, saturated: bool) -> f64 {
+    if saturated || u_rate == 0.0 {
+        return 0.0;
+    }
+    let dir = if u_rate > 0.0 {
+        Direction::Up
+    } else {
+        Direction::Down
+    };
+    let f = model.susceptibility(v, m, dir).value;
+    let per_f = if f * MAX_INVERSE_SLOPE > 1.0 {
+        1.0 / f
+    } else {
+        MAX_INVERSE_SLOPE
+    };
+    MU0 * u_rate * (1.0 + per_f)
+}
+
 /// The command for the static compensator's evaluation `eval` (its end on
 /// the demand's path), the demand moving at `u_rate` (A/m per s) there,
-/// within the field limit `v_max`.
+/// within the field limit `v_max`, the linear field in its steady state.
 pub fn command(
     model: &Model,
     losses: &Losses,
@@ -39,26 +61,27 @@ pub fn command(
     u_rate: f64,
     v_max: f64,
 ) -> Command {
-    // Saturated, M does not follow the demand: no flux rate; at rest none.
-    let b_rate = if eval.saturated || u_rate == 0.0 {
-        0.0
-    } else {
-        // dH_hyst/du_d = 1/F on the branch the demand moves on (at the
-        // start of a move the evaluation's direction is still the last one).
-        let dir = if u_rate > 0.0 {
-            Direction::Up
-        } else {
-            Direction::Down
-        };
-        let f = model.susceptibility(eval.v, eval.m, dir).value;
-        let per_f = if f * MAX_INVERSE_SLOPE > 1.0 {
-            1.0 / f
-        } else {
-            MAX_INVERSE_SLOPE
-        };
-        MU0 * u_rate * (1.0 + per_f)
-    };
-    let v = eval.v + losses.field(b_rate);
+    let b_rate = flux_rate(model, (eval.v, eval.m), u_rate, eval.saturated);
+    limited(eval, b_rate, losses.field(b_rate), v_max)
+}
+
+/// As [`command`], with the linear field's state `w` at the end (a relaxing
+/// field: [`Losses::relaxed_along`]).
+pub fn command_relaxed(
+    model: &Model,
+    losses: &Losses,
+    eval: &InverseEval,
+    u_rate: f64,
+    v_max: f64,
+    w: f64,
+) -> Command {
+    let b_rate = flux_rate(model, (eval.v, eval.m), u_rate, eval.saturated);
+    limited(eval, b_rate, losses.field_with(b_rate, w), v_max)
+}
+
+/// The static field with the dynamic `field`, within `v_max`.
+fn limited(eval: &InverseEval, b_rate: f64, field: f64, v_max: f64) -> Command {
+    let v = eval.v + field;
     if v.abs() > v_max {
         Command {
             v: v_max.copysign(v),

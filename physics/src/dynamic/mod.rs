@@ -27,6 +27,7 @@ pub mod compensator;
 pub mod flux;
 pub mod rosenbrock;
 
+use crate::integrator::exponential::phi_1_to_4;
 use crate::params::{ParamError, ParamName};
 
 /// An input over one step: from `start`, moving at `rate` per second, for
@@ -291,6 +292,27 @@ impl Losses {
         }
     }
 
+    /// The linear field's state after `duration` from the state `w` along a
+    /// flux rate given at four equally spaced times of the interval (its
+    /// start, a third, two thirds, its end): exact for the cubic through them
+    /// (the integral of the cubic against the relaxation's exponential, by
+    /// the phi functions).
+    pub fn relaxed_along(&self, w: f64, rates: [f64; 4], duration: f64) -> f64 {
+        if self.tau <= 0.0 {
+            return rates[3];
+        }
+        let [r0, r1, r2, r3] = rates;
+        // The cubic in the interval's fraction, from its forward differences.
+        let (d1, d2, d3) = (r1 - r0, r2 - 2.0 * r1 + r0, r3 - 3.0 * r2 + 3.0 * r1 - r0);
+        let c = [r0, 3.0 * d1 - 1.5 * d2 + d3, 4.5 * d2 - 4.5 * d3, 4.5 * d3];
+        // w(h) = e^-x w + sum_k c_k x k! phi_(k+1)(-x), x = h/tau.
+        let x = duration / self.tau;
+        let phi = phi_1_to_4(-x);
+        let factorial = [1.0, 1.0, 2.0, 6.0];
+        let forced: f64 = (0..4).map(|k| c[k] * x * factorial[k] * phi[k]).sum();
+        (-x).exp() * w + forced
+    }
+
     /// The linear field at the flux rate `rate` with the state `w`:
     /// `G(s) = k_2/tau s + (k_e - k_2/tau) s/(1 + tau s)`.
     #[inline]
@@ -318,10 +340,62 @@ impl Losses {
         self.eddy == 0.0 && self.excess == 0.0 && self.second == 0.0
     }
 
-    /// The dynamic field `R(b_rate)` at the flux rate `b_rate` (T/s).
+    /// The dynamic field `R(b_rate)` at the flux rate `b_rate` (T/s), in the
+    /// steady state of the linear field's relaxation.
     #[inline]
     pub fn field(&self, b_rate: f64) -> f64 {
         self.eddy * b_rate + self.excess * b_rate.abs().sqrt().copysign(b_rate)
+    }
+
+    /// The dynamic field at the flux rate `b_rate` with the linear field's
+    /// state `w` (the rate itself without a relaxation).
+    #[inline]
+    pub fn field_with(&self, b_rate: f64, w: f64) -> f64 {
+        if self.tau > 0.0 {
+            self.linear_field(b_rate, w) + self.excess * b_rate.abs().sqrt().copysign(b_rate)
+        } else {
+            self.field(b_rate)
+        }
+    }
+
+    /// The part of the dynamic field that answers the rate at an instant:
+    /// `k_2/tau` with a relaxation, else `k_e` (the rest follows the state).
+    #[inline]
+    fn instant(&self) -> f64 {
+        if self.tau > 0.0 {
+            self.second / self.tau
+        } else {
+            self.eddy
+        }
+    }
+
+    /// The field can drive the flux at a finite rate: its dynamic field has
+    /// a part that answers the rate at an instant (or there is none at all).
+    pub fn can_be_driven_by_field(&self) -> bool {
+        self.is_static() || self.instant() > 0.0 || self.excess > 0.0
+    }
+
+    /// As [`Losses::rate`], where the linear field's state is `w`: the rate
+    /// at which the dynamic field is `g`, and its derivative by `g`.
+    #[inline]
+    pub fn rate_with(&self, g: f64, w: f64) -> (f64, f64) {
+        if self.tau > 0.0 {
+            let ke = self.instant();
+            let g = g - (self.eddy - ke) * w;
+            invert(ke, self.excess, g)
+        } else {
+            self.rate(g)
+        }
+    }
+
+    /// `d(rate)/dw` per `d(rate)/dg` in [`Losses::rate_with`]: the rate
+    /// moves with the state as with `-(k_e - k_2/tau) w`.
+    pub fn state_weight(&self) -> f64 {
+        if self.tau > 0.0 {
+            self.eddy - self.instant()
+        } else {
+            0.0
+        }
     }
 
     /// The flux rate at which the dynamic field is `g`, `R^-1(g)`, and its
@@ -331,16 +405,20 @@ impl Losses {
     /// cancellation.
     #[inline]
     pub fn rate(&self, g: f64) -> (f64, f64) {
-        let (ke, kx) = (self.eddy, self.excess);
-        if g == 0.0 {
-            // At rest: the slope is 1/k_e without excess, 0 with it.
-            return (0.0, if kx > 0.0 { 0.0 } else { 1.0 / ke });
+        invert(self.eddy, self.excess, g)
+    }
+
+    /// The loss power at the static field `h_hyst`, flux rate `b_rate` and
+    /// the linear field's state `w` (its eddy part is the linear field's).
+    pub fn power_with(&self, h_hyst: f64, b_rate: f64, w: f64) -> Power {
+        if self.tau > 0.0 {
+            Power {
+                eddy: self.linear_field(b_rate, w) * b_rate,
+                ..self.power(h_hyst, b_rate)
+            }
+        } else {
+            self.power(h_hyst, b_rate)
         }
-        let s = 2.0 * g.abs() / (kx + (kx * kx + 4.0 * ke * g.abs()).sqrt());
-        let rate = (s * s).copysign(g);
-        // dR/dx = k_e + k_x / (2 s): its reciprocal, 2s / (2 k_e s + k_x).
-        let slope = 2.0 * s / (2.0 * ke * s + kx);
-        (rate, slope)
     }
 
     /// The loss power at the static field `h_hyst` and flux rate `b_rate`.
@@ -351,6 +429,20 @@ impl Losses {
             excess: self.excess * b_rate.abs() * b_rate.abs().sqrt(),
         }
     }
+}
+
+/// The rate `x` at which `k_e x + k_x |x|^(1/2) sign(x) = g`, and `dx/dg`.
+#[inline]
+fn invert(ke: f64, kx: f64, g: f64) -> (f64, f64) {
+    if g == 0.0 {
+        // At rest: the slope is 1/k_e without excess, 0 with it.
+        return (0.0, if kx > 0.0 { 0.0 } else { 1.0 / ke });
+    }
+    let s = 2.0 * g.abs() / (kx + (kx * kx + 4.0 * ke * g.abs()).sqrt());
+    let rate = (s * s).copysign(g);
+    // dR/dx = k_e + k_x / (2 s): its reciprocal, 2s / (2 k_e s + k_x).
+    let slope = 2.0 * s / (2.0 * ke * s + kx);
+    (rate, slope)
 }
 
 #[cfg(test)]
@@ -417,6 +509,37 @@ mod tests {
         let plain = Losses::from_coefficients(0.2, 0.0).unwrap();
         assert_eq!(plain.linear_response(omega), (0.0, 0.2 * omega));
         assert_eq!(plain.linear_field(3.0, 7.0), 0.2 * 3.0);
+    }
+
+    #[test]
+    fn the_state_relaxes_along_a_cubic_rate_exactly() {
+        // tau dw/dt = r(t) - w with a cubic r, against a fine RK4 integration,
+        // for intervals short and long against tau.
+        let l = Losses::with_relaxation(0.1, 0.0, 1e-7, 1e-6).unwrap();
+        let r = |t: f64| 3.0 + 2e6 * t - 4e12 * t * t + 1e18 * t * t * t;
+        for h in [1e-8, 3e-7, 1e-6, 2e-5] {
+            let rates = [r(0.0), r(h / 3.0), r(2.0 * h / 3.0), r(h)];
+            let got = l.relaxed_along(0.5, rates, h);
+            let n = 200_000;
+            let d = h / n as f64;
+            let f = |t: f64, w: f64| (r(t) - w) / 1e-6;
+            let mut w = 0.5;
+            for i in 0..n {
+                let t = i as f64 * d;
+                let k1 = f(t, w);
+                let k2 = f(t + 0.5 * d, w + 0.5 * d * k1);
+                let k3 = f(t + 0.5 * d, w + 0.5 * d * k2);
+                let k4 = f(t + d, w + d * k3);
+                w += d / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            }
+            assert!(
+                (got - w).abs() <= 1e-9 * w.abs().max(1.0),
+                "h {h}: {got} vs {w}"
+            );
+        }
+        // A constant rate: the closed form.
+        let got = l.relaxed_along(0.0, [2.0; 4], 1e-6);
+        assert!((got - 2.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-15);
     }
 
     #[test]

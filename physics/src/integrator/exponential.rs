@@ -75,6 +75,19 @@ fn upward(em1: f64, inv_x: f64) -> [f64; 4] {
     [p1, p2, p3, p4]
 }
 
+/// `phi_1..phi_4` of `z`: from their series where `|z| < SERIES_BELOW`, else
+/// by the upward recurrence from `e^z - 1`.
+pub fn phi_1_to_4(z: f64) -> [f64; 4] {
+    if z.abs() < SERIES_BELOW {
+        let p4 = horner(&WHOLE_4, z);
+        let p3 = z * p4 + 1.0 / 6.0;
+        let p2 = z * p3 + 0.5;
+        [z * p2 + 1.0, p2, p3, p4]
+    } else {
+        upward(z.exp_m1(), 1.0 / z)
+    }
+}
+
 /// Every phi value of a step: from the series, or from one exponential,
 /// `w = e^(z/20)` raised to the powers the arguments are multiples of.
 pub(super) fn phis(z: f64) -> Phis {
