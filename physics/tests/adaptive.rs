@@ -329,6 +329,26 @@ fn a_move_without_a_measurement_keeps_the_estimator() {
 }
 
 #[test]
+fn a_move_without_a_measurement_that_stays_keeps_the_point_fresh() {
+    // Two unmeasured moves, the second to where the first ended (v stays):
+    // the point is still new against the last measurement, so the next
+    // measurement counts. A measured move that stays makes the next one stale.
+    let mut c = compensator(Curve::Ising, AdaptSettings::new(PAPER.ms), true);
+    let u = 0.3 * PAPER.ms;
+    for _ in 0..2 {
+        let eval = c.evaluate_unmeasured(u).expect("reachable");
+        c.commit(&eval);
+    }
+    assert!(c.memory().fresh);
+    let eval = c.evaluate(u, 1.01 * c.m(), 1e-3).expect("plausible");
+    assert!(eval.update.is_some_and(|u| u.fresh));
+    c.commit(&eval);
+    assert!(!c.memory().fresh, "the measured move did not change v");
+    let eval = c.evaluate(u, 1.01 * c.m(), 1e-3).expect("plausible");
+    assert!(eval.update.is_some_and(|u| !u.fresh));
+}
+
+#[test]
 fn the_estimates_change_without_a_jump_in_v() {
     // At every step of a wrong start, the command the new estimates give
     // against the one the estimates before the step would have given: the

@@ -31,8 +31,8 @@ pub struct Adaptive {
     /// `dM/dp` at the committed (v, M), along the path since adaptation
     /// began.
     sensitivity: PathSensitivity,
-    /// The last committed move changed the field: its M is at a new point
-    /// of the path.
+    /// The committed M is at a new point of the path: the field moved since
+    /// the point of the last measurement.
     fresh: bool,
     /// What the last committed measurement did.
     update: Option<Update>,
@@ -247,8 +247,12 @@ impl Adaptive {
             .sensitivity
             .advance(&model, self.settings().parameters, &atol, from, inverse.v)
             .map_err(AdaptError::Path)?;
+        // Fresh: the point differs from the one the last measurement was of.
+        // A measured move starts at that point; a move without a measurement
+        // keeps what the moves before it made fresh.
+        let fresh = inverse.v != self.inverse.v() || (update.is_none() && self.fresh);
         Ok(AdaptiveEval {
-            fresh: inverse.v != self.inverse.v(),
+            fresh,
             inverse,
             update,
             sensitivity_evaluations: moved.evaluations,
