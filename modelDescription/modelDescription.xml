@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="JilesAtherton"
-  guid="{f996d1c5-d6c3-5873-843a-498171b8811b}"
+  guid="{53dd348d-c5b8-556b-a1f5-99c8eb1958e5}"
   description="Jiles-Atherton hysteresis actuator (H -> M) and its inverse compensator (u_d -> v)"
   generationTool="jiles-atherton build.rs"
   variableNamingConvention="flat"
@@ -313,6 +313,101 @@
       description="Relaxation time of the linear dynamic field, tau &gt;= 0: H_lin = (k_e s + k_2 s^2)/(1 + tau s) B">
       <Real declaredType="Time" start="0" min="0"/>
     </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="M_meas" valueReference="40" causality="input" variability="discrete"
+      description="Measured magnetization of the actuator the compensator drives, at this communication point: its response to the command v of the last one; read by the step when adapt = true">
+      <Real declaredType="Magnetization" start="0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="adapt" valueReference="41" causality="parameter" variability="tunable" initial="exact"
+      description="true: the compensator estimates the actuator's parameters from M_meas and compensates with the estimates (needs the Ising or Langevin curve, series = false and no temperature coefficient of Ms, a, alpha, k, c)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="estimate_Ms" valueReference="42" causality="parameter" variability="tunable" initial="exact"
+      description="true: the adaptive compensator estimates Ms (at least one of estimate_Ms, estimate_a, estimate_alpha, estimate_k, estimate_c is true)">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="estimate_a" valueReference="43" causality="parameter" variability="tunable" initial="exact"
+      description="true: the adaptive compensator estimates a (at least one of estimate_Ms, estimate_a, estimate_alpha, estimate_k, estimate_c is true)">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="estimate_alpha" valueReference="44" causality="parameter" variability="tunable" initial="exact"
+      description="true: the adaptive compensator estimates alpha (at least one of estimate_Ms, estimate_a, estimate_alpha, estimate_k, estimate_c is true)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="estimate_k" valueReference="45" causality="parameter" variability="tunable" initial="exact"
+      description="true: the adaptive compensator estimates k (at least one of estimate_Ms, estimate_a, estimate_alpha, estimate_k, estimate_c is true)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="estimate_c" valueReference="46" causality="parameter" variability="tunable" initial="exact"
+      description="true: the adaptive compensator estimates c (at least one of estimate_Ms, estimate_a, estimate_alpha, estimate_k, estimate_c is true)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="adapt_time_constant" valueReference="47" causality="parameter" variability="tunable" initial="exact"
+      description="Memory of the adaptive compensator's estimator, adapt_time_constant &gt; 0: information older than this fades">
+      <Real declaredType="Time" start="20" min="0"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="adapt_noise" valueReference="48" causality="parameter" variability="tunable" initial="exact"
+      description="Standard deviation of the noise on M_meas, adapt_noise &gt; 0 (the sensor's)">
+      <Real declaredType="Magnetization" start="3825" min="0"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="Ms_est" valueReference="49" causality="output" variability="discrete" initial="calculated"
+      description="Ms the compensator uses: its estimate while adapt = true and estimate_Ms = true, else the parameter Ms (at the temperature T)">
+      <Real declaredType="Magnetization"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="a_est" valueReference="50" causality="output" variability="discrete" initial="calculated"
+      description="a the compensator uses: its estimate while adapt = true and estimate_a = true, else the parameter a (at the temperature T)">
+      <Real declaredType="MagneticFieldStrength"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="alpha_est" valueReference="51" causality="output" variability="discrete" initial="calculated"
+      description="alpha the compensator uses: its estimate while adapt = true and estimate_alpha = true, else the parameter alpha (at the temperature T)">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="k_est" valueReference="52" causality="output" variability="discrete" initial="calculated"
+      description="k the compensator uses: its estimate while adapt = true and estimate_k = true, else the parameter k (at the temperature T)">
+      <Real declaredType="MagneticFieldStrength"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="c_est" valueReference="53" causality="output" variability="discrete" initial="calculated"
+      description="c the compensator uses: its estimate while adapt = true and estimate_c = true, else the parameter c (at the temperature T)">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="Ms_est_sd" valueReference="54" causality="output" variability="discrete" initial="calculated"
+      description="Standard deviation of Ms_est while it is estimated, else 0">
+      <Real declaredType="Magnetization"/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="a_est_sd" valueReference="55" causality="output" variability="discrete" initial="calculated"
+      description="Standard deviation of a_est while it is estimated, else 0">
+      <Real declaredType="MagneticFieldStrength"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="alpha_est_sd" valueReference="56" causality="output" variability="discrete" initial="calculated"
+      description="Standard deviation of alpha_est while it is estimated, else 0">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="k_est_sd" valueReference="57" causality="output" variability="discrete" initial="calculated"
+      description="Standard deviation of k_est while it is estimated, else 0">
+      <Real declaredType="MagneticFieldStrength"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="c_est_sd" valueReference="58" causality="output" variability="discrete" initial="calculated"
+      description="Standard deviation of c_est while it is estimated, else 0">
+      <Real declaredType="Dimensionless"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -328,6 +423,17 @@
       <Unknown index="22" dependencies="" dependenciesKind=""/>
       <Unknown index="23" dependencies="" dependenciesKind=""/>
       <Unknown index="24" dependencies="" dependenciesKind=""/>
+      <!-- the estimates change with a step only: M_meas acts on the next output through it -->
+      <Unknown index="49" dependencies="" dependenciesKind=""/>
+      <Unknown index="50" dependencies="" dependenciesKind=""/>
+      <Unknown index="51" dependencies="" dependenciesKind=""/>
+      <Unknown index="52" dependencies="" dependenciesKind=""/>
+      <Unknown index="53" dependencies="" dependenciesKind=""/>
+      <Unknown index="54" dependencies="" dependenciesKind=""/>
+      <Unknown index="55" dependencies="" dependenciesKind=""/>
+      <Unknown index="56" dependencies="" dependenciesKind=""/>
+      <Unknown index="57" dependencies="" dependenciesKind=""/>
+      <Unknown index="58" dependencies="" dependenciesKind=""/>
     </Outputs>
     <InitialUnknowns>
       <!-- in initialization mode the parameters are knowns too; the dynamic field has no rate there -->
@@ -339,6 +445,17 @@
       <Unknown index="22" dependencies=""/>
       <Unknown index="23" dependencies=""/>
       <Unknown index="24" dependencies=""/>
+      <!-- the nominal parameters at T; the standard deviations the prior's while adapting -->
+      <Unknown index="49" dependencies="5 18 30 31"/>
+      <Unknown index="50" dependencies="6 18 30 32"/>
+      <Unknown index="51" dependencies="7 18 30 33"/>
+      <Unknown index="52" dependencies="8 18 30 34"/>
+      <Unknown index="53" dependencies="9 18 30 35"/>
+      <Unknown index="54" dependencies="5 41 42"/>
+      <Unknown index="55" dependencies="6 41 43"/>
+      <Unknown index="56" dependencies="5 6 7 41 44"/>
+      <Unknown index="57" dependencies="8 41 45"/>
+      <Unknown index="58" dependencies="9 41 46"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

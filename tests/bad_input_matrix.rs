@@ -276,7 +276,7 @@ fn cases() -> Vec<Case> {
         // --- unknown value references ---
         case!("fmi2GetReal", "vr", "999 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 999", |f| f.get_real(999).0),
         case!("fmi2GetReal", "vr", "4294967295 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 4294967295", |f| f.get_real(u32::MAX).0),
-        case!("fmi2GetReal", "vr", "40 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 40", |f| f.get_real(40).0),
+        case!("fmi2GetReal", "vr", "59 (unknown)", StepComplete, fmi2Error, "fmi2GetReal: unknown value reference 59", |f| f.get_real(59).0),
         case!("fmi2SetReal", "time", "the independent variable", StepComplete, fmi2Error, "fmi2SetReal: time is the independent variable and cannot be set", |f| set1(f, vr::TIME, 1.0)),
         case!("fmi2SetReal", "tolerance", "0 (parameter)", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter tolerance = 0: must satisfy 1e-14 <= tolerance <= 1e-3", |f| set1(f, vr::TOLERANCE, 0.0)),
         case!("fmi2SetReal", "tolerance", "1e-2 while stepping (parameter)", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter tolerance = 0.01: must satisfy 1e-14 <= tolerance <= 1e-3", |f| set1(f, vr::TOLERANCE, 1e-2)),
@@ -434,7 +434,7 @@ fn cases() -> Vec<Case> {
         case!("fmi2DeSerializeFMUstate", "serializedState", "padded by one byte", StepComplete, fmi2Error, "serialized state is truncated or padded", |f| { let s = f.get_state(); let mut b = f.serialize(s); b.push(0); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "one payload bit flipped", StepComplete, fmi2Error, "serialized state is corrupt (checksum mismatch)", |f| { let s = f.get_state(); let mut b = f.serialize(s); let i = b.len() - 3; b[i] ^= 4; deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "a foreign file (ZIP header)", StepComplete, fmi2Error, "not a serialized state of this FMU (wrong magic bytes)", |f| deser(f, b"PK\x03\x04 this is some other file entirely, long enough for a header")),
-        case!("fmi2DeSerializeFMUstate", "serializedState", "format version 1 (an older FMU)", StepComplete, fmi2Error, "serialized state has format version 1, this FMU reads version 6", |f| { let s = f.get_state(); let mut b = f.serialize(s); b[8] = 1; deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "serializedState", "format version 1 (an older FMU)", StepComplete, fmi2Error, "serialized state has format version 1, this FMU reads version 7", |f| { let s = f.get_state(); let mut b = f.serialize(s); b[8] = 1; deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "another model's GUID", StepComplete, fmi2Error, "serialized state belongs to model", |f| { let s = f.get_state(); let mut b = f.serialize(s); b[14] ^= 1; deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "all zeros", StepComplete, fmi2Error, "wrong magic bytes", |f| deser(f, &[0u8; 200])),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, garbage payload", StepComplete, fmi2Error, "serialized state is invalid: the call state 255 is not a state (0..=5)", |f| { let b = forged(f, |p| { p.clear(); p.extend([0xff; 16]); }); deser(f, &b) }),

@@ -89,6 +89,21 @@ impl Simulation {
                     var.name()
                 ))
             }
+            RealOutput::MsEst
+            | RealOutput::AEst
+            | RealOutput::AlphaEst
+            | RealOutput::KEst
+            | RealOutput::CEst
+            | RealOutput::MsEstSd
+            | RealOutput::AEstSd
+            | RealOutput::AlphaEstSd
+            | RealOutput::KEstSd
+            | RealOutput::CEstSd => {
+                return Err(format!(
+                "{} has no derivative: a discrete output, the estimates change only with a step",
+                var.name()
+            ))
+            }
         })
     }
 
@@ -132,7 +147,22 @@ impl Simulation {
             RealOutput::M => dm,
             RealOutput::HOfB => applied,
             RealOutput::BOfH => db,
-            RealOutput::PHyst | RealOutput::PEddy | RealOutput::PExc | RealOutput::WCycle => 0.0,
+            // The estimates, and everything by the measurement, move only with
+            // a step.
+            RealOutput::PHyst
+            | RealOutput::PEddy
+            | RealOutput::PExc
+            | RealOutput::WCycle
+            | RealOutput::MsEst
+            | RealOutput::AEst
+            | RealOutput::AlphaEst
+            | RealOutput::KEst
+            | RealOutput::CEst
+            | RealOutput::MsEstSd
+            | RealOutput::AEstSd
+            | RealOutput::AlphaEstSd
+            | RealOutput::KEstSd
+            | RealOutput::CEstSd => 0.0,
         })
     }
 

@@ -7,14 +7,16 @@
 //! end of the last step to the value set, which it reaches at the step's end.
 //! A held input (the same value step after step) does not move. The static
 //! model's results depend on the end of that line only (docs/model.md, "Time
-//! semantics"); the dynamic field on its rate.
+//! semantics"); the dynamic field on its rate. `M_meas`, a discrete input,
+//! has no derivative: it is a measurement at the communication point, which
+//! the adaptive compensator reads at the step's start.
 //!
 //! Its section of the serialized state ([`super::state_format`]):
 //!
 //! | field | encoding |
 //! |---|---|
-//! | u_d, H, B, T | f64 each |
-//! | u_d, H, B, T at the end of the last step | f64 each |
+//! | u_d, H, B, T, M_meas | f64 each |
+//! | u_d, H, B, T, M_meas at the end of the last step | f64 each |
 //! | their derivatives for the next step, and whether they were set | f64 each, bool |
 //! | their derivatives of the last step | f64 each |
 
@@ -32,6 +34,8 @@ pub struct RealInputs {
     pub b: f64,
     /// The temperature, K.
     pub t: f64,
+    /// The measured magnetization, A/m.
+    pub m_meas: f64,
 }
 
 impl RealInputs {
@@ -41,6 +45,7 @@ impl RealInputs {
             RealInput::H => self.h,
             RealInput::B => self.b,
             RealInput::T => self.t,
+            RealInput::MMeas => self.m_meas,
         }
     }
 
@@ -51,14 +56,20 @@ impl RealInputs {
             RealInput::H => self.h = x,
             RealInput::B => self.b = x,
             RealInput::T => self.t = x,
+            RealInput::MMeas => self.m_meas = x,
         }
     }
 
     pub fn is_finite(self) -> bool {
-        self.u_d.is_finite() && self.h.is_finite() && self.b.is_finite() && self.t.is_finite()
+        self.u_d.is_finite()
+            && self.h.is_finite()
+            && self.b.is_finite()
+            && self.t.is_finite()
+            && self.m_meas.is_finite()
     }
 
-    /// Each input plus `rate` times `duration`.
+    /// Each input plus `rate` times `duration` (but the measurement, which
+    /// has no derivative).
     #[inline(always)]
     fn moved(self, rate: RealInputs, duration: f64) -> RealInputs {
         RealInputs {
@@ -66,11 +77,12 @@ impl RealInputs {
             h: self.h + rate.h * duration,
             b: self.b + rate.b * duration,
             t: self.t + rate.t * duration,
+            m_meas: self.m_meas,
         }
     }
 
     fn write(self, w: &mut Writer) {
-        for x in [self.u_d, self.h, self.b, self.t] {
+        for x in [self.u_d, self.h, self.b, self.t, self.m_meas] {
             w.f64(x);
         }
     }
@@ -81,6 +93,7 @@ impl RealInputs {
             h: r.f64(what)?,
             b: r.f64(what)?,
             t: r.f64(what)?,
+            m_meas: r.f64(what)?,
         })
     }
 }
@@ -107,6 +120,7 @@ impl Inputs {
             h: start::H,
             b: start::B,
             t: start::T_INPUT,
+            m_meas: start::M_MEAS,
         };
         Inputs {
             values,

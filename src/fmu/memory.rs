@@ -12,13 +12,23 @@
 //! | saturated, pole rule in use | bool, bool |
 //! | initialized | bool; if 1: the operators |
 //!
-//! The operators: the compensator, its command, its linear field's relaxation
+//! The operators: the compensator (u8: 1 the inverse alone, 2 adaptive, then
+//! its state), its command, its linear field's relaxation
 //! state and the temperature of the commit (f64 each), the dynamic field's
 //! coefficients k_e, k_x, k_2, tau (f64 each), the actuator (u8: 1 field-driven, 2
 //! flux-driven, then its operator), the actuator's outputs.
 //!
-//! compensator: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
-//! 1 down), saturated (bool), path. field-driven actuator: model, tolerance,
+//! the inverse: model, tolerance, v_max, v, M (f64), direction (u8: 0 up,
+//! 1 down), saturated (bool), path. The adaptive compensator: its inverse
+//! (the model the estimates'), the nominal model, its settings (the
+//! parameters estimated as bits (u8, bit i for Ms, a, alpha, k, c), the time
+//! constant, the noise, max_step, min_step, range, resolution, significance,
+//! outlier, prior (f64 each), drift (bool), drift_rate (f64), offset (bool)),
+//! adapt (bool), the estimator (the estimates, the fit (11 f64 each) and the
+//! information matrix (11 x 11 f64, row by row): the unknowns in the order of
+//! `ja_physics::adaptive::Estimator`, unused entries 0), the sensitivities
+//! (5 f64, the next step (f64), its direction), fresh (bool) and the length
+//! of the last step taken with adaptation on (f64). field-driven actuator: model, tolerance,
 //! H (the static field), M (f64), direction, path, the next time step (f64).
 //! flux-driven actuator: as the compensator, with H + M for M. path: present
 //! (bool); if 1: x0, x1, the 5 dense-output coefficients (f64 each), the last
@@ -31,11 +41,17 @@
 //! Every path is a step of the field path: x is the field, y the
 //! magnetization (for the flux-driven actuator `H + M`).
 
+use super::compensator::{Compensator, EvaluationError, Measurement};
 use super::inputs::RealInputs;
 use super::notices::{Excursions, Notices};
 use super::operators::{Actuator, Element, Energy, Evaluation, Operators, Ramps};
 use super::parameters::{check_model, tolerance_in_range, Parameters};
 use super::state_format::{Reader, Section, Writer};
+use ja_physics::adaptive::symmetric::MAX;
+use ja_physics::adaptive::{
+    AdaptSettings, Adaptive, AdaptiveMemory, EstimatorMemory, ParameterSet, PathSensitivity,
+    PARAMETER_COUNT,
+};
 use ja_physics::dynamic::{Losses, Power};
 use ja_physics::series::SERIES_TERMS;
 use ja_physics::{
@@ -81,25 +97,38 @@ impl Memory {
     ) -> Result<(), String> {
         self.operators = None;
         let operators = Operators::fresh(parameters, inputs.t)?;
-        operators.evaluate_into(parameters.series(), inputs, &Ramps::at_rest(inputs), slot)?;
+        operators.evaluate_into(
+            parameters.series(),
+            inputs,
+            &Ramps::at_rest(inputs),
+            None,
+            slot,
+        )?;
         self.operators = Some(operators);
         Ok(())
     }
 
     /// Both operators moved from the committed state (fresh ones before
-    /// initialization) to `inputs`; nothing is committed.
+    /// initialization) to `inputs`, the compensator after `measurement` where
+    /// there is one; nothing is committed.
     pub(super) fn evaluate_at(
         &self,
         parameters: &Parameters,
         inputs: RealInputs,
-    ) -> Result<Evaluation, String> {
+        measurement: Option<Measurement>,
+    ) -> Result<Evaluation, EvaluationError> {
         let mut eval = Evaluation::EMPTY;
         let series = parameters.series();
         let ramps = Ramps::at_rest(inputs);
         match &self.operators {
-            Some(ops) => ops.evaluate_into(series, inputs, &ramps, &mut eval)?,
-            None => Operators::fresh(parameters, inputs.t)?
-                .evaluate_into(series, inputs, &ramps, &mut eval)?,
+            Some(ops) => ops.evaluate_into(series, inputs, &ramps, measurement, &mut eval)?,
+            None => Operators::fresh(parameters, inputs.t)?.evaluate_into(
+                series,
+                inputs,
+                &ramps,
+                measurement,
+                &mut eval,
+            )?,
         }
         Ok(eval)
     }
@@ -232,6 +261,139 @@ fn read_level(r: &mut Reader, what: &str) -> Result<InverseMemory, String> {
     })
 }
 
+fn write_settings(w: &mut Writer, s: &AdaptSettings) {
+    w.u8(s.parameters.bits());
+    for x in [
+        s.time_constant,
+        s.noise,
+        s.max_step,
+        s.min_step,
+        s.range,
+        s.resolution,
+        s.significance,
+        s.outlier,
+        s.prior,
+    ] {
+        w.f64(x);
+    }
+    w.bool(s.drift);
+    w.f64(s.drift_rate);
+    w.bool(s.offset);
+}
+
+fn read_settings(r: &mut Reader) -> Result<AdaptSettings, String> {
+    let what = "the adaptation's settings";
+    let bits = r.u8(what)?;
+    let parameters = ParameterSet::from_bits(bits)
+        .ok_or_else(|| format!("{what}: bits {bits:#04x} name no set of Ms, a, alpha, k, c"))?;
+    let mut x = [0.0; 9];
+    for v in &mut x {
+        *v = r.f64(what)?;
+    }
+    Ok(AdaptSettings {
+        parameters,
+        time_constant: x[0],
+        noise: x[1],
+        max_step: x[2],
+        min_step: x[3],
+        range: x[4],
+        resolution: x[5],
+        significance: x[6],
+        outlier: x[7],
+        prior: x[8],
+        drift: r.bool(what)?,
+        drift_rate: r.f64(what)?,
+        offset: r.bool(what)?,
+    })
+}
+
+fn write_compensator(w: &mut Writer, c: &Compensator) {
+    let Some(adaptive) = c.adaptive() else {
+        w.u8(1);
+        write_level(w, &c.inverse().memory());
+        return;
+    };
+    w.u8(2);
+    let m = adaptive.memory();
+    write_level(w, &m.inverse);
+    w.model(&m.nominal);
+    write_settings(w, &m.settings);
+    w.bool(m.adapt);
+    for x in m.estimator.theta.iter().chain(&m.estimator.fit) {
+        w.f64(*x);
+    }
+    for x in m.estimator.information.iter().flatten() {
+        w.f64(*x);
+    }
+    for x in m.sensitivity.s {
+        w.f64(x);
+    }
+    w.f64(m.sensitivity.step);
+    write_direction(w, m.sensitivity.dir);
+    w.bool(m.fresh);
+    w.f64(c.last_step());
+}
+
+fn read_compensator(r: &mut Reader) -> Result<Compensator, String> {
+    let kind = r.u8("the compensator's kind")?;
+    if kind == 1 {
+        let inverse = read_level(r, "the compensator")?;
+        return Ok(Compensator::Static(
+            Inverse::from_memory(&inverse).map_err(|e| format!("the compensator: {e}"))?,
+        ));
+    }
+    if kind != 2 {
+        return Err(format!(
+            "the compensator's kind: {kind} is none (1 the inverse alone, 2 adaptive)"
+        ));
+    }
+    let what = "the adaptive compensator";
+    let inverse = read_level(r, what)?;
+    let nominal = r.model("the adaptive compensator's nominal parameters")?;
+    let settings = read_settings(r)?;
+    let adapt = r.bool(what)?;
+    let what = "the estimator";
+    let mut estimator = EstimatorMemory {
+        theta: [0.0; MAX],
+        fit: [0.0; MAX],
+        information: [[0.0; MAX]; MAX],
+    };
+    for x in estimator.theta.iter_mut().chain(estimator.fit.iter_mut()) {
+        *x = r.f64(what)?;
+    }
+    for x in estimator.information.iter_mut().flatten() {
+        *x = r.f64(what)?;
+    }
+    let what = "the sensitivities";
+    let mut s = [0.0; PARAMETER_COUNT];
+    for x in &mut s {
+        *x = r.f64(what)?;
+    }
+    let sensitivity = PathSensitivity {
+        s,
+        step: r.f64(what)?,
+        dir: read_direction(r, what)?,
+    };
+    let fresh = r.bool("the adaptive compensator's fresh flag")?;
+    let last_step = r.f64("the adaptive compensator's last step")?;
+    if !(last_step.is_finite() && last_step >= 0.0) {
+        return Err(format!(
+            "the adaptive compensator's last step {last_step} is not finite and >= 0"
+        ));
+    }
+    let adaptive = Adaptive::from_memory(&AdaptiveMemory {
+        inverse,
+        nominal,
+        settings,
+        adapt,
+        estimator,
+        sensitivity,
+        fresh,
+    })
+    .map_err(|e| format!("the adaptive compensator: {e}"))?;
+    Ok(Compensator::adaptive_of(adaptive, last_step))
+}
+
 fn write_element(w: &mut Writer, e: &Element) {
     let p = e.power;
     let n = e.energy;
@@ -280,7 +442,7 @@ fn read_element(r: &mut Reader) -> Result<Element, String> {
 }
 
 fn write_operators(w: &mut Writer, ops: &Operators) {
-    write_level(w, &ops.inverse.memory());
+    write_compensator(w, &ops.compensator);
     w.f64(ops.command);
     w.f64(ops.command_w);
     w.f64(ops.temperature);
@@ -313,7 +475,7 @@ fn write_operators(w: &mut Writer, ops: &Operators) {
 }
 
 fn read_operators(r: &mut Reader) -> Result<Operators, String> {
-    let inverse = read_level(r, "the compensator")?;
+    let compensator = read_compensator(r)?;
     let command = r.f64("the compensator's command")?;
     let command_w = r.f64("the compensator's relaxation")?;
     let temperature = r.f64("the temperature")?;
@@ -354,7 +516,7 @@ fn read_operators(r: &mut Reader) -> Result<Operators, String> {
     };
     let element = read_element(r)?;
     Ok(Operators {
-        inverse: Inverse::from_memory(&inverse).map_err(|e| format!("the compensator: {e}"))?,
+        compensator,
         command,
         command_w,
         actuator,
@@ -394,8 +556,9 @@ impl Section for Memory {
         let Some(ops) = &self.operators else {
             return Ok(());
         };
-        check_model(ops.inverse.model(), "compensator parameters")?;
-        check_field_limit(ops.inverse.field_limit()).map_err(|e| e.to_string())?;
+        let inverse = ops.inverse();
+        check_model(inverse.model(), "compensator parameters")?;
+        check_field_limit(inverse.field_limit()).map_err(|e| e.to_string())?;
         let (actuator_model, h, m, tolerance, step) = match &ops.actuator {
             Actuator::Field { forward, time_step } => (
                 forward.model(),
@@ -415,13 +578,13 @@ impl Section for Memory {
         check_model(actuator_model, "actuator parameters")?;
         let e = &ops.element;
         let state = [
-            ops.inverse.v(),
-            ops.inverse.m(),
+            inverse.v(),
+            inverse.m(),
             ops.command,
             ops.command_w,
             h,
             m,
-            ops.inverse.tolerance(),
+            inverse.tolerance(),
             tolerance,
             ops.temperature,
             e.h,
@@ -439,7 +602,7 @@ impl Section for Memory {
         if step.is_nan() || step <= 0.0 {
             return Err("the actuator's time step is not > 0".into());
         }
-        if !(tolerance_in_range(ops.inverse.tolerance()) && tolerance_in_range(tolerance)) {
+        if !(tolerance_in_range(inverse.tolerance()) && tolerance_in_range(tolerance)) {
             return Err("a tolerance is out of range".into());
         }
         Ok(())

@@ -11,13 +11,15 @@
 //! * [`simulation`]: what an instance simulates, in parts with one job each:
 //!   [`parameters`], [`experiment`], [`inputs`], [`memory`] (the committed
 //!   hysteresis memory) and [`scratch`] (what is kept only to save work);
-//!   [`operators`], the compensator and the actuator as a pair; [`notices`],
-//!   what a commit reports.
+//!   [`operators`], the compensator and the actuator as a pair, with
+//!   [`compensator`], the compensator alone or adaptive; [`notices`], what a
+//!   commit reports.
 //! * [`variables`], [`stepping`], [`derivatives`]: the jobs on the simulation
 //!   that need several of its parts.
 //! * [`state_format`]: FMU states and their serialized format, composed of
 //!   the parts' sections.
 
+pub mod compensator;
 pub mod derivatives;
 pub mod experiment;
 pub mod inputs;

@@ -2,16 +2,19 @@
 //! ([`Operators`]), both moved over a step ([`Evaluation`]), and how a pair
 //! is made from the parameters, moved, committed and read.
 //!
-//! The compensator's command is the static inverse's field plus the dynamic
+//! The compensator's command is the static inverse's field (the adaptive
+//! compensator's, [`super::compensator`], where it adapts) plus the dynamic
 //! field of the demand's rate. The actuator is driven by the field (the
 //! input H, or in series the compensator's command) or by the flux density
 //! (the input B); with a dynamic field the field-driven actuator integrates
 //! its static field in time. What the actuator took in (its loss power and
 //! the energy of its last cycle) is committed with it.
 
+use super::compensator::{Compensator, EvaluationError, Measurement};
 use super::inputs::RealInputs;
 use super::interface::RealOutput;
 use super::parameters::{Drive, Parameters};
+use ja_physics::adaptive::{AdaptiveEval, Estimated};
 use ja_physics::dynamic::actuator::{advance, DynamicForwardEval};
 use ja_physics::dynamic::{compensator, Losses, Power, Ramp};
 use ja_physics::{Direction, FluxDriven, Forward, ForwardEval, Inverse, InverseEval, Model, MU0};
@@ -137,7 +140,7 @@ impl Element {
 /// committed outputs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Operators {
-    pub inverse: Inverse,
+    pub compensator: Compensator,
     /// The compensator's committed command: the static field with the
     /// dynamic field of the last step's demand rate.
     pub command: f64,
@@ -166,7 +169,11 @@ pub enum ActuatorEval {
 /// what a commit makes the state.
 #[derive(Debug, Clone)]
 pub struct Evaluation {
+    /// The static compensator's move.
     pub inverse: InverseEval,
+    /// The adaptive compensator's evaluation, where it adapts (or adapted):
+    /// its estimator and sensitivities with the move.
+    pub adaptive: Option<Box<AdaptiveEval>>,
     pub command: compensator::Command,
     /// The compensator's relaxation state at the end.
     pub command_w: f64,
@@ -174,6 +181,8 @@ pub struct Evaluation {
     pub element: Element,
     /// The pole rule was applied on the way (either operator).
     pub pole: bool,
+    /// The length of the step (0 for a move at rest).
+    pub duration: f64,
 }
 
 impl Evaluation {
@@ -181,6 +190,7 @@ impl Evaluation {
     /// evaluation to commit.
     pub const EMPTY: Evaluation = Evaluation {
         inverse: InverseEval::EMPTY,
+        adaptive: None,
         command: compensator::Command {
             v: 0.0,
             b_rate: 0.0,
@@ -190,13 +200,42 @@ impl Evaluation {
         actuator: ActuatorEval::Static(ForwardEval::EMPTY),
         element: Element::ZERO,
         pole: false,
+        duration: 0.0,
     };
 
+    /// An output of the command or of the actuator (not an estimate).
     pub(super) fn output(&self, output: RealOutput) -> f64 {
         element_output(self.command.v, &self.element, output)
     }
 }
 
+/// The parameter an estimate output gives, and whether it is its standard
+/// deviation; `None` for the other outputs.
+pub(super) fn estimate_of(output: RealOutput) -> Option<(Estimated, bool)> {
+    Some(match output {
+        RealOutput::MsEst => (Estimated::Ms, false),
+        RealOutput::AEst => (Estimated::A, false),
+        RealOutput::AlphaEst => (Estimated::Alpha, false),
+        RealOutput::KEst => (Estimated::K, false),
+        RealOutput::CEst => (Estimated::C, false),
+        RealOutput::MsEstSd => (Estimated::Ms, true),
+        RealOutput::AEstSd => (Estimated::A, true),
+        RealOutput::AlphaEstSd => (Estimated::Alpha, true),
+        RealOutput::KEstSd => (Estimated::K, true),
+        RealOutput::CEstSd => (Estimated::C, true),
+        RealOutput::V
+        | RealOutput::M
+        | RealOutput::HOfB
+        | RealOutput::BOfH
+        | RealOutput::PHyst
+        | RealOutput::PEddy
+        | RealOutput::PExc
+        | RealOutput::WCycle => return None,
+    })
+}
+
+/// The command's and the actuator's outputs; the estimates are the
+/// compensator's ([`Operators::output`]).
 fn element_output(command: f64, e: &Element, output: RealOutput) -> f64 {
     match output {
         RealOutput::V => command,
@@ -207,6 +246,16 @@ fn element_output(command: f64, e: &Element, output: RealOutput) -> f64 {
         RealOutput::PEddy => e.power.eddy,
         RealOutput::PExc => e.power.excess,
         RealOutput::WCycle => e.energy.last_cycle,
+        RealOutput::MsEst
+        | RealOutput::AEst
+        | RealOutput::AlphaEst
+        | RealOutput::KEst
+        | RealOutput::CEst
+        | RealOutput::MsEstSd
+        | RealOutput::AEstSd
+        | RealOutput::AlphaEstSd
+        | RealOutput::KEstSd
+        | RealOutput::CEstSd => f64::NAN,
     }
 }
 
@@ -234,6 +283,8 @@ impl Operators {
         let tol = parameters.integration_tolerance();
         let (model, losses) = parameters.at_temperature(t)?;
         let inverse = Inverse::new(model, tol, parameters.v_max()).map_err(|e| e.to_string())?;
+        let compensator =
+            Compensator::new(inverse, parameters.adapt(), parameters.adapt_settings())?;
         let actuator = match parameters.drive() {
             Drive::Field => Actuator::Field {
                 forward: Forward::new(model, tol),
@@ -244,7 +295,7 @@ impl Operators {
             },
         };
         Ok(Operators {
-            inverse,
+            compensator,
             command: 0.0,
             command_w: 0.0,
             actuator,
@@ -254,55 +305,79 @@ impl Operators {
         })
     }
 
-    /// The model the operators run with.
-    pub(super) fn model(&self) -> &Model {
-        self.inverse.model()
+    /// The static compensator as committed.
+    #[inline(always)]
+    pub(super) fn inverse(&self) -> &Inverse {
+        self.compensator.inverse()
+    }
+
+    /// The model of the actuator (the nominal parameters at the committed
+    /// temperature).
+    fn actuator_model(&self) -> &Model {
+        match &self.actuator {
+            Actuator::Field { forward, .. } => forward.model(),
+            Actuator::Flux { flux } => flux.model(),
+        }
+    }
+
+    /// The measurement a step from this state reads (see
+    /// [`super::compensator`]).
+    #[inline(always)]
+    pub(super) fn measurement(&self, m_meas: f64) -> Option<Measurement> {
+        self.compensator.measurement(m_meas)
     }
 
     /// Both operators moved over `ramps` to `end` (the inputs at the step's
-    /// end) into `eval` (unspecified after an error); nothing is committed.
-    /// In place: see [`ja_physics::Forward::evaluate_into`].
+    /// end) into `eval` (unspecified after an error), the compensator after
+    /// `measurement` where there is one; nothing is committed. In place: see
+    /// [`ja_physics::Forward::evaluate_into`].
     #[inline(always)]
     pub(super) fn evaluate_into(
         &self,
         series: bool,
         end: RealInputs,
         ramps: &Ramps,
+        measurement: Option<Measurement>,
         eval: &mut Evaluation,
-    ) -> Result<(), String> {
-        self.inverse
-            .evaluate_into(end.u_d, &mut eval.inverse)
-            .map_err(|e| format!("compensator at u_d = {:?}: {e}", end.u_d))?;
+    ) -> Result<(), EvaluationError> {
+        self.compensator.evaluate_into(
+            end.u_d,
+            measurement,
+            &mut eval.inverse,
+            &mut eval.adaptive,
+        )?;
+        eval.duration = ramps.duration();
         let dynamic = !self.losses.is_static();
         let at_rest = ramps.duration() <= 0.0;
         eval.command_w = self.command_w;
         eval.command = if dynamic && at_rest {
             // Between steps the dynamic field is the last step's.
-            let v = kept_dynamic_field(eval.inverse.v, self.inverse.v(), self.command);
-            let v_max = self.inverse.field_limit();
+            let v = kept_dynamic_field(eval.inverse.v, self.inverse().v(), self.command);
+            let v_max = self.inverse().field_limit();
             compensator::Command {
                 v: v.clamp(-v_max, v_max),
                 b_rate: 0.0,
                 saturated: eval.inverse.saturated || v.abs() > v_max,
             }
         } else if dynamic && self.losses.relaxes() {
-            let w = self.compensator_relaxation(&eval.inverse, ramps.u_d)?;
+            let inverse = self.compensator.at_model_of(&eval.adaptive);
+            let w = self.compensator_relaxation(&inverse, &eval.inverse, ramps.u_d)?;
             eval.command_w = w;
             compensator::command_relaxed(
-                self.model(),
+                inverse.model(),
                 &self.losses,
                 &eval.inverse,
                 ramps.u_d.rate,
-                self.inverse.field_limit(),
+                inverse.field_limit(),
                 w,
             )
         } else if dynamic {
             compensator::command(
-                self.model(),
+                self.compensator.model_of(&eval.adaptive),
                 &self.losses,
                 &eval.inverse,
                 ramps.u_d.rate,
-                self.inverse.field_limit(),
+                self.inverse().field_limit(),
             )
         } else {
             compensator::Command {
@@ -334,7 +409,8 @@ impl Operators {
             }
             Actuator::Field { forward, time_step } => {
                 let e = if series {
-                    self.series_actuator(forward, *time_step, ramps)
+                    let inverse = self.compensator.at_model_of(&eval.adaptive);
+                    self.series_actuator(&inverse, forward, *time_step, ramps)
                 } else {
                     let h = ramps.h;
                     advance(
@@ -381,31 +457,36 @@ impl Operators {
         let el = &eval.element;
         let v = eval.command.v;
         if !(v.is_finite() && eval.inverse.m.is_finite() && el.m.is_finite() && el.h.is_finite()) {
-            return Err(format!(
+            return Err(EvaluationError::Failed(format!(
                 "the model gave a non-finite result (v = {v}, M = {}) at u_d = {}, H = {}, B = {}",
                 el.m, end.u_d, end.h, end.b
-            ));
+            )));
         }
         Ok(())
     }
 
     /// The compensator's relaxation state at the end of the demand's line
     /// `u`, whose end is `end`: along the flux rate at four equally spaced
-    /// points of the line (the static compensator moved to each).
-    fn compensator_relaxation(&self, end: &InverseEval, u: Ramp) -> Result<f64, String> {
-        let model = self.model();
+    /// points of the line (the static compensator `inverse`, at the
+    /// committed state with the step's model, moved to each).
+    fn compensator_relaxation(
+        &self,
+        inverse: &Inverse,
+        end: &InverseEval,
+        u: Ramp,
+    ) -> Result<f64, String> {
+        let model = inverse.model();
         let rate_at =
             |e: &InverseEval| compensator::flux_rate(model, (e.v, e.m), u.rate, e.saturated);
         let start = compensator::flux_rate(
             model,
-            (self.inverse.v(), self.inverse.m()),
+            (inverse.v(), inverse.m()),
             u.rate,
-            self.inverse.saturated(),
+            inverse.saturated(),
         );
         let mut rates = [start, 0.0, 0.0, rate_at(end)];
         for (k, r) in rates.iter_mut().enumerate().skip(1).take(2) {
-            let e = self
-                .inverse
+            let e = inverse
                 .evaluate(u.at(u.duration * k as f64 / 3.0))
                 .map_err(|e| format!("compensator along u_d: {e}"))?;
             *r = rate_at(&e);
@@ -414,23 +495,25 @@ impl Operators {
     }
 
     /// The dynamic actuator in series: driven over the step by the dynamic
-    /// command along the demand's line.
+    /// command along the demand's line (of the static compensator
+    /// `inverse`, at the committed state with the step's model).
     fn series_actuator(
         &self,
+        inverse: &Inverse,
         forward: &Forward,
         time_step: f64,
         ramps: &Ramps,
     ) -> Result<DynamicForwardEval, String> {
         let u = ramps.u_d;
-        let model = self.model();
-        let dir = toward(u.rate, self.inverse.direction());
-        let field = |tau: f64| match self.inverse.evaluate(u.at(tau)) {
+        let model = inverse.model();
+        let dir = toward(u.rate, inverse.direction());
+        let field = |tau: f64| match inverse.evaluate(u.at(tau)) {
             Ok(e) => {
-                let v_max = self.inverse.field_limit();
+                let v_max = inverse.field_limit();
                 let c = if self.losses.relaxes() {
                     // The command's relaxation state along the line to tau.
                     let to_tau = Ramp { duration: tau, ..u };
-                    match self.compensator_relaxation(&e, to_tau) {
+                    match self.compensator_relaxation(inverse, &e, to_tau) {
                         Ok(w) => {
                             compensator::command_relaxed(model, &self.losses, &e, u.rate, v_max, w)
                         }
@@ -503,7 +586,8 @@ impl Operators {
     /// Makes `eval`, which came from this state, the state.
     #[inline(always)]
     pub(super) fn commit(&mut self, eval: &Evaluation) {
-        self.inverse.commit(&eval.inverse);
+        self.compensator
+            .commit(&eval.inverse, &eval.adaptive, eval.duration);
         self.command = eval.command.v;
         self.command_w = eval.command_w;
         match (&mut self.actuator, &eval.actuator) {
@@ -521,7 +605,22 @@ impl Operators {
     /// The output as committed.
     #[inline(always)]
     pub(super) fn output(&self, output: RealOutput) -> f64 {
-        element_output(self.command, &self.element, output)
+        match estimate_of(output) {
+            None => element_output(self.command, &self.element, output),
+            Some((p, sd)) => self.estimate(p, sd),
+        }
+    }
+
+    /// The value of `p` the compensator uses (`sd`: its standard deviation).
+    #[inline(never)]
+    #[cold]
+    fn estimate(&self, p: Estimated, sd: bool) -> f64 {
+        let (value, deviation) = self.compensator.estimate(p);
+        if sd {
+            deviation
+        } else {
+            value
+        }
     }
 
     /// Takes changed parameters at the committed temperature: the state (H,
@@ -555,14 +654,14 @@ impl Operators {
         // The setters that can refuse first, so that a refusal changes
         // nothing.
         let (model, losses) = parameters.at_temperature(t)?;
-        if field_limit_changed {
-            self.inverse
-                .set_field_limit(parameters.v_max())
-                .map_err(|e| e.to_string())?;
-        }
         let tol = parameters.integration_tolerance();
-        self.inverse.set_tolerance(tol);
-        self.inverse.set_model(model);
+        self.compensator.retune(
+            model,
+            tol,
+            field_limit_changed.then(|| parameters.v_max()),
+            parameters.adapt(),
+            parameters.adapt_settings(),
+        )?;
         match &mut self.actuator {
             Actuator::Field { forward, .. } => {
                 forward.set_tolerance(tol);
@@ -582,8 +681,8 @@ impl Operators {
     /// direction of the inputs' slopes `d` (of the last move where a slope
     /// is 0). In series the actuator's field moves with u_d (dv/du_d >= 0).
     pub(super) fn slopes(&self, series: bool, d: RealInputs) -> Slopes {
-        let dir_u = toward(d.u_d, self.inverse.direction());
-        let dv_du = self.inverse.slope_toward(dir_u);
+        let dir_u = toward(d.u_d, self.inverse().direction());
+        let dv_du = self.inverse().slope_toward(dir_u);
         let (f, static_rate) = match &self.actuator {
             Actuator::Field { forward, .. } => {
                 let rate_h = if series { d.u_d } else { d.h };
@@ -592,7 +691,7 @@ impl Operators {
             }
             Actuator::Flux { flux } => {
                 let dir = toward(d.b, flux.direction());
-                let f = self
+                let f = flux
                     .model()
                     .susceptibility(flux.v(), flux.magnetization(), dir)
                     .value;
@@ -610,23 +709,24 @@ impl Operators {
     /// state.
     pub(super) fn slopes_at(&self, e: &Evaluation, series: bool, d: RealInputs) -> Slopes {
         let dir_u = toward(d.u_d, e.inverse.dir);
-        let dv_du = self.inverse.slope_at(&e.inverse, dir_u);
+        let dv_du = self.compensator.slope_at(&e.inverse, &e.adaptive, dir_u);
+        let actuator = self.actuator_model();
         let (f, static_rate) = match (&self.actuator, &e.actuator) {
             (_, ActuatorEval::Static(f)) => {
                 let rate_h = if series { d.u_d } else { d.h };
                 let dir = toward(rate_h, f.dir);
-                (self.model().susceptibility(f.h, f.m, dir).value, 0.0)
+                (actuator.susceptibility(f.h, f.m, dir).value, 0.0)
             }
             (_, ActuatorEval::Dynamic(f)) => {
                 let (h, m) = (f.forward.h(), f.forward.m());
                 let rate_h = if series { d.u_d } else { d.h };
                 let dir = toward(rate_h, f.forward.direction());
-                let slope = self.model().susceptibility(h, m, dir).value;
+                let slope = actuator.susceptibility(h, m, dir).value;
                 (slope, self.static_field_rate(h, slope, e.element.h))
             }
             (_, ActuatorEval::Flux(f)) => {
                 let dir = toward(d.b, f.dir);
-                (self.model().susceptibility(f.v, f.m - f.v, dir).value, 0.0)
+                (actuator.susceptibility(f.v, f.m - f.v, dir).value, 0.0)
             }
         };
         Slopes {

@@ -1,8 +1,8 @@
 //! The parameters of an instance, checked as a whole: the material (Ms, a,
 //! alpha, k, c) with its anhysteretic curve, the compensator's field limit
 //! `v_max`, series mode, what drives the actuator, the dynamic field's
-//! parameters, the temperature law, and the integration tolerance with the
-//! importer's.
+//! parameters, the temperature law, the adaptive compensator's parameters,
+//! and the integration tolerance with the importer's.
 //! A change is made on [`ParameterValues`] and becomes the parameters only if
 //! all of them are valid together ([`Parameters::with`]), so that parameters
 //! that depend on each other (alpha, Ms, a) can change in one call.
@@ -18,11 +18,13 @@
 //! | drive | u8 (1 field, 2 flux) |
 //! | sigma, d, geometry, k_exc, epsilon, tau | f64, f64, u8 (1 lamination, 2 rod), f64, f64, f64 |
 //! | T_ref and the temperature coefficients of Ms, a, alpha, k, c, sigma, k_exc | f64 each |
+//! | adapt, the parameters estimated (bit i for Ms, a, alpha, k, c), adapt_time_constant, adapt_noise | bool, u8, f64, f64 |
 
 use super::interface::{
     items, start, BooleanParameter, Enumeration, EnumerationParameter, RealParameter,
 };
 use super::state_format::{Reader, Section, Writer};
+use ja_physics::adaptive::{AdaptError, AdaptSettings, Estimated, ParameterSet};
 use ja_physics::dynamic::{DynamicParams, EddyGeometry, Losses};
 use ja_physics::temperature::{TemperatureCoefficients, TemperatureLaw};
 use ja_physics::{
@@ -52,6 +54,97 @@ pub struct Parameters {
     /// The dynamic field's coefficients of `dynamic`, checked.
     losses: Losses,
     law: TemperatureLaw,
+    adaptation: Adaptation,
+}
+
+/// The adaptive compensator's parameters (docs/adaptive.md, "In the FMU").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Adaptation {
+    /// The parameter `adapt`.
+    pub adapt: bool,
+    /// The parameters `estimate_Ms` ... `estimate_c`.
+    pub estimated: ParameterSet,
+    /// `adapt_time_constant`, s.
+    pub time_constant: f64,
+    /// `adapt_noise`, A/m.
+    pub noise: f64,
+}
+
+impl Adaptation {
+    /// Every value in its range, and adaptation only where the rest of the
+    /// parameters allow it.
+    fn check(&self, model: &Model, series: bool, law: &TemperatureLaw) -> Result<(), String> {
+        for (name, x) in [
+            ("adapt_time_constant", self.time_constant),
+            ("adapt_noise", self.noise),
+        ] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(format!(
+                    "invalid parameter {name} = {x}: must satisfy finite and {name} > 0"
+                ));
+            }
+        }
+        if self.estimated.is_empty() {
+            return Err(format!(
+                "no parameter to estimate: at least one of {} must be true",
+                ESTIMATE_NAMES.join(", ")
+            ));
+        }
+        if !self.adapt {
+            return Ok(());
+        }
+        // The sensitivities need the curve's second derivative.
+        if model.curve.with_curvature(0.0).is_none() {
+            return Err(AdaptError::Curve(model.curve.name()).to_string());
+        }
+        if series {
+            return Err(
+                "adapt = true estimates the parameters of an actuator outside the FMU from \
+                 M_meas: series = true drives the FMU's own actuator, which keeps the nominal \
+                 parameters (use two instances)"
+                    .into(),
+            );
+        }
+        let c = &law.coefficients;
+        let coefficients = [
+            ("Ms_T", c.ms),
+            ("a_T", c.a),
+            ("alpha_T", c.alpha),
+            ("k_T", c.k),
+            ("c_T", c.c),
+        ];
+        if let Some((name, x)) = coefficients.iter().find(|(_, x)| *x != 0.0) {
+            return Err(format!(
+                "adapt = true estimates the parameters at one temperature: {name} = {x} would \
+                 change the nominal parameters (and restart the estimator) at every new \
+                 temperature; set the temperature coefficients of Ms, a, alpha, k and c to 0 \
+                 (the estimator follows a slow drift itself)"
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The names of the parameters `estimate_*`, in the order of
+/// [`Estimated::ALL`].
+const ESTIMATE_NAMES: [&str; 5] = [
+    "estimate_Ms",
+    "estimate_a",
+    "estimate_alpha",
+    "estimate_k",
+    "estimate_c",
+];
+
+/// The parameter `estimate_*` stands for.
+fn estimated_by(p: BooleanParameter) -> Option<Estimated> {
+    Some(match p {
+        BooleanParameter::EstimateMs => Estimated::Ms,
+        BooleanParameter::EstimateA => Estimated::A,
+        BooleanParameter::EstimateAlpha => Estimated::Alpha,
+        BooleanParameter::EstimateK => Estimated::K,
+        BooleanParameter::EstimateC => Estimated::C,
+        BooleanParameter::Series | BooleanParameter::Adapt => return None,
+    })
 }
 
 /// The values of the parameters that variables set, before they are checked
@@ -67,6 +160,7 @@ pub struct ParameterValues {
     drive: Drive,
     dynamic: DynamicParams,
     law: TemperatureLaw,
+    adaptation: Adaptation,
 }
 
 /// The items of the parameter `drive`: what drives the actuator.
@@ -224,6 +318,21 @@ impl Parameters {
                     k_exc: start::K_EXC_T,
                 },
             },
+            adaptation: Adaptation {
+                adapt: start::ADAPT,
+                estimated: [
+                    (Estimated::Ms, start::ESTIMATE_MS),
+                    (Estimated::A, start::ESTIMATE_A),
+                    (Estimated::Alpha, start::ESTIMATE_ALPHA),
+                    (Estimated::K, start::ESTIMATE_K),
+                    (Estimated::C, start::ESTIMATE_C),
+                ]
+                .into_iter()
+                .filter(|(_, on)| *on)
+                .fold(ParameterSet::EMPTY, |set, (p, _)| set.with(p)),
+                time_constant: start::ADAPT_TIME_CONSTANT,
+                noise: start::ADAPT_NOISE,
+            },
         };
         Parameters::checked(values, None).map_err(|e| format!("start values: {e}"))
     }
@@ -252,6 +361,9 @@ impl Parameters {
                     .into(),
             );
         }
+        values
+            .adaptation
+            .check(&model, values.series, &values.law)?;
         Ok(Parameters {
             model,
             curve_choice: values.curve_choice,
@@ -264,6 +376,7 @@ impl Parameters {
             dynamic: values.dynamic,
             losses,
             law: values.law,
+            adaptation: values.adaptation,
         })
     }
 
@@ -279,6 +392,7 @@ impl Parameters {
             drive: self.drive,
             dynamic: self.dynamic,
             law: self.law,
+            adaptation: self.adaptation,
         }
     }
 
@@ -359,6 +473,22 @@ impl Parameters {
         self.v_max
     }
 
+    /// The compensator adapts.
+    pub(super) fn adapt(&self) -> bool {
+        self.adaptation.adapt
+    }
+
+    /// The adaptive compensator's settings: the parameters `estimate_*`,
+    /// `adapt_time_constant` and `adapt_noise`, the others at their defaults
+    /// (docs/adaptive.md, "Settings").
+    pub(super) fn adapt_settings(&self) -> AdaptSettings {
+        let mut settings = AdaptSettings::new(self.model.params.ms());
+        settings.parameters = self.adaptation.estimated;
+        settings.time_constant = self.adaptation.time_constant;
+        settings.noise = self.adaptation.noise;
+        settings
+    }
+
     /// The tolerance the operators integrate with: the parameter, or the
     /// importer's when that is tighter. Importers pass their own solvers'
     /// defaults (1e-4 is common); those must not loosen an exact model.
@@ -395,6 +525,8 @@ impl Parameters {
             RealParameter::KExcT => self.law.coefficients.k_exc,
             RealParameter::Epsilon => self.dynamic.epsilon,
             RealParameter::Tau => self.dynamic.tau,
+            RealParameter::AdaptTimeConstant => self.adaptation.time_constant,
+            RealParameter::AdaptNoise => self.adaptation.noise,
         }
     }
 
@@ -409,6 +541,14 @@ impl Parameters {
     pub(super) fn boolean(&self, p: BooleanParameter) -> bool {
         match p {
             BooleanParameter::Series => self.series,
+            BooleanParameter::Adapt => self.adaptation.adapt,
+            BooleanParameter::EstimateMs
+            | BooleanParameter::EstimateA
+            | BooleanParameter::EstimateAlpha
+            | BooleanParameter::EstimateK
+            | BooleanParameter::EstimateC => {
+                estimated_by(p).is_some_and(|e| self.adaptation.estimated.contains(e))
+            }
         }
     }
 }
@@ -439,6 +579,8 @@ impl ParameterValues {
             RealParameter::KExcT => self.law.coefficients.k_exc = x,
             RealParameter::Epsilon => self.dynamic.epsilon = x,
             RealParameter::Tau => self.dynamic.tau = x,
+            RealParameter::AdaptTimeConstant => self.adaptation.time_constant = x,
+            RealParameter::AdaptNoise => self.adaptation.noise = x,
         }
     }
 
@@ -494,8 +636,21 @@ impl ParameterValues {
     }
 
     pub(super) fn set_boolean(&mut self, p: BooleanParameter, x: bool) {
+        let a = &mut self.adaptation;
         match p {
             BooleanParameter::Series => self.series = x,
+            BooleanParameter::Adapt => a.adapt = x,
+            BooleanParameter::EstimateMs
+            | BooleanParameter::EstimateA
+            | BooleanParameter::EstimateAlpha
+            | BooleanParameter::EstimateK
+            | BooleanParameter::EstimateC => {
+                if let Some(e) = estimated_by(p) {
+                    let others: Vec<Estimated> = a.estimated.iter().filter(|&q| q != e).collect();
+                    let others = ParameterSet::of(&others);
+                    a.estimated = if x { others.with(e) } else { others };
+                }
+            }
         }
     }
 
@@ -526,6 +681,11 @@ impl Section for Parameters {
         for (_, x) in self.law.coefficients.named() {
             w.f64(x);
         }
+        let a = &self.adaptation;
+        w.bool(a.adapt);
+        w.u8(a.estimated.bits());
+        w.f64(a.time_constant);
+        w.f64(a.noise);
     }
 
     fn read(r: &mut Reader) -> Result<Parameters, String> {
@@ -578,6 +738,17 @@ impl Section for Parameters {
                 k_exc: c[6],
             },
         };
+        let adapt = r.bool("adapt")?;
+        let bits = r.u8("the parameters estimated")?;
+        let estimated = ParameterSet::from_bits(bits).ok_or_else(|| {
+            format!("the parameters estimated: bits {bits:#04x} name no set of Ms, a, alpha, k, c")
+        })?;
+        let adaptation = Adaptation {
+            adapt,
+            estimated,
+            time_constant: r.f64("adapt_time_constant")?,
+            noise: r.f64("adapt_noise")?,
+        };
         // Checked in validate, as the other values are.
         let losses = dynamic.losses().unwrap_or(Losses::NONE);
         Ok(Parameters {
@@ -592,6 +763,7 @@ impl Section for Parameters {
             dynamic,
             losses,
             law,
+            adaptation,
         })
     }
 
@@ -617,6 +789,8 @@ impl Section for Parameters {
         if self.series && self.drive == Drive::Flux {
             return Err("series with drive = flux".into());
         }
-        Ok(())
+        self.adaptation
+            .check(&self.model, self.series, &self.law)
+            .map_err(|e| format!("the adaptation: {e}"))
     }
 }

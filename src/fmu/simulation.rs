@@ -21,7 +21,7 @@ use super::experiment::Experiment;
 use super::inputs::Inputs;
 use super::interface::RealOutput;
 use super::memory::Memory;
-use super::operators::{Evaluation, Operators};
+use super::operators::{estimate_of, Evaluation, Operators};
 use super::parameters::Parameters;
 use super::scratch::Scratch;
 
@@ -89,12 +89,23 @@ impl Simulation {
     pub(super) fn evaluation(&mut self) -> Result<&Evaluation, String> {
         let (memory, parameters) = (&self.memory, &self.parameters);
         let inputs = self.inputs.values();
+        // Between steps the measurement is not taken: a step takes it.
         self.scratch
-            .evaluation(|| memory.evaluate_at(parameters, inputs))
+            .evaluation(|| Ok(memory.evaluate_at(parameters, inputs, None)?))
     }
 
-    /// The output at the current inputs.
+    /// The output at the current inputs. The estimates change only with a
+    /// step: they are the committed ones (those of fresh operators before
+    /// initialization).
     pub(super) fn output(&mut self, output: RealOutput) -> Result<f64, String> {
+        if estimate_of(output).is_some() {
+            return match self.memory.operators() {
+                Some(ops) => Ok(ops.output(output)),
+                None => {
+                    Ok(Operators::fresh(&self.parameters, self.inputs.values().t)?.output(output))
+                }
+            };
+        }
         match self.settled_operators() {
             Some(ops) => Ok(ops.output(output)),
             None => Ok(self.evaluation()?.output(output)),

@@ -14,17 +14,17 @@
 //! | 4 | CRC-32 of the payload (u32) |
 //! | n | payload |
 //!
-//! The payload, version 6: the call state, then each part of the simulation
+//! The payload, version 7: the call state, then each part of the simulation
 //! in a section of its own, which the part writes, reads and checks itself
 //! ([`Section`]; each part's module documents its fields):
 //!
 //! | section | content |
 //! |---|---|
 //! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error |
-//! | [`Parameters`] | the model's parameters and curve, v_max, series, the tolerances, the drive, the dynamic field's parameters, the temperature law |
+//! | [`Parameters`] | the model's parameters and curve, v_max, series, the tolerances, the drive, the dynamic field's parameters, the temperature law, the adaptation's parameters |
 //! | [`Inputs`] | the inputs, where they were at the end of the last step, and their derivatives |
 //! | [`Experiment`] | start, stop and current time |
-//! | [`Memory`] | the committed hysteresis memory: the operators' state |
+//! | [`Memory`] | the committed hysteresis memory: the operators' state, the adaptive compensator's with its estimator |
 //!
 //! What an instance keeps only to save work ([`super::scratch`]) is not
 //! serialized. The encodings the sections share: `f64` IEEE 754 binary64,
@@ -33,7 +33,9 @@
 //! k, c (f64 each) and the curve (u8: 1 Ising, 2 Langevin, 3 anisotropic; for
 //! 3 then beta and t, f64).
 //!
-//! Version 6 added the flux-driven actuator, the dynamic field, the
+//! Version 7 added the adaptive compensator (its parameters, the input
+//! M_meas, and its state: the estimator, the sensitivities). Version 6 added
+//! the flux-driven actuator, the dynamic field, the
 //! temperature and the actuator's loss outputs. Version 5 added the series step (the Ising curve's steps are its Taylor
 //! series, whose polynomial is the dense output). Version 4 made the
 //! compensator's path a step of the field path (the compensator integrated in
@@ -64,7 +66,7 @@ pub struct Snapshot {
 }
 
 const MAGIC: [u8; 8] = *b"JAFMUST\0";
-pub const FORMAT_VERSION: u32 = 6;
+pub const FORMAT_VERSION: u32 = 7;
 const GUID_LEN: usize = 38;
 pub const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
 

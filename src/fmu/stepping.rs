@@ -3,6 +3,7 @@
 //! semantics"). What a commit did that a host should hear of comes back as
 //! [`Notices`]; the instance logs them.
 
+use super::compensator::EvaluationError;
 use super::experiment::Experiment;
 use super::inputs::RealInputs;
 use super::notices::{Committed, Notice, Notices};
@@ -18,6 +19,15 @@ pub enum StepFailure {
     /// The model could not be integrated over the step; nothing was committed
     /// (a discard).
     Failed(String),
+}
+
+impl From<EvaluationError> for StepFailure {
+    fn from(e: EvaluationError) -> StepFailure {
+        match e {
+            EvaluationError::Refused(m) => StepFailure::Refused(m),
+            EvaluationError::Failed(m) => StepFailure::Failed(m),
+        }
+    }
 }
 
 impl Simulation {
@@ -58,7 +68,10 @@ impl Simulation {
 
     /// The step `(t, t+h)`: the inputs move over it along their lines
     /// ([`super::inputs::Inputs::ramps`]), the parameters are taken at the
-    /// temperature of its end, and the state is committed there.
+    /// temperature of its end, and the state is committed there. The
+    /// adaptive compensator first takes the measurement `M_meas` where the
+    /// step reads one ([`super::compensator`]); a refused one is an error,
+    /// and nothing is committed.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<Notices, StepFailure> {
         use StepFailure::Refused;
         let end_time = self.experiment.step_end(t, h).map_err(Refused)?;
@@ -79,12 +92,12 @@ impl Simulation {
                 self.parameters.series(),
                 end,
                 &ramps,
+                ops.measurement(end.m_meas),
                 self.scratch.step_slot(),
             )
         } else {
             self.evaluate_along_line(end, &ramps, warmer)
-        }
-        .map_err(StepFailure::Failed)?;
+        }?;
         self.inputs.finish_step(end);
         self.experiment.advance_to(end_time);
         Ok(self.commit())
@@ -97,13 +110,14 @@ impl Simulation {
     /// parameters change between the two, as a tunable parameter would. The
     /// operators so moved and retuned replace the committed ones and the
     /// evaluation from them to `end` is the step's (an evaluation belongs to
-    /// the operators it came from); on an error nothing changes.
+    /// the operators it came from); on an error nothing changes. The
+    /// measurement pairs with the committed state: the first move takes it.
     fn evaluate_along_line(
         &mut self,
         end: RealInputs,
         ramps: &Ramps,
         warmer: bool,
-    ) -> Result<(), String> {
+    ) -> Result<(), EvaluationError> {
         let mut ops = self
             .memory
             .operators()
@@ -111,9 +125,11 @@ impl Simulation {
             .ok_or_else(|| "the instance is not initialized".to_string())?;
         let mut first_pole = false;
         if !self.inputs.held_in_next_step() {
-            let at_t = self
-                .memory
-                .evaluate_at(&self.parameters, self.inputs.values())?;
+            let at_t = self.memory.evaluate_at(
+                &self.parameters,
+                self.inputs.values(),
+                ops.measurement(end.m_meas),
+            )?;
             first_pole = at_t.pole;
             ops.commit(&at_t);
         }
@@ -121,7 +137,8 @@ impl Simulation {
             ops.retune_to_temperature(&self.parameters, end.t)?;
         }
         let mut e = Evaluation::EMPTY;
-        ops.evaluate_into(self.parameters.series(), end, ramps, &mut e)?;
+        let measurement = ops.measurement(end.m_meas);
+        ops.evaluate_into(self.parameters.series(), end, ramps, measurement, &mut e)?;
         // Report the pole rule for either leg.
         e.pole |= first_pole;
         self.memory.replace_operators(ops);
@@ -139,7 +156,7 @@ impl Simulation {
             v: self
                 .memory
                 .operators()
-                .map_or(f64::NAN, |ops| ops.inverse.v()),
+                .map_or(f64::NAN, |ops| ops.inverse().v()),
         })
     }
 }

@@ -9,7 +9,7 @@
 //! one call.
 
 use super::interface::{
-    name_of, Boolean, Causality, Enumeration, Real, RealIndependent, RealInput,
+    name_of, Boolean, Causality, Enumeration, Real, RealIndependent, RealInput, Variability,
 };
 use super::lifecycle::{settable, NotSettable, State};
 use super::simulation::Simulation;
@@ -246,7 +246,9 @@ impl Simulation {
                 Boolean::Parameter(p) => parameters.set_boolean(p, x),
             }
         }
-        self.parameters = self.parameters.with(parameters)?;
+        let parameters = self.parameters.with(parameters)?;
+        self.memory.retune(&self.parameters, &parameters)?;
+        self.parameters = parameters;
         self.invalidate();
         Ok(())
     }
@@ -265,6 +267,13 @@ impl Simulation {
             let Real::Input(input) = var else {
                 return Err(format!("{} is not a Real input", var.name()));
             };
+            if var.variability() != Variability::Continuous {
+                return Err(format!(
+                    "{} is a discrete input (a measurement at the communication point): it has \
+                     no derivative",
+                    var.name()
+                ));
+            }
             if order != 1 {
                 return Err(format!(
                     "derivative order {order} of {}: only order 1 is supported",
