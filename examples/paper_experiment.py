@@ -13,6 +13,8 @@ alpha = 0.032, k = 5000 A/m, c = 0.18, Ising anhysteretic):
                            slew-rate limits delivers, and the resulting tracking error
   fig7_linear_control.png  a PI controller (with plant-inverse feedforward) designed for a
                            linear plant, through the compensated and the bare actuator
+  fig8_dynamic.png         the compensator at 1, 100 and 1000 Hz on an actuator with eddy-current
+                           and excess fields: static compensator against the dynamic one
 
 with a CSV of the data behind each figure, summary.csv, and a summary table on stdout.
 
@@ -64,6 +66,12 @@ PLANT_TAU = 0.02  # first-order plant y' = (u - y)/tau, s
 CLOSED_LOOP_TAU = 0.02  # designed closed-loop time constant, s
 CONTROL_LIMIT = 7.0e5  # controller output limit (|u| the actuator is asked for), A/m
 REF_AMPLITUDE = 6.0e5  # reference amplitude for the control experiment, A/m
+
+# The dynamic field of fig8: a Terfenol-D rod of laminae (conductivity of Terfenol-D, the
+# thickness of a 12.7 mm rod's four laminae) and an excess-loss coefficient for illustration.
+DYNAMIC = dict(sigma=1.7e6, d=3.2e-3, k_exc=20.0)
+FREQUENCIES = (1.0, 100.0, 1000.0)  # Hz, fig8
+STEPS_PER_PERIOD = 1000  # fig8: the communication step scales with the period
 
 COLORS = dict(ref="black", exact="tab:blue", plus="tab:orange", minus="tab:green",
               uncomp="tab:red", amp="tab:red", bare="tab:red", lin="0.55")
@@ -176,13 +184,14 @@ class Amplifier:
 
 
 def compensated(fmu: FmuFile, ud: np.ndarray, actuator_params: dict | None = None,
-                amplifier: Amplifier | None = None) -> dict[str, np.ndarray]:
+                amplifier: Amplifier | None = None, compensator_params: dict | None = None,
+                step: float = STEP) -> dict[str, np.ndarray]:
     """u_d -> compensator (paper parameters) -> [amplifier] -> actuator -> u.
 
     Two FMU instances, connected in the same communication step.
     """
-    comp = fmu.instance("compensator", STEP)
-    act = fmu.instance("actuator", STEP, **(actuator_params or {}))
+    comp = fmu.instance("compensator", step, **(compensator_params or {}))
+    act = fmu.instance("actuator", step, **(actuator_params or {}))
     v, H, u = (np.empty(len(ud)) for _ in range(3))
     try:
         for i, target in enumerate(ud):
@@ -197,9 +206,9 @@ def compensated(fmu: FmuFile, ud: np.ndarray, actuator_params: dict | None = Non
     return dict(v=v, H=H, u=u)
 
 
-def series_mode(fmu: FmuFile, ud: np.ndarray) -> np.ndarray:
+def series_mode(fmu: FmuFile, ud: np.ndarray, step: float = STEP, **params) -> np.ndarray:
     """The same exact chain inside one instance (series = true)."""
-    x = fmu.instance("series", STEP, series=True)
+    x = fmu.instance("series", step, series=True, **params)
     try:
         out = np.empty(len(ud))
         for i, target in enumerate(ud):
@@ -590,6 +599,80 @@ def fig7_linear_control(fmu: FmuFile, out: str, g: float) -> list[Row]:
     return rows
 
 
+# ----------------------------------------------------------------------------- figure 8
+def fig8_dynamic(fmu: FmuFile, out: str) -> list[Row]:
+    """The compensator at 1, 100 and 1000 Hz on an actuator with eddy-current and excess
+    fields: the static compensator against the one with the same dynamic terms."""
+    A = UD_AMPLITUDE
+    columns: dict[str, np.ndarray] = {}
+    rows: list[Row] = []
+    runs = {}
+    for f in FREQUENCIES:
+        period = 1.0 / f
+        step = period / STEPS_PER_PERIOD
+        t = np.arange(1, 2 * STEPS_PER_PERIOD + 1) * step
+        ud = triangle(t, A, period)
+        static = compensated(fmu, ud, DYNAMIC, step=step)
+        dynamic = compensated(fmu, ud, DYNAMIC, compensator_params=DYNAMIC, step=step)
+        series = series_mode(fmu, ud, step=step, **DYNAMIC)
+        runs[f] = (t, ud, static, dynamic, series)
+        tag = f"{f:g}Hz"
+        columns.update({f"t_{tag}_s": t, f"u_d_{tag}_A_per_m": ud,
+                        f"v_static_{tag}_A_per_m": static["v"],
+                        f"u_static_{tag}_A_per_m": static["u"],
+                        f"v_dynamic_{tag}_A_per_m": dynamic["v"],
+                        f"u_dynamic_{tag}_A_per_m": dynamic["u"],
+                        f"u_dynamic_series_{tag}_A_per_m": series})
+        rows += [
+            Row("fig8", f"{f:g} Hz, static compensator", A, *percent_errors(static["u"], ud, A),
+                f"peak v {np.max(np.abs(static['v'])):.4g} A/m"),
+            Row("fig8", f"{f:g} Hz, dynamic compensator", A,
+                *percent_errors(dynamic["u"], ud, A),
+                f"peak v {np.max(np.abs(dynamic['v'])):.4g} A/m"),
+            Row("fig8", f"{f:g} Hz, dynamic, series=true", A, *percent_errors(series, ud, A),
+                f"max |series - two instances| = {np.max(np.abs(series - dynamic['u'])):.2g} A/m"),
+        ]
+    write_csv(os.path.join(out, "fig8_dynamic.csv"), columns)
+
+    fig, axes = plt.subplots(len(FREQUENCIES), 2, figsize=(14, 12), constrained_layout=True,
+                             gridspec_kw=dict(width_ratios=[2.0, 1.0]))
+    for (ax_e, ax_x), f in zip(axes, FREQUENCIES):
+        t, ud, static, dynamic, series = runs[f]
+        curves = [("static compensator", static["u"], COLORS["uncomp"]),
+                  ("dynamic compensator", dynamic["u"], COLORS["exact"]),
+                  ("dynamic, series=true", series, COLORS["minus"])]
+        for label, u, c in curves:
+            emax, erms = percent_errors(u, ud, A)
+            err = np.maximum(np.abs(u - ud) / A * 100, 1e-12)
+            ax_e.semilogy(t * f, err, color=c, lw=1.0,
+                          label=f"{label}: max {emax:.2g} %, RMS {erms:.2g} %")
+        ax_e.set_ylim(1e-10, 1e3)
+        ax_e.set_title(f"{f:g} Hz: tracking error |u − u_d|")
+        ax_e.set_ylabel("|error|  [% of amplitude]")
+        ax_e.set_xlabel("time  [periods]")
+        ax_e.legend(loc="upper right", fontsize=8.5, ncol=1)
+        ax_x.plot(t * f, (dynamic["v"] - static["v"]) * 1e-3, color=COLORS["exact"], lw=1.2)
+        ax_x.set_title(f"{f:g} Hz: the dynamic part of the command")
+        ax_x.set_xlabel("time  [periods]")
+        ax_x.set_ylabel("v_dynamic − v_static  [kA/m]")
+        for ax in (ax_e, ax_x):
+            ax.grid(alpha=0.3)
+    fig.suptitle(
+        f"The compensator at the operating frequency: triangular u_d of amplitude {sci(A)} A/m "
+        f"({A / MS:.0%} of Ms), {STEPS_PER_PERIOD} communication steps per period\n"
+        "into an actuator with eddy-current and excess fields "
+        f"(sigma = {sci(DYNAMIC['sigma'])} S/m, laminae d = {DYNAMIC['d'] * 1e3:g} mm, "
+        f"k_exc = {DYNAMIC['k_exc']:g} A/m/(T/s)^½)\n"
+        "the static compensator (sigma = k_exc = 0) against one with the actuator's dynamic "
+        "terms, as two instances and in one (series = true);\n"
+        "between two instances the master ramps v linearly over each step, which spreads the "
+        "jump of the dynamic field where u_d turns",
+        fontsize=11)
+    fig.savefig(os.path.join(out, "fig8_dynamic.png"), dpi=150)
+    plt.close(fig)
+    return rows
+
+
 # ----------------------------------------------------------------------------- summary
 def print_summary(rows: list[Row], out: str) -> None:
     with open(os.path.join(out, "summary.csv"), "w", newline="") as fh:
@@ -626,6 +709,7 @@ def main(argv=None) -> int:
         rows += r5
         rows += fig6_field_limits(fmu, args.out)
         rows += fig7_linear_control(fmu, args.out, g)
+        rows += fig8_dynamic(fmu, args.out)
     finally:
         fmu.cleanup()
     warnings = [x for x in fmu.log if x[1] != "OK"]
