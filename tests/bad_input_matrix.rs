@@ -140,6 +140,69 @@ fn replace_f64(payload: &mut [u8], from: f64, to: f64) {
     payload[i..i + 8].copy_from_slice(&to.to_le_bytes());
 }
 
+/// The time an instance made by [`adapting`] is at.
+const ADAPTED: f64 = 0.02;
+
+/// Resets the instance and runs it adapting: initialized, then 20 steps of
+/// 1 ms up a ramp of u_d with plausible measurements (the last demand).
+fn adapting(f: &Fmu) {
+    unsafe { fmi2Reset(f.c) };
+    f.set_boolean(vr::ADAPT, true);
+    f.initialize();
+    let mut m = 0.0;
+    for i in 0..20 {
+        let u = 1e4 * (i + 1) as f64;
+        f.set_real(&[vr::U_D, vr::M_MEAS], &[u, m]);
+        f.step(i as f64 * 1e-3, 1e-3);
+        m = u;
+    }
+    f.clear_log();
+}
+
+fn position(payload: &[u8], values: &[f64]) -> usize {
+    let bytes: Vec<u8> = values.iter().flat_map(|x| x.to_le_bytes()).collect();
+    payload
+        .windows(bytes.len())
+        .position(|w| w == bytes.as_slice())
+        .expect("the values in the payload")
+}
+
+/// Where the parameters' adaptation section has adapt_time_constant (the
+/// parameters estimated just before it).
+fn adaptation_at(payload: &[u8]) -> usize {
+    position(payload, &[20.0, 3825.0])
+}
+
+/// The adaptive compensator's settings (time constant, noise, max_step,
+/// min_step) lie so far before its estimates: the other five f64 settings,
+/// drift, the drift rate, offset and adapt.
+const SETTINGS_BEFORE_ESTIMATES: usize = 9 * 8 + 1 + 8 + 1 + 1;
+/// From the estimates: the fit, then the information matrix.
+const INFORMATION: usize = 2 * 11 * 8;
+const SENSITIVITIES: usize = INFORMATION + 11 * 11 * 8;
+const LAST_STEP: usize = SENSITIVITIES + 5 * 8 + 8 + 1 + 1;
+
+/// Where the compensator's kind is: before its model (the paper's, on the
+/// Ising curve) and its tolerance.
+fn compensator_kind_at(payload: &[u8]) -> usize {
+    let mut bytes = vec![];
+    for x in [7.65e5, 1.5e5, 0.032, 5000.0, 0.18] {
+        bytes.extend(f64::to_le_bytes(x));
+    }
+    bytes.push(1);
+    bytes.extend(1e-8f64.to_le_bytes());
+    let i = payload
+        .windows(bytes.len())
+        .position(|w| w == bytes.as_slice())
+        .expect("the compensator in the payload");
+    i - 1
+}
+
+/// Where the adaptive compensator's estimates begin.
+fn estimator_at(payload: &[u8]) -> usize {
+    position(payload, &[20.0, 3825.0, 1e-3, 2e-5]) + SETTINGS_BEFORE_ESTIMATES
+}
+
 fn deser(f: &Fmu, b: &[u8]) -> fmi2Status {
     let (s, mut st) = f.deserialize(b);
     if !st.is_null() {
@@ -255,6 +318,30 @@ fn cases() -> Vec<Case> {
         case!("fmi2DoStep", "T", "0 K (not a temperature): the step fails", StepComplete, fmi2Discard, "at T = 0 K: invalid parameter T = 0: must satisfy finite and T > 0 (K)", |f| { set1(f, vr::MS_T, -1e-3); set1(f, vr::T_INPUT, 0.0); f.step(0.0, 1e-3) }),
         case!("fmi2SetReal", "B", "NaN", StepComplete, fmi2Error, "fmi2SetReal: input B = NaN: inputs must be finite", |f| set1(f, vr::B, f64::NAN)),
         case!("fmi2SetReal", "T", "+Inf", StepComplete, fmi2Error, "fmi2SetReal: input T = inf: inputs must be finite", |f| set1(f, vr::T_INPUT, f64::INFINITY)),
+
+        // --- the adaptive compensator ---
+        case!("fmi2SetReal", "adapt_time_constant", "0", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter adapt_time_constant = 0: must satisfy finite and adapt_time_constant > 0", |f| set1(f, vr::ADAPT_TIME_CONSTANT, 0.0)),
+        case!("fmi2SetReal", "adapt_time_constant", "NaN while stepping (tunable)", StepComplete, fmi2Error, "fmi2SetReal: invalid parameter adapt_time_constant = NaN", |f| set1(f, vr::ADAPT_TIME_CONSTANT, f64::NAN)),
+        case!("fmi2SetReal", "adapt_noise", "-1", Instantiated, fmi2Error, "fmi2SetReal: invalid parameter adapt_noise = -1: must satisfy finite and adapt_noise > 0", |f| set1(f, vr::ADAPT_NOISE, -1.0)),
+        case!("fmi2SetBoolean", "estimate_Ms, estimate_a", "both false (none estimated)", Instantiated, fmi2Error, "fmi2SetBoolean: no parameter to estimate: at least one of estimate_Ms, estimate_a, estimate_alpha, estimate_k, estimate_c must be true", |f| { let (r, x) = ([vr::ESTIMATE_MS, vr::ESTIMATE_A], [fmi2False; 2]); unsafe { fmi2SetBoolean(f.c, r.as_ptr(), 2, x.as_ptr()) } }),
+        case!("fmi2SetBoolean", "adapt", "true on the anisotropic curve (K_an = 1e5)", Instantiated, fmi2Error, "fmi2SetBoolean: adaptation needs the Ising or Langevin curve (the Anisotropic curve has no closed-form second derivative for the sensitivities)", |f| { f.set_integer(vr::ANHYSTERETIC, 3); set1(f, vr::K_AN, 1e5); f.set_boolean(vr::ADAPT, true) }),
+        case!("fmi2SetInteger", "anhysteretic", "3 (Anisotropic, K_an = 1e5) while adapt = true", Instantiated, fmi2Error, "fmi2SetInteger: anhysteretic = Anisotropic: adaptation needs the Ising or Langevin curve", |f| { set1(f, vr::K_AN, 1e5); f.set_boolean(vr::ADAPT, true); f.set_integer(vr::ANHYSTERETIC, 3) }),
+        case!("fmi2SetReal", "K_an", "1e5 on the anisotropic curve while adapting", StepComplete, fmi2Error, "fmi2SetReal: adaptation needs the Ising or Langevin curve", |f| { unsafe { fmi2Reset(f.c) }; f.set_integer(vr::ANHYSTERETIC, 3); f.set_boolean(vr::ADAPT, true); f.initialize(); set1(f, vr::K_AN, 1e5) }),
+        case!("fmi2SetBoolean", "adapt", "true with series = true", Instantiated, fmi2Error, "fmi2SetBoolean: adapt = true estimates the parameters of an actuator outside the FMU from M_meas: series = true drives the FMU's own actuator, which keeps the nominal parameters (use two instances)", |f| { f.set_boolean(vr::SERIES, true); f.set_boolean(vr::ADAPT, true) }),
+        case!("fmi2SetBoolean", "series", "true with adapt = true", Instantiated, fmi2Error, "series = true drives the FMU's own actuator", |f| { f.set_boolean(vr::ADAPT, true); f.set_boolean(vr::SERIES, true) }),
+        case!("fmi2SetBoolean", "adapt", "true with Ms_T = -1e-3", Instantiated, fmi2Error, "fmi2SetBoolean: adapt = true estimates the parameters at one temperature: Ms_T = -0.001 would change the nominal parameters (and restart the estimator) at every new temperature; set the temperature coefficients of Ms, a, alpha, k and c to 0", |f| { set1(f, vr::MS_T, -1e-3); f.set_boolean(vr::ADAPT, true) }),
+        case!("fmi2SetReal", "c_T", "1e-3 while adapting", StepComplete, fmi2Error, "fmi2SetReal: adapt = true estimates the parameters at one temperature: c_T = 0.001", |f| { f.set_boolean(vr::ADAPT, true); set1(f, vr::C_T, 1e-3) }),
+        case!("fmi2SetReal", "sigma_T", "1e-3 while adapting (the dynamic field's: allowed)", StepComplete, fmi2OK, "", |f| { f.set_boolean(vr::ADAPT, true); set1(f, vr::SIGMA_T, 1e-3) }),
+        case!("fmi2SetReal", "M_meas", "NaN", StepComplete, fmi2Error, "fmi2SetReal: input M_meas = NaN: inputs must be finite", |f| set1(f, vr::M_MEAS, f64::NAN)),
+        case!("fmi2SetReal", "M_meas", "+Inf", StepComplete, fmi2Error, "fmi2SetReal: input M_meas = inf: inputs must be finite", |f| set1(f, vr::M_MEAS, f64::INFINITY)),
+        case!("fmi2SetRealInputDerivatives", "vr", "M_meas (discrete)", StepComplete, fmi2Error, "fmi2SetRealInputDerivatives: M_meas is a discrete input (a measurement at the communication point): it has no derivative", |f| { let (r, o, d) = (vr::M_MEAS, 1, 1.0); unsafe { fmi2SetRealInputDerivatives(f.c, &r, 1, &o, &d) } }),
+        case!("fmi2DoStep", "M_meas", "1e9 while adapting: refused, nothing committed", StepComplete, fmi2Error, "fmi2DoStep: M_meas = 1e9 A/m lies beyond 1.5*Ms_est = 1.1475e6 A/m; the measurement is refused", |f| { adapting(f); set1(f, vr::M_MEAS, 1e9); f.step(ADAPTED, 1e-3) }),
+        case!("fmi2DoStep", "M_meas", "-1e9 while adapting", StepComplete, fmi2Error, "fmi2DoStep: M_meas = -1e9 A/m lies beyond 1.5*Ms_est", |f| { adapting(f); set1(f, vr::M_MEAS, -1e9); f.step(ADAPTED, 1e-3) }),
+        case!("fmi2DoStep", "M_meas", "1.1e6 while adapting (an outlier)", StepComplete, fmi2Error, "times its predicted standard deviation", |f| { adapting(f); set1(f, vr::M_MEAS, 1.1e6); f.step(ADAPTED, 1e-3) }),
+        case!("fmi2DoStep", "M_meas", "1e9 at the first step after initialization (not read)", StepComplete, fmi2OK, "", |f| { unsafe { fmi2Reset(f.c) }; f.set_boolean(vr::ADAPT, true); f.initialize(); set1(f, vr::M_MEAS, 1e9); f.step(0.0, 1e-3) }),
+        case!("fmi2DoStep", "M_meas", "1e9 with adapt = false (not read)", StepComplete, fmi2OK, "", |f| { set1(f, vr::M_MEAS, 1e9); f.step(0.0, 1e-3); f.step(1e-3, 1e-3) }),
+        case!("fmi2GetRealOutputDerivatives", "vr", "Ms_est (discrete)", StepComplete, fmi2Error, "fmi2GetRealOutputDerivatives: Ms_est has no derivative: a discrete output, the estimates change only with a step", |f| { let (r, o, mut d) = (vr::MS_EST, 1, 0.0); unsafe { fmi2GetRealOutputDerivatives(f.c, &r, 1, &o, &mut d) } }),
+        case!("fmi2SetReal", "Ms_est", "an output", StepComplete, fmi2Error, "fmi2SetReal: Ms_est is an output and cannot be set", |f| set1(f, vr::MS_EST, 1.0)),
 
         // --- inputs ---
         case!("fmi2SetReal", "u_d", "NaN", StepComplete, fmi2Error, "fmi2SetReal: input u_d = NaN: inputs must be finite", |f| set1(f, vr::U_D, f64::NAN)),
@@ -428,6 +515,16 @@ fn cases() -> Vec<Case> {
         }),
 
         // --- serialized FMU states ---
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, estimate bits 0x20 (no parameter)", StepComplete, fmi2Error, "serialized state is invalid: the parameters estimated: bits 0x20 name no set of Ms, a, alpha, k, c", |f| { let b = forged(f, |p| { let i = adaptation_at(p); p[i - 1] = 0x20; }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, no parameter estimated", StepComplete, fmi2Error, "serialized state is invalid: the adaptation: no parameter to estimate", |f| { let b = forged(f, |p| { let i = adaptation_at(p); p[i - 1] = 0; }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, adapt_time_constant = 0", StepComplete, fmi2Error, "serialized state is invalid: the adaptation: invalid parameter adapt_time_constant = 0", |f| { let b = forged(f, |p| { let i = adaptation_at(p); p[i..i + 8].copy_from_slice(&0f64.to_le_bytes()); }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, the compensator's kind 3", StepComplete, fmi2Error, "serialized state is invalid: the compensator's kind: 3 is none (1 the inverse alone, 2 adaptive)", |f| { adapting(f); let b = forged(f, |p| { let i = compensator_kind_at(p); p[i] = 3; }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, an estimate NaN", StepComplete, fmi2Error, "serialized state is invalid: the adaptive compensator: the estimator's state is not finite", |f| { adapting(f); let b = forged(f, |p| { let i = estimator_at(p); p[i..i + 8].copy_from_slice(&f64::NAN.to_le_bytes()); }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, Ms estimated at e^5 times nominal", StepComplete, fmi2Error, "serialized state is invalid: the adaptive compensator: the stored estimates Ms = ", |f| { adapting(f); let b = forged(f, |p| { let i = estimator_at(p); p[i..i + 8].copy_from_slice(&5f64.to_le_bytes()); }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, an information matrix not symmetric", StepComplete, fmi2Error, "serialized state is invalid: the adaptive compensator: the estimator's information is not symmetric", |f| { adapting(f); let b = forged(f, |p| { let i = estimator_at(p) + INFORMATION + 8; let x = f64::from_le_bytes(p[i..i + 8].try_into().unwrap_or_default()); p[i..i + 8].copy_from_slice(&(x * 1.5 + 1.0).to_le_bytes()); }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, an information matrix not positive definite", StepComplete, fmi2Error, "serialized state is invalid: the adaptive compensator: the estimator's information is not positive definite", |f| { adapting(f); let b = forged(f, |p| { let i = estimator_at(p) + INFORMATION; p[i..i + 8].copy_from_slice(&(-1f64).to_le_bytes()); }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, a sensitivity Inf", StepComplete, fmi2Error, "serialized state is invalid: the adaptive compensator: the sensitivities are not finite", |f| { adapting(f); let b = forged(f, |p| { let i = estimator_at(p) + SENSITIVITIES; p[i..i + 8].copy_from_slice(&f64::INFINITY.to_le_bytes()); }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, the last step -1", StepComplete, fmi2Error, "serialized state is invalid: the adaptive compensator's last step -1 is not finite and >= 0", |f| { adapting(f); let b = forged(f, |p| { let i = estimator_at(p) + LAST_STEP; p[i..i + 8].copy_from_slice(&(-1f64).to_le_bytes()); }); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "zero-length (NULL, 0)", StepComplete, fmi2Error, "fmi2DeSerializeFMUstate: serialized state too short: 0 bytes, the header alone is 62", |f| deser(f, &[])),
         case!("fmi2DeSerializeFMUstate", "serializedState", "truncated by one byte", StepComplete, fmi2Error, "serialized state is truncated or padded", |f| { let s = f.get_state(); let b = f.serialize(s); deser(f, &b[..b.len() - 1]) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "truncated inside the header", StepComplete, fmi2Error, "serialized state too short: 30 bytes", |f| { let s = f.get_state(); let b = f.serialize(s); deser(f, &b[..30]) }),

@@ -107,6 +107,26 @@ fn instantiate(
     }
 }
 
+fn set_boolean(f: &Fmu3, r: u32, x: bool) -> fmi3Status {
+    unsafe { fmi3SetBoolean(f.c, &r, 1, &x, 1) }
+}
+
+/// Resets the instance and runs it adapting: initialized, then 20 steps of
+/// 1 ms up a ramp of u_d with plausible measurements (the last demand).
+fn adapting(f: &Fmu3) {
+    unsafe { fmi3Reset(f.c) };
+    set_boolean(f, vr::ADAPT, true);
+    f.initialize();
+    let mut m = 0.0;
+    for i in 0..20 {
+        let u = 1e4 * (i + 1) as f64;
+        f.set_float64(&[vr::U_D, vr::M_MEAS], &[u, m]);
+        f.step(i as f64 * 1e-3, 1e-3);
+        m = u;
+    }
+    f.clear_log();
+}
+
 fn guid() -> std::ffi::CString {
     std::ffi::CString::new(GUID).unwrap_or_default()
 }
@@ -170,6 +190,9 @@ fn cases() -> Vec<Case> {
         case!("fmi3DoStep", "communicationStepSize", "0", StepMode, fmi3Error, "fmi3DoStep: communicationStepSize = 0: must be finite and > 0", |f| f.step(0.0, 0.0)),
         case!("fmi3DoStep", "currentCommunicationPoint", "not the end of the last step", StepMode, fmi3Error, "currentCommunicationPoint = 1 is not the end of the previous step", |f| f.step(1.0, 1e-3)),
         case!("fmi3DoStep", "lastSuccessfulTime", "NULL", StepMode, fmi3Error, "fmi3DoStep: lastSuccessfulTime is NULL", |f| { let (mut a, mut b, mut c) = (false, false, false); unsafe { fmi3DoStep(f.c, 0.0, 1e-3, false, &mut a, &mut b, &mut c, null_mut()) } }),
+        case!("fmi3SetBoolean", "values", "adapt on the anisotropic curve (K_an = 1e5)", Instantiated, fmi3Error, "fmi3SetBoolean: adaptation needs the Ising or Langevin curve (the Anisotropic curve has no closed-form second derivative for the sensitivities)", |f| { let (r, x) = (vr::ANHYSTERETIC, 3i64); unsafe { fmi3SetInt64(f.c, &r, 1, &x, 1) }; f.set_float64(&[vr::K_AN], &[1e5]); set_boolean(f, vr::ADAPT, true) }),
+        case!("fmi3SetFloat64", "values", "M_meas = NaN", StepMode, fmi3Error, "fmi3SetFloat64: input M_meas = NaN: inputs must be finite", |f| f.set_float64(&[vr::M_MEAS], &[f64::NAN])),
+        case!("fmi3DoStep", "M_meas", "1e9 while adapting: refused, nothing committed", StepMode, fmi3Error, "fmi3DoStep: M_meas = 1e9 A/m lies beyond 1.5*Ms_est = 1.1475e6 A/m; the measurement is refused", |f| { adapting(f); f.set_float64(&[vr::M_MEAS], &[1e9]); f.step(0.02, 1e-3) }),
         case!("fmi3DoStep", "u_d", "2*Ms (beyond saturation): v at v_max, a warning", StepMode, fmi3Warning, "is not reachable within |v| <= v_max = 1000000", |f| { f.set_float64(&[vr::U_D], &[2.0 * 7.65e5]); f.step(0.0, 1e-3) }),
         case!("fmi3EnterEventMode", "(all)", "the FMU has no Event Mode", StepMode, fmi3Error, "fmi3EnterEventMode: this FMU has no Event Mode (hasEventMode = false)", |f| unsafe { fmi3EnterEventMode(f.c) }),
         case!("fmi3EnterStepMode", "(all)", "only from Event Mode", StepMode, fmi3Error, "fmi3EnterStepMode: this FMU has no Event Mode", |f| unsafe { fmi3EnterStepMode(f.c) }),
