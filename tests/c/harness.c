@@ -27,7 +27,8 @@
 
 enum {
     VR_TIME = 0, VR_U_D = 1, VR_H = 2, VR_V = 3, VR_M = 4, VR_MS = 5, VR_A = 6, VR_ALPHA = 7,
-    VR_K = 8, VR_C = 9, VR_V_MAX = 10, VR_ANHYSTERETIC = 11, VR_SERIES = 12, VR_TOLERANCE = 13
+    VR_K = 8, VR_C = 9, VR_V_MAX = 10, VR_ANHYSTERETIC = 11, VR_SERIES = 12, VR_TOLERANCE = 13,
+    VR_M_MEAS = 40, VR_ADAPT = 41, VR_MS_EST = 49, VR_A_EST = 50, VR_MS_EST_SD = 54
 };
 
 static const char *fmu_guid;
@@ -40,6 +41,12 @@ static int expect(const char *what, int got, int want) {
         printf("  FAILED: expected %s\n", status_name(want));
         failures++;
     }
+    return got;
+}
+
+/* Checks a status, printing it only when it is not the expected one. */
+static int expect_quietly(const char *what, int got, int want) {
+    if (got != want) expect(what, got, want);
     return got;
 }
 
@@ -273,6 +280,86 @@ static void case_state(void) {
     free(bad);
     free(bytes);
     abi_free(c);
+}
+
+/* One co-simulation step of the adaptive compensator `comp` (u_d and M_meas
+ * = m, the actuator's M after the last step) and the actuator `act` (H = the
+ * compensator's v): returns the actuator's M, records v in *v and prints the
+ * results if `print`. */
+static double adaptive_step(instance comp, instance act, int i, double m, double *v, int print) {
+    const vr_t in[2] = {VR_U_D, VR_M_MEAS};
+    const double x[2] = {triangle((i + 1) * H, 6.5e5), m};
+    expect_quietly("set u_d, M_meas", abi_set_reals(comp, in, 2, x), ST_OK);
+    expect_quietly("compensator step", abi_do_step(comp, i * H, H), ST_OK);
+    *v = get_real(comp, VR_V);
+    expect_quietly("set H", abi_set_reals(act, &(vr_t){VR_H}, 1, v), ST_OK);
+    expect_quietly("actuator step", abi_do_step(act, i * H, H), ST_OK);
+    double y = get_real(act, VR_M);
+    if (print)
+        printf("t %.17g u_d %.17g v %.17g M %.17g Ms_est %.17g a_est %.17g sd %.17g\n",
+               (i + 1) * H, x[0], *v, y, get_real(comp, VR_MS_EST), get_real(comp, VR_A_EST),
+               get_real(comp, VR_MS_EST_SD));
+    return y;
+}
+
+/* The adaptive compensator driving another instance, an actuator whose Ms is
+ * 5 % larger and a 8 % smaller; a refused measurement (an error, nothing
+ * committed: the state saved before continues); a replay from the serialized
+ * states must repeat the run bit for bit. */
+static void case_adaptive(void) {
+    printf("case adaptive\n");
+    instance comp = instantiate("adaptive");
+    instance act = instantiate("actuator");
+    if (!comp || !act) {
+        if (comp) abi_free(comp);
+        if (act) abi_free(act);
+        return;
+    }
+    expect("set adapt", abi_set_boolean(comp, VR_ADAPT, 1), ST_OK);
+    const vr_t p[2] = {VR_MS, VR_A};
+    const double wrong[2] = {7.65e5 * 1.05, 1.5e5 * 0.92};
+    expect("set the actuator's Ms, a", abi_set_reals(act, p, 2, wrong), ST_OK);
+    initialize(comp, 0, 0.0);
+    initialize(act, 0, 0.0);
+    enum { SAVED = 700, STEPS = 1000 };
+    static double v[2][STEPS - SAVED];
+    double m = 0.0, m_saved = 0.0, scratch = 0.0;
+    void *s = NULL, *sa = NULL;
+    for (int i = 0; i < SAVED; i++) m = adaptive_step(comp, act, i, m, &scratch, i % 25 == 24);
+    expect("get the compensator's state", abi_get_state(comp, &s), ST_OK);
+    expect("get the actuator's state", abi_get_state(act, &sa), ST_OK);
+    size_t size = 0, size_a = 0;
+    unsigned char *bytes = serialize(comp, s, &size);
+    unsigned char *bytes_a = serialize(act, sa, &size_a);
+    m_saved = m;
+    printf("serialized %u bytes\n", (unsigned)size);
+    set_real(comp, VR_M_MEAS, 1e9);
+    expect("doStep with M_meas = 1e9", abi_do_step(comp, SAVED * H, H), ST_ERROR);
+    expect("set the saved state", abi_set_state(comp, s), ST_OK);
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1) {
+            void *r = NULL, *ra = NULL;
+            expect("deserialize the compensator", abi_deserialize(comp, bytes, size, &r), ST_OK);
+            expect("deserialize the actuator", abi_deserialize(act, bytes_a, size_a, &ra), ST_OK);
+            expect("set the compensator's state", abi_set_state(comp, r), ST_OK);
+            expect("set the actuator's state", abi_set_state(act, ra), ST_OK);
+            abi_free_state(comp, &r);
+            abi_free_state(act, &ra);
+            m = m_saved;
+        }
+        for (int i = SAVED; i < STEPS; i++)
+            m = adaptive_step(comp, act, i, m, &v[pass][i - SAVED], pass == 0 && i % 25 == 24);
+    }
+    check(memcmp(v[0], v[1], sizeof v[0]) == 0, "replay of the adaptive run differs");
+    double ms = get_real(comp, VR_MS_EST), a = get_real(comp, VR_A_EST);
+    check(fabs(ms / wrong[0] - 1.0) < 5e-3 && fabs(a / wrong[1] - 1.0) < 5e-3,
+          "the estimates are not within 0.5 % of the actuator's Ms and a");
+    abi_free_state(comp, &s);
+    abi_free_state(act, &sa);
+    free(bytes);
+    free(bytes_a);
+    abi_free(comp);
+    abi_free(act);
 }
 
 /* Bad input: NULLs, wrong states, bad values; each refused with a message. */
@@ -514,6 +601,7 @@ int main(int argc, char **argv) {
         case_field_limit();
         case_state();
         case_bad_input();
+        case_adaptive();
 #if FMI_VERSION == 3
         case_fmi3();
 #endif
