@@ -39,11 +39,16 @@ VR = dict(u_d=1, H=2, v=3, M=4, Ms=5, a=6, alpha=7, k=8, c=9, v_max=10, anhyster
           tolerance=13, K_an=14, psi=15, t=16, time=0, B=17, T=18, H_of_B=19, B_of_H=20,
           p_hyst=21, p_eddy=22, p_exc=23, w_cycle=24, drive=25, sigma=26, d=27, geometry=28,
           k_exc=29, T_ref=30, Ms_T=31, a_T=32, alpha_T=33, k_T=34, c_T=35, sigma_T=36, k_exc_T=37,
-          epsilon=38, tau=39)
+          epsilon=38, tau=39, M_meas=40, adapt=41, estimate_Ms=42, estimate_a=43, estimate_alpha=44,
+          estimate_k=45, estimate_c=46, adapt_time_constant=47, adapt_noise=48, Ms_est=49, a_est=50,
+          alpha_est=51, k_est=52, c_est=53, Ms_est_sd=54, a_est_sd=55, alpha_est_sd=56, k_est_sd=57,
+          c_est_sd=58)
 REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max", "tolerance", "K_an", "psi", "t", "sigma", "d",
                "k_exc", "T_ref", "Ms_T", "a_T", "alpha_T", "k_T", "c_T", "sigma_T", "k_exc_T",
-               "epsilon", "tau")
+               "epsilon", "tau", "adapt_time_constant", "adapt_noise")
 ENUM_PARAMS = ("anhysteretic", "drive", "geometry")
+BOOL_PARAMS = ("series", "adapt", "estimate_Ms", "estimate_a", "estimate_alpha", "estimate_k",
+               "estimate_c")
 CURVE_OF = {1: "ising", 2: "langevin"}
 
 STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
@@ -153,8 +158,9 @@ class Log:
 class Slave:
     """One co-simulation instance of the FMU, driven step by step.
 
-    `params` may hold Ms, a, alpha, k, c, v_max (Real), `anhysteretic`
-    (1 Ising, 2 Langevin) and `series` (bool); they are set before
+    `params` may hold the Real parameters (REAL_PARAMS), the enumerations
+    (ENUM_PARAMS: `anhysteretic` 1 Ising, 2 Langevin, ...) and the Booleans
+    (BOOL_PARAMS: `series`, `adapt`, ...); they are set before
     initialization. Inputs u_d and H at the start time are set in
     initialization mode.
     """
@@ -186,16 +192,18 @@ class Slave:
                 f.setReal([VR[name]], [float(value)])
             elif name in ENUM_PARAMS:
                 f.setInteger([VR[name]], [int(value)])
-            elif name == "series":
+            elif name in BOOL_PARAMS:
                 f.setBoolean([VR[name]], [bool(value)])
             else:
                 raise KeyError(name)
 
-    def set(self, u_d=None, H=None):
+    def set(self, u_d=None, H=None, M_meas=None):
         if u_d is not None:
             self.fmu.setReal([VR["u_d"]], [float(u_d)])
         if H is not None:
             self.fmu.setReal([VR["H"]], [float(H)])
+        if M_meas is not None:
+            self.fmu.setReal([VR["M_meas"]], [float(M_meas)])
 
     def set_der(self, u_d=None, H=None):
         vrs, ders = [], []
@@ -212,6 +220,10 @@ class Slave:
 
     def get(self, name):
         return self.fmu.getReal([VR[name]])[0]
+
+    def values(self, *names):
+        """The Real variables `names` now, in one call."""
+        return list(self.fmu.getReal([VR[n] for n in names]))
 
     def output_derivatives(self):
         """(dv/dt, dM/dt) now."""
@@ -307,16 +319,18 @@ class Slave3(Slave):
                 f.setFloat64([VR[name]], [float(value)])
             elif name in ENUM_PARAMS:
                 f.setInt64([VR[name]], [int(value)])
-            elif name == "series":
+            elif name in BOOL_PARAMS:
                 f.setBoolean([VR[name]], [bool(value)])
             else:
                 raise KeyError(name)
 
-    def set(self, u_d=None, H=None):
+    def set(self, u_d=None, H=None, M_meas=None):
         if u_d is not None:
             self.fmu.setFloat64([VR["u_d"]], [float(u_d)])
         if H is not None:
             self.fmu.setFloat64([VR["H"]], [float(H)])
+        if M_meas is not None:
+            self.fmu.setFloat64([VR["M_meas"]], [float(M_meas)])
 
     def set_der(self, u_d=None, H=None):
         raise AssertionError("FMI 3.0 has no input derivatives")
@@ -327,6 +341,9 @@ class Slave3(Slave):
 
     def get(self, name):
         return self.fmu.getFloat64([VR[name]])[0]
+
+    def values(self, *names):
+        return list(self.fmu.getFloat64([VR[n] for n in names]))
 
     def output_derivatives(self):
         return tuple(self.fmu.getOutputDerivatives([VR["v"], VR["M"]], [1, 1]))

@@ -133,8 +133,11 @@ def test_variable_dependencies_are_the_model_structures(slave3):
     assert deps(VR["v"]) == ([VR["u_d"]], {5})
     assert deps(VR["M"]) == ([VR["u_d"], VR["H"], VR["B"]], {5})
     assert deps(VR["H_of_B"]) == ([VR["u_d"], VR["H"], VR["B"]], {5})
-    # the loss outputs are the last step's: no input acts at an instant
+    # the loss outputs are the last step's, the estimates change with a step:
+    # no input acts at an instant (M_meas acts through the next step)
     assert deps(VR["p_hyst"]) == ([], set())
+    assert deps(VR["Ms_est"]) == ([], set())
+    assert deps(VR["c_est_sd"]) == ([], set())
     assert deps(VR["u_d"]) == ([], set())
     s.log.assert_clean()
 

@@ -103,6 +103,17 @@ EXPECTED = {
        for i, p in enumerate(("Ms", "a", "alpha", "k", "c", "sigma", "k_exc"))},
     "epsilon": (38, "parameter", "tunable", "Real", "F/m", "0"),
     "tau": (39, "parameter", "tunable", "Real", "s", "0"),
+    "M_meas": (40, "input", "discrete", "Real", "A/m", "0"),
+    "adapt": (41, "parameter", "tunable", "Boolean", None, "false"),
+    **{f"estimate_{p}": (42 + i, "parameter", "tunable", "Boolean", None,
+                         "true" if p in ("Ms", "a") else "false")
+       for i, p in enumerate(("Ms", "a", "alpha", "k", "c"))},
+    "adapt_time_constant": (47, "parameter", "tunable", "Real", "s", "20"),
+    "adapt_noise": (48, "parameter", "tunable", "Real", "A/m", "3825"),
+    **{f"{p}_est{sd}": (49 + 5 * j + i, "output", "discrete", "Real", unit, None)
+       for j, sd in enumerate(("", "_sd"))
+       for i, (p, unit) in enumerate((("Ms", "A/m"), ("a", "A/m"), ("alpha", "1"), ("k", "A/m"),
+                                      ("c", "1")))},
     # declared in FMI 3.0 only, which requires an independent variable
     "time": (0, "independent", "continuous", "Real", "s", None),
 }
@@ -201,8 +212,10 @@ def test_model_structure(any_md):
     md = any_md
     outs = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
     actuator = ["B", "H", "u_d"]
+    # the estimates change with a step only: M_meas acts through the next step
+    estimates = {f"{p}_est{sd}": [] for p in ("Ms", "a", "alpha", "k", "c") for sd in ("", "_sd")}
     assert outs == {"v": ["u_d"], "M": actuator, "H_of_B": actuator, "B_of_H": actuator,
-                    "p_hyst": [], "p_eddy": [], "p_exc": [], "w_cycle": []}, outs
+                    "p_hyst": [], "p_eddy": [], "p_exc": [], "w_cycle": [], **estimates}, outs
 
 
 def test_default_experiment(any_md):
