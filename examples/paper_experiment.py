@@ -15,13 +15,17 @@ alpha = 0.032, k = 5000 A/m, c = 0.18, Ising anhysteretic):
                            linear plant, through the compensated and the bare actuator
   fig8_dynamic.png         the compensator at 1, 100 and 1000 Hz on an actuator with eddy-current
                            and excess fields: static compensator against the dynamic one
+  fig9_adaptive.png        the adaptive compensator on an actuator whose Ms and a drift: tracking
+                           error per period with and without adaptation, and the estimates
+                           (examples/adaptive_experiment.py)
 
 with a CSV of the data behind each figure, summary.csv, and a summary table on stdout.
 
 Everything hysteretic is computed by the FMU: the compensator (input u_d, output v) and the
 actuator (input H, output M) are separate FMU instances connected in the same communication
 step (set the compensator's u_d, step, read v, set the actuator's H, step, read M). Inputs move
-linearly over each step (fmi2SetRealInputDerivatives). The amplifier, the linear-gain fit, the
+linearly over each step (fmi2SetRealInputDerivatives), except in fig9, where they are held over
+each step as the discrete input M_meas is. The amplifier, the linear-gain fit, the
 plant and the controller are plain Python around the FMU.
 """
 
@@ -44,6 +48,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from fmu_instance import FmuFile  # noqa: E402
+from adaptive_experiment import fig9_adaptive  # noqa: E402
 
 # ----------------------------------------------------------------------------- settings
 PAPER = dict(Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000.0, c=0.18)
@@ -710,6 +715,7 @@ def main(argv=None) -> int:
         rows += fig6_field_limits(fmu, args.out)
         rows += fig7_linear_control(fmu, args.out, g)
         rows += fig8_dynamic(fmu, args.out)
+        rows += [Row("fig9", *row) for row in fig9_adaptive(fmu, args.out)]
     finally:
         fmu.cleanup()
     warnings = [x for x in fmu.log if x[1] != "OK"]
