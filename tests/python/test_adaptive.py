@@ -178,7 +178,7 @@ def predicted_deviations(S, h, noise, paired=0):
     return out
 
 
-def test_the_estimators_information_follows_the_reference_sensitivities(any_slave):
+def test_the_estimators_information_follows_the_reference_sensitivities(any_slave, record_err):
     """All five parameters estimated on an exact actuator without noise: the
     estimates stay at the nominal values, so the information, and the
     standard deviations, are functions of the sensitivities along the path
@@ -199,9 +199,11 @@ def test_the_estimators_information_follows_the_reference_sensitivities(any_slav
     assert np.all(np.abs(S).max(axis=0) > 0)
     predicted = predicted_deviations(S, H, float(comp.get("adapt_noise")))
     err = np.abs(sd / predicted - 1).max(axis=0)
+    record_err("sd_relative_deviation", err.max())
     assert np.all(err < 1e-6), dict(zip(NAMES, err))
     # The control: the other pairing is far outside that tolerance.
     control = predicted_deviations(S[:-1], H, float(comp.get("adapt_noise")), paired=1)
+    record_err("sd_relative_deviation_other_pairing", np.abs(sd[:-1] / control - 1).max())
     assert np.abs(sd[:-1] / control - 1).max() > 1e-2
 
 
