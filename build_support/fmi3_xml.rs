@@ -10,7 +10,8 @@
 //! `Float64`, `Integer` `Int32`); type definitions become `Float64Type` and
 //! `EnumerationType`; `ModelStructure` lists by value reference instead of
 //! index; the co-simulation capabilities are renamed, and those FMI 3.0 adds
-//! are stated for what this FMU does (no Event Mode, no intermediate update).
+//! are stated for what this FMU does (Event Mode, so that a host can evaluate
+//! the direct feedthrough at a communication point; no intermediate update).
 
 use std::fmt::Write as _;
 
@@ -99,7 +100,7 @@ pub fn translate(xml: &str) -> Result<String, String> {
         &mut out,
         &[
             ("providesPerElementDependencies", "true"),
-            ("hasEventMode", "false"),
+            ("hasEventMode", "true"),
             ("providesIntermediateUpdate", "false"),
             ("canReturnEarlyAfterIntermediateUpdate", "false"),
         ],

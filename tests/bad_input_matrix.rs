@@ -14,6 +14,7 @@ use common::*;
 use jiles_atherton::fmi2::calls::{allowed, state_name, Call};
 use jiles_atherton::fmi2::exports::*;
 use jiles_atherton::fmi2::types::*;
+use jiles_atherton::fmi2::unsupported::*;
 use jiles_atherton::fmu::interface::{items, vr, GUID};
 use jiles_atherton::fmu::State;
 use jiles_atherton::guard::Call as _;
@@ -417,16 +418,28 @@ fn cases() -> Vec<Case> {
         case!("fmi2DeSerializeFMUstate", "serializedState", "format version 1 (an older FMU)", StepComplete, fmi2Error, "serialized state has format version 1, this FMU reads version 5", |f| { let s = f.get_state(); let mut b = f.serialize(s); b[8] = 1; deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "another model's GUID", StepComplete, fmi2Error, "serialized state belongs to model", |f| { let s = f.get_state(); let mut b = f.serialize(s); b[14] ^= 1; deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "serializedState", "all zeros", StepComplete, fmi2Error, "wrong magic bytes", |f| deser(f, &[0u8; 200])),
-        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, garbage payload", StepComplete, fmi2Error, "serialized state is invalid: the call state 255 is not a state (0..=5)", |f| { let b = forged(f, |p| { p.clear(); p.extend([0xff; 16]); }); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, garbage payload", StepComplete, fmi2Error, "serialized state is invalid: the call state 255 is not a state (0..=5 or 7)", |f| { let b = forged(f, |p| { p.clear(); p.extend([0xff; 16]); }); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, payload truncated", StepComplete, fmi2Error, "serialized state ends inside", |f| { let b = forged(f, |p| { p.truncate(p.len() / 2); }); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, bytes after the payload", StepComplete, fmi2Error, "serialized state has 1 bytes after its payload", |f| { let b = forged(f, |p| p.push(0)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, state fatal", StepComplete, fmi2Error, "serialized state is in state fatal", |f| { let b = forged(f, |p| p[0] = 6); deser(f, &b) }),
-        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, state 8 (none)", StepComplete, fmi2Error, "serialized state is invalid: the call state 8 is not a state (0..=5)", |f| { let b = forged(f, |p| p[0] = 8); deser(f, &b) }),
+        case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, state 8 (none)", StepComplete, fmi2Error, "serialized state is invalid: the call state 8 is not a state (0..=5 or 7)", |f| { let b = forged(f, |p| p[0] = 8); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, Ms = -1", StepComplete, fmi2Error, "serialized state is invalid: the parameters: invalid parameter Ms = -1", |f| { let b = forged(f, |p| replace_f64(p, 7.65e5, -1.0)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, c = NaN", StepComplete, fmi2Error, "serialized state is invalid: the parameters: invalid parameter c = NaN", |f| { let b = forged(f, |p| replace_f64(p, 0.18, f64::NAN)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, v_max = 0", StepComplete, fmi2Error, "serialized state is invalid: invalid parameter v_max = 0", |f| { let b = forged(f, |p| replace_f64(p, 1e6, 0.0)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, tolerance = -1e-8", StepComplete, fmi2Error, "serialized state is invalid: invalid parameter tolerance = -1e-8: must satisfy 1e-14 <= tolerance <= 1e-3", |f| { let b = forged(f, |p| replace_f64(p, 1e-8, -1e-8)); deser(f, &b) }),
         case!("fmi2DeSerializeFMUstate", "payload", "valid checksum, tolerance = 1e-300", StepComplete, fmi2Error, "serialized state is invalid: invalid parameter tolerance = 1e-300: must satisfy 1e-14 <= tolerance <= 1e-3", |f| { let b = forged(f, |p| replace_f64(p, 1e-8, 1e-300)); deser(f, &b) }),
+
+        // --- Model Exchange functions (exported for importers that resolve them all) ---
+        case!("fmi2EnterEventMode", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2EnterEventMode: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2EnterEventMode(f.c) }),
+        case!("fmi2NewDiscreteStates", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2NewDiscreteStates: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| { let mut e = fmi2EventInfo { newDiscreteStatesNeeded: 0, terminateSimulation: 0, nominalsOfContinuousStatesChanged: 0, valuesOfContinuousStatesChanged: 0, nextEventTimeDefined: 0, nextEventTime: 0.0 }; unsafe { fmi2NewDiscreteStates(f.c, &mut e) } }),
+        case!("fmi2EnterContinuousTimeMode", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2EnterContinuousTimeMode: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2EnterContinuousTimeMode(f.c) }),
+        case!("fmi2CompletedIntegratorStep", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2CompletedIntegratorStep: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| { let (mut a, mut b) = (0, 0); unsafe { fmi2CompletedIntegratorStep(f.c, 0, &mut a, &mut b) } }),
+        case!("fmi2SetTime", "(all)", "Model Exchange", Instantiated, fmi2Error, "fmi2SetTime: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2SetTime(f.c, 0.0) }),
+        case!("fmi2SetContinuousStates", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2SetContinuousStates: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2SetContinuousStates(f.c, null(), 0) }),
+        case!("fmi2GetDerivatives", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2GetDerivatives: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2GetDerivatives(f.c, null_mut(), 0) }),
+        case!("fmi2GetEventIndicators", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2GetEventIndicators: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2GetEventIndicators(f.c, null_mut(), 0) }),
+        case!("fmi2GetContinuousStates", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2GetContinuousStates: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2GetContinuousStates(f.c, null_mut(), 0) }),
+        case!("fmi2GetNominalsOfContinuousStates", "(all)", "Model Exchange", StepComplete, fmi2Error, "fmi2GetNominalsOfContinuousStates: this FMU is co-simulation only: the Model Exchange functions are not supported", |f| unsafe { fmi2GetNominalsOfContinuousStates(f.c, null_mut(), 0) }),
     ]
 }
 
@@ -542,6 +555,7 @@ fn call_with_null_component(call: Call) -> Option<fmi2Status> {
             Call::GetIntegerStatus => fmi2GetIntegerStatus(n, 0, &mut i),
             Call::GetBooleanStatus => fmi2GetBooleanStatus(n, 3, &mut i),
             Call::GetStringStatus => fmi2GetStringStatus(n, 1, &mut s),
+            model_exchange => call_model_exchange(n, model_exchange),
         })
     }
 }
@@ -565,8 +579,10 @@ fn a_null_component_is_an_error_for_every_function() {
 /// X = stepCanceled, T = terminated, E = error, Z = fatal. stepInProgress is
 /// left out: fmi2DoStep never returns fmi2Pending here. fmi2FreeInstance is
 /// also accepted in fatal (the host must be able to release the memory).
-fn standard(call: Call) -> &'static str {
-    match call {
+/// `None`: a Model Exchange function, which the co-simulation table does not
+/// list; it must be refused with its reason in every state but fatal.
+fn standard(call: Call) -> Option<&'static str> {
+    Some(match call {
         Call::SetDebugLogging => "INCFXTE",
         Call::FreeInstance => "INCFXTEZ",
         Call::SetupExperiment | Call::EnterInitializationMode => "I",
@@ -591,7 +607,23 @@ fn standard(call: Call) -> &'static str {
         | Call::GetIntegerStatus
         | Call::GetBooleanStatus
         | Call::GetStringStatus => "CFXT",
-    }
+        Call::EnterEventMode
+        | Call::NewDiscreteStates
+        | Call::EnterContinuousTimeMode
+        | Call::CompletedIntegratorStep
+        | Call::SetTime
+        | Call::SetContinuousStates
+        | Call::GetDerivatives
+        | Call::GetEventIndicators
+        | Call::GetContinuousStates
+        | Call::GetNominalsOfContinuousStates => return None,
+    })
+}
+
+/// The core's states that are FMI 2.0's: all but Event Mode, which only an
+/// FMI 3.0 instance enters.
+fn fmi2_states() -> impl Iterator<Item = State> {
+    State::ALL.into_iter().filter(|&s| s != State::EventMode)
 }
 
 fn letter(s: State) -> char {
@@ -599,6 +631,7 @@ fn letter(s: State) -> char {
         State::Instantiated => 'I',
         State::InitializationMode => 'N',
         State::StepMode => 'C',
+        State::EventMode => 'V',
         State::StepFailed => 'F',
         State::Terminated => 'T',
         State::Error => 'E',
@@ -609,10 +642,19 @@ fn letter(s: State) -> char {
 #[test]
 fn the_state_table_is_the_standards() {
     for call in Call::ALL {
-        for state in State::ALL {
+        assert!(
+            !allowed(call, State::EventMode),
+            "{} in Event Mode",
+            call.name()
+        );
+        for state in fmi2_states() {
+            let expected = match standard(call) {
+                Some(letters) => letters.contains(letter(state)),
+                None => state != State::Fatal,
+            };
             assert_eq!(
                 allowed(call, state),
-                standard(call).contains(letter(state)),
+                expected,
                 "{} in {}",
                 call.name(),
                 state_name(state)
@@ -621,8 +663,8 @@ fn the_state_table_is_the_standards() {
     }
 }
 
-/// An instance in `state`, or None for fatal, which no call enters.
-/// stepFailed and stepCanceled are reached by restoring an FMU state whose
+/// An instance in `state`, or None for fatal, which no call enters, and for
+/// Event Mode, which no FMI 2.0 instance enters. stepFailed and stepCanceled are reached by restoring an FMU state whose
 /// serialized call state was set to them (fmi2DoStep fails only when the
 /// integrator does, which valid inputs do not provoke).
 fn in_state(state: State) -> Option<Fmu> {
@@ -643,13 +685,12 @@ fn in_state(state: State) -> Option<Fmu> {
         }
         State::StepFailed => {
             fmu.initialize();
-            let index = State::ALL.iter().position(|&s| s == state)? as u8;
-            let b = forged(&fmu, |p| p[0] = index);
+            let b = forged(&fmu, |p| p[0] = 3); // the call state: step failed
             let (s, st) = fmu.deserialize(&b);
             assert_eq!(s, fmi2OK, "{}", fmu.last_error());
             assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, st) }, fmi2OK);
         }
-        State::Fatal => return None,
+        State::Fatal | State::EventMode => return None,
     }
     fmu.clear_log();
     Some(fmu)
@@ -721,6 +762,38 @@ fn call_with_valid_arguments(fmu: &Fmu, call: Call) -> fmi2Status {
             Call::GetIntegerStatus => fmi2GetIntegerStatus(c, fmi2DoStepStatus, &mut i),
             Call::GetBooleanStatus => fmi2GetBooleanStatus(c, fmi2Terminated, &mut i),
             Call::GetStringStatus => fmi2GetStringStatus(c, fmi2PendingStatus, &mut s),
+            model_exchange => call_model_exchange(c, model_exchange),
+        }
+    }
+}
+
+/// Calls the Model Exchange function `call` on `c` with arguments that would
+/// be valid for a Model Exchange FMU without states or event indicators.
+fn call_model_exchange(c: fmi2Component, call: Call) -> fmi2Status {
+    let mut info = fmi2EventInfo {
+        newDiscreteStatesNeeded: 0,
+        terminateSimulation: 0,
+        nominalsOfContinuousStatesChanged: 0,
+        valuesOfContinuousStatesChanged: 0,
+        nextEventTimeDefined: 0,
+        nextEventTime: 0.0,
+    };
+    let (mut a, mut b) = (0, 0);
+    unsafe {
+        match call {
+            Call::EnterEventMode => fmi2EnterEventMode(c),
+            Call::NewDiscreteStates => fmi2NewDiscreteStates(c, &mut info),
+            Call::EnterContinuousTimeMode => fmi2EnterContinuousTimeMode(c),
+            Call::CompletedIntegratorStep => fmi2CompletedIntegratorStep(c, 0, &mut a, &mut b),
+            Call::SetTime => fmi2SetTime(c, 0.0),
+            Call::SetContinuousStates => fmi2SetContinuousStates(c, null(), 0),
+            Call::GetDerivatives => fmi2GetDerivatives(c, null_mut(), 0),
+            Call::GetEventIndicators => fmi2GetEventIndicators(c, null_mut(), 0),
+            Call::GetContinuousStates => fmi2GetContinuousStates(c, null_mut(), 0),
+            Call::GetNominalsOfContinuousStates => {
+                fmi2GetNominalsOfContinuousStates(c, null_mut(), 0)
+            }
+            other => panic!("{} is not a Model Exchange function", other.name()),
         }
     }
 }
@@ -737,12 +810,25 @@ fn illegal_message(call: Call, state: State) -> String {
 fn every_function_in_every_state() {
     let mut failures = Vec::new();
     for call in Call::ALL {
-        for state in State::ALL {
+        for state in fmi2_states() {
             let Some(fmu) = in_state(state) else { continue };
             let status = call_with_valid_arguments(&fmu, call);
             let msg = illegal_message(call, state);
             let refused = fmu.messages().iter().any(|m| m.text.contains(&msg));
-            if allowed(call, state) {
+            if standard(call).is_none() {
+                let named = fmu
+                    .messages()
+                    .iter()
+                    .any(|m| m.text.starts_with(call.name()) && m.text.contains("this FMU"));
+                if status != fmi2Error || !named {
+                    failures.push(format!(
+                        "{} in {}: expected a refusal saying why; got {}",
+                        call.name(),
+                        state_name(state),
+                        status_name(status)
+                    ));
+                }
+            } else if allowed(call, state) {
                 if refused {
                     failures.push(format!("{msg}, but the table allows it"));
                 }
@@ -819,8 +905,12 @@ fn document() -> String {
     );
     out.push('\n');
     let mut rows = Vec::new();
-    for call in Call::ALL {
-        for state in State::ALL {
+    let supported: Vec<Call> = Call::ALL
+        .into_iter()
+        .filter(|&c| standard(c).is_some())
+        .collect();
+    for &call in &supported {
+        for state in fmi2_states() {
             if !allowed(call, state) {
                 rows.push((call, state));
             }
@@ -834,8 +924,10 @@ fn document() -> String {
          standard's. State `fatal` is never entered (no call returns `fmi2Fatal`), so its\n\
          rows are checked against the table only; stepFailed is reached by restoring an\n\
          FMU state recorded in it. There is no stepCanceled or stepInProgress: fmi2DoStep\n\
-         completes before it returns.\n\n",
-        rows.len()
+         completes before it returns. The Model Exchange functions ({}) are refused in every\n\
+         state with their reason (rows above).\n\n",
+        rows.len(),
+        Call::ALL.len() - supported.len()
     ));
     out.push_str("| # | function | state | status | message |\n|---|---|---|---|---|\n");
     for (i, (call, state)) in rows.iter().enumerate() {

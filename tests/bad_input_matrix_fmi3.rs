@@ -25,6 +25,9 @@ use std::ptr::{null, null_mut};
 enum Start {
     Instantiated,
     StepMode,
+    /// Step Mode of an instance created with `eventModeUsed = true`.
+    StepModeWithEvents,
+    EventMode,
 }
 
 impl Start {
@@ -32,6 +35,8 @@ impl Start {
         match self {
             Start::Instantiated => "Instantiated",
             Start::StepMode => "Step Mode",
+            Start::StepModeWithEvents => "Step Mode (eventModeUsed)",
+            Start::EventMode => "Event Mode",
         }
     }
 }
@@ -117,7 +122,7 @@ fn cases() -> Vec<Case> {
         case!("fmi3InstantiateCoSimulation", "instanceName", "empty", Instantiated, fmi3Error, "instanceName is empty", |f| instantiate(f, Some(c""), Some(&guid()), false, 0)),
         case!("fmi3InstantiateCoSimulation", "instantiationToken", "NULL", Instantiated, fmi3Error, "instantiationToken is NULL", |f| instantiate(f, Some(c"x"), None, false, 0)),
         case!("fmi3InstantiateCoSimulation", "instantiationToken", "another model's", Instantiated, fmi3Error, "instantiationToken {0} does not match this binary's GUID", |f| instantiate(f, Some(c"x"), Some(c"{0}"), false, 0)),
-        case!("fmi3InstantiateCoSimulation", "eventModeUsed", "true (the FMU has no Event Mode)", Instantiated, fmi3Error, "eventModeUsed = true, but this FMU has no Event Mode (hasEventMode = false)", |f| instantiate(f, Some(c"x"), Some(&guid()), true, 0)),
+        case!("fmi3InstantiateCoSimulation", "eventModeUsed", "true: an instance with Event Mode", Instantiated, fmi3OK, "", |f| instantiate(f, Some(c"x"), Some(&guid()), true, 0)),
         case!("fmi3InstantiateCoSimulation", "requiredIntermediateVariables", "2 (no intermediate update)", Instantiated, fmi3Error, "2 required intermediate variables, but this FMU provides no intermediate update", |f| instantiate(f, Some(c"x"), Some(&guid()), false, 2)),
         case!("fmi3InstantiateCoSimulation", "logMessage", "NULL: a silent instance", Instantiated, fmi3OK, "", |_| { let g = guid(); let c = unsafe { fmi3InstantiateCoSimulation(c"x".as_ptr(), g.as_ptr(), null(), false, true, false, false, null(), 0, null_mut(), None, None) }; if c.is_null() { fmi3Error } else { unsafe { fmi3FreeInstance(c) }; fmi3OK } }),
         case!("fmi3InstantiateModelExchange", "(all)", "Model Exchange", Instantiated, fmi3Error, "fmi3InstantiateModelExchange: Model Exchange is not supported: this FMU is co-simulation only", |f| { let g = guid(); let c = unsafe { fmi3InstantiateModelExchange(c"x".as_ptr(), g.as_ptr(), null(), false, true, &*f.log as *const _ as *mut _, common::fmi3::recording_logger()) }; if c.is_null() { fmi3Error } else { fmi3OK } }),
@@ -168,8 +173,16 @@ fn cases() -> Vec<Case> {
         case!("fmi3DoStep", "currentCommunicationPoint", "not the end of the last step", StepMode, fmi3Error, "currentCommunicationPoint = 1 is not the end of the previous step", |f| f.step(1.0, 1e-3)),
         case!("fmi3DoStep", "lastSuccessfulTime", "NULL", StepMode, fmi3Error, "fmi3DoStep: lastSuccessfulTime is NULL", |f| { let (mut a, mut b, mut c) = (false, false, false); unsafe { fmi3DoStep(f.c, 0.0, 1e-3, false, &mut a, &mut b, &mut c, null_mut()) } }),
         case!("fmi3DoStep", "u_d", "2*Ms (beyond saturation): v at v_max, a warning", StepMode, fmi3Warning, "is not reachable within |v| <= v_max = 1000000", |f| { f.set_float64(&[vr::U_D], &[2.0 * 7.65e5]); f.step(0.0, 1e-3) }),
-        case!("fmi3EnterEventMode", "(all)", "the FMU has no Event Mode", StepMode, fmi3Error, "fmi3EnterEventMode: this FMU has no Event Mode (hasEventMode = false)", |f| unsafe { fmi3EnterEventMode(f.c) }),
-        case!("fmi3EnterStepMode", "(all)", "only from Event Mode", StepMode, fmi3Error, "fmi3EnterStepMode: this FMU has no Event Mode", |f| unsafe { fmi3EnterStepMode(f.c) }),
+        case!("fmi3EnterEventMode", "(all)", "instance created with eventModeUsed = false", StepMode, fmi3Error, "fmi3EnterEventMode: Event Mode is not used: the instance was created with eventModeUsed = false", |f| unsafe { fmi3EnterEventMode(f.c) }),
+        case!("fmi3EnterEventMode", "(all)", "eventModeUsed = true", StepModeWithEvents, fmi3OK, "", |f| unsafe { fmi3EnterEventMode(f.c) }),
+        case!("fmi3EnterStepMode", "(all)", "only from Event Mode", StepMode, fmi3Error, "fmi3EnterStepMode: illegal call in state Step Mode", |f| unsafe { fmi3EnterStepMode(f.c) }),
+        case!("fmi3DoStep", "(all)", "in Event Mode (fmi3EnterStepMode first)", EventMode, fmi3Error, "fmi3DoStep: illegal call in state Event Mode", |f| f.step(0.0, 1e-3)),
+        case!("fmi3UpdateDiscreteStates", "discreteStatesNeedUpdate", "NULL", EventMode, fmi3Error, "fmi3UpdateDiscreteStates: discreteStatesNeedUpdate is NULL", |f| { let (mut b, mut x) = (false, 0.0); unsafe { fmi3UpdateDiscreteStates(f.c, null_mut(), &mut b, &mut b.clone(), &mut b.clone(), &mut b.clone(), &mut x) } }),
+        case!("fmi3UpdateDiscreteStates", "nextEventTime", "NULL", EventMode, fmi3Error, "fmi3UpdateDiscreteStates: nextEventTime is NULL", |f| { let mut b = false; unsafe { fmi3UpdateDiscreteStates(f.c, &mut b, &mut b.clone(), &mut b.clone(), &mut b.clone(), &mut b.clone(), null_mut()) } }),
+        case!("fmi3UpdateDiscreteStates", "(all)", "nothing to update: every flag false", EventMode, fmi3OK, "", |f| { let mut b = [true; 5]; let mut x = 1.0; let [b0, b1, b2, b3, b4] = &mut b; let s = unsafe { fmi3UpdateDiscreteStates(f.c, b0, b1, b2, b3, b4, &mut x) }; if b.iter().any(|&x| x) || x != 0.0 { fmi3Fatal } else { s } }),
+        case!("fmi3SetFloat64", "values", "u_d = NaN in Event Mode", EventMode, fmi3Error, "fmi3SetFloat64: input u_d = NaN: inputs must be finite", |f| f.set_float64(&[vr::U_D], &[f64::NAN])),
+        case!("fmi3SetInt64", "values", "anhysteretic in Event Mode (fixed)", EventMode, fmi3Error, "anhysteretic is a fixed parameter: it can only be set before the end of initialization", |f| { let (r, x) = (vr::ANHYSTERETIC, 2i64); unsafe { fmi3SetInt64(f.c, &r, 1, &x, 1) } }),
+        case!("fmi3EvaluateDiscreteStates", "(all)", "no discrete states", EventMode, fmi3Error, "fmi3EvaluateDiscreteStates: this FMU has no discrete states to evaluate (providesEvaluateDiscreteStates = false)", |f| unsafe { fmi3EvaluateDiscreteStates(f.c) }),
         case!("fmi3EnterConfigurationMode", "(all)", "no structural parameters", Instantiated, fmi3Error, "this FMU has no structural parameters", |f| unsafe { fmi3EnterConfigurationMode(f.c) }),
         case!("fmi3SetTime", "(all)", "Model Exchange", StepMode, fmi3Error, "fmi3SetTime: this FMU is co-simulation only", |f| unsafe { fmi3SetTime(f.c, 0.0) }),
         case!("fmi3GetNumberOfContinuousStates", "(all)", "Model Exchange", StepMode, fmi3Error, "this FMU is co-simulation only", |f| { let mut n = 0; unsafe { fmi3GetNumberOfContinuousStates(f.c, &mut n) } }),
@@ -179,9 +192,17 @@ fn cases() -> Vec<Case> {
 }
 
 fn start(s: Start) -> Fmu3 {
-    let f = Fmu3::new();
-    if let Start::StepMode = s {
-        f.initialize();
+    let f = match s {
+        Start::Instantiated | Start::StepMode => Fmu3::new(),
+        Start::StepModeWithEvents | Start::EventMode => Fmu3::with_event_mode(),
+    };
+    match s {
+        Start::Instantiated => {}
+        Start::StepMode | Start::EventMode => f.initialize(),
+        Start::StepModeWithEvents => {
+            f.initialize();
+            assert_eq!(unsafe { fmi3EnterStepMode(f.c) }, fmi3OK);
+        }
     }
     f.clear_log();
     f
@@ -404,29 +425,32 @@ fn a_null_instance_is_an_error_for_every_function() {
 // Wrong-state calls.
 
 /// The standard's table (FMI 3.0, sections 2.3.2-2.3.9 and 4.2.1, Co-Simulation
-/// without Event Mode), written down independently of `src/fmi3/calls.rs`: the
+/// with Event Mode), written down independently of `src/fmi3/calls.rs`: the
 /// states in which each function may be called, out of I = Instantiated,
-/// N = Initialization Mode, S = Step Mode, T = Terminated, Z = fatal; and F, E
-/// for the core's step failed and error, which FMI 3.0 counts as Step Mode
-/// (a discarded step leaves the FMU where it was) and Terminated (an error
-/// terminates). `None`: the function belongs to what the FMU does not provide
-/// (another interface type, Event Mode, clocks, configuration), which the
-/// standard allows in no state of this FMU; it must be refused in every one.
+/// N = Initialization Mode, S = Step Mode, V = Event Mode, T = Terminated,
+/// Z = fatal; and F, E for the core's step failed and error, which FMI 3.0
+/// counts as Step Mode (a discarded step leaves the FMU where it was) and
+/// Terminated (an error terminates). `None`: the function belongs to what the
+/// FMU does not provide (another interface type, clocks, configuration, the
+/// evaluation of discrete states), which the standard allows in no state of
+/// this FMU; it must be refused in every one.
 fn standard(name: &str) -> Option<&'static str> {
     Some(match name {
-        "fmi3SetDebugLogging" | "fmi3Reset" => "INSFTE",
-        "fmi3FreeInstance" => "INSFTEZ",
+        "fmi3SetDebugLogging" | "fmi3Reset" => "INSFVTE",
+        "fmi3FreeInstance" => "INSFVTEZ",
         "fmi3EnterInitializationMode" => "I",
         "fmi3ExitInitializationMode" => "N",
-        "fmi3Terminate" => "SF",
+        "fmi3EnterEventMode" => "SF",
+        "fmi3UpdateDiscreteStates" | "fmi3EnterStepMode" => "V",
+        "fmi3Terminate" => "SFV",
         "fmi3GetFMUState"
         | "fmi3SetFMUState"
         | "fmi3FreeFMUState"
         | "fmi3SerializedFMUStateSize"
         | "fmi3SerializeFMUState"
-        | "fmi3DeserializeFMUState" => "INSFTE",
-        "fmi3GetNumberOfVariableDependencies" | "fmi3GetVariableDependencies" => "INTE",
-        "fmi3GetDirectionalDerivative" | "fmi3GetAdjointDerivative" => "NSFTE",
+        | "fmi3DeserializeFMUState" => "INSFVTE",
+        "fmi3GetNumberOfVariableDependencies" | "fmi3GetVariableDependencies" => "INVTE",
+        "fmi3GetDirectionalDerivative" | "fmi3GetAdjointDerivative" => "NSFVTE",
         "fmi3GetOutputDerivatives" => "SFTE",
         "fmi3DoStep" => "SF",
         n if n.starts_with("fmi3Get")
@@ -437,7 +461,7 @@ fn standard(name: &str) -> Option<&'static str> {
             && !n.contains("Event")
             && !n.contains("Nominals") =>
         {
-            "INSFTE"
+            "INSFVTE"
         }
         n if n.starts_with("fmi3Set")
             && !n.contains("Clock")
@@ -446,7 +470,7 @@ fn standard(name: &str) -> Option<&'static str> {
             && !n.contains("Continuous")
             && n != "fmi3SetTime" =>
         {
-            "INSF"
+            "INSFV"
         }
         _ => return None,
     })
@@ -457,6 +481,7 @@ fn letter(s: State) -> char {
         State::Instantiated => 'I',
         State::InitializationMode => 'N',
         State::StepMode => 'S',
+        State::EventMode => 'V',
         State::StepFailed => 'F',
         State::Terminated => 'T',
         State::Error => 'E',
@@ -487,14 +512,19 @@ fn the_call_table_is_the_standards() {
     }
 }
 
-/// An instance in `state`, or None for fatal, which no call enters. Step
-/// failed is reached by restoring an FMU state recorded in it.
+/// An instance created with `eventModeUsed = true` in `state`, or None for
+/// fatal, which no call enters. Step failed is reached by restoring an FMU
+/// state recorded in it.
 fn in_state(state: State) -> Option<Fmu3> {
-    let f = Fmu3::new();
+    let f = Fmu3::with_event_mode();
     match state {
         State::Instantiated => {}
         State::InitializationMode => assert_eq!(f.enter(), fmi3OK),
-        State::StepMode => f.initialize(),
+        State::EventMode => f.initialize(),
+        State::StepMode => {
+            f.initialize();
+            assert_eq!(unsafe { fmi3EnterStepMode(f.c) }, fmi3OK);
+        }
         State::Terminated => {
             f.initialize();
             assert_eq!(unsafe { fmi3Terminate(f.c) }, fmi3OK);
@@ -636,8 +666,11 @@ fn document() -> String {
          with otherwise valid arguments, returns `fmi3Error` and logs `FUNCTION: illegal call\n\
          in state STATE`. The call table of `src/fmi3/calls.rs` is checked against an\n\
          independent transcription of the standard's. The functions of what the FMU does not\n\
-         provide ({}: other interface types, Event Mode, clocks, configuration) are refused in\n\
-         every state with their reason (rows above). State fatal is never entered.\n\n",
+         provide ({}: other interface types, clocks, configuration, the evaluation of\n\
+         discrete states) are refused in every state with their reason (rows above). The\n\
+         instances are created with `eventModeUsed = true`; without it, `fmi3EnterEventMode`\n\
+         is refused (rows above) and the instance never enters Event Mode. State fatal is\n\
+         never entered.\n\n",
         rows.len(),
         calls::ALL.len() - supported.len()
     ));

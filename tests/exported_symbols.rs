@@ -1,12 +1,14 @@
-//! The shared library exports exactly the FMI functions: those FMI 2.0
-//! requires of a co-simulation FMU, and every function of FMI 3.0's
-//! fmi3Functions.h (3.0 requires them all, whatever the interface types), and
-//! nothing else.
+//! The shared library exports exactly the FMI functions: every function of
+//! FMI 2.0's fmi2Functions.h (the Model Exchange ones too, which refuse: some
+//! importers resolve them all when they load the library) and every function
+//! of FMI 3.0's fmi3Functions.h (3.0 requires them all, whatever the interface
+//! types), and nothing else.
 
 use std::path::PathBuf;
 use std::process::Command;
 
-const FMI2: [&str; 34] = [
+/// fmi2Functions.h of FMI 2.0, in its order.
+const FMI2: [&str; 44] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
     "fmi2SetDebugLogging",
@@ -32,6 +34,16 @@ const FMI2: [&str; 34] = [
     "fmi2SerializeFMUstate",
     "fmi2DeSerializeFMUstate",
     "fmi2GetDirectionalDerivative",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
     "fmi2SetRealInputDerivatives",
     "fmi2GetRealOutputDerivatives",
     "fmi2DoStep",

@@ -205,7 +205,7 @@ fn the_fmi3_translation_is_the_same_interface_in_fmi3_terms() {
     let expected = r#"<?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the FMI 2.0 model description. Do not edit. -->
 <fmiModelDescription fmiVersion="3.0" modelName="Small" instantiationToken="{00000000-0000-5000-8000-000000000000}">
-  <CoSimulation modelIdentifier="Small" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" maxOutputDerivativeOrder="0" providesPerElementDependencies="true" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
+  <CoSimulation modelIdentifier="Small" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" maxOutputDerivativeOrder="0" providesPerElementDependencies="true" hasEventMode="true" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
   <TypeDefinitions>
     <EnumerationType name="Shape">
       <Item name="Round" value="1"/>

@@ -3,7 +3,13 @@
 //! (each function's row, the states each row allows, the states' names). The
 //! states are the core's ([`State`]); there is no stepCanceled or
 //! stepInProgress, since fmi2DoStep always completes before it returns
-//! (canRunAsynchronuously = false).
+//! (canRunAsynchronuously = false). FMI 2.0 has no Event Mode: an FMI 2.0
+//! instance never enters the core's Event Mode (an FMU state saved by FMI 3.0
+//! in Event Mode restores into stepComplete), so no row allows it.
+//!
+//! The Model Exchange functions of fmi2Functions.h are exported too (see
+//! [`super::unsupported`]): callable in every state but fatal, where they
+//! refuse with a message saying why.
 
 use super::types::*;
 use crate::fmu::{State, Status};
@@ -45,11 +51,21 @@ pub enum Call {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
 }
 
 impl Call {
     /// Every function that acts on an instance.
-    pub const ALL: [Call; 31] = [
+    pub const ALL: [Call; 41] = [
         Call::SetDebugLogging,
         Call::FreeInstance,
         Call::SetupExperiment,
@@ -81,6 +97,16 @@ impl Call {
         Call::GetIntegerStatus,
         Call::GetBooleanStatus,
         Call::GetStringStatus,
+        Call::EnterEventMode,
+        Call::NewDiscreteStates,
+        Call::EnterContinuousTimeMode,
+        Call::CompletedIntegratorStep,
+        Call::SetTime,
+        Call::SetContinuousStates,
+        Call::GetDerivatives,
+        Call::GetEventIndicators,
+        Call::GetContinuousStates,
+        Call::GetNominalsOfContinuousStates,
     ];
 }
 
@@ -103,6 +129,8 @@ pub enum Row {
     DoStep,
     CancelStep,
     Status,
+    /// Of Model Exchange, which this FMU does not provide.
+    ModelExchange,
 }
 
 const INS: States = States::of(State::Instantiated);
@@ -137,6 +165,8 @@ const fn allowed_states(row: Row) -> States {
         // Only in stepInProgress, which this FMU never enters.
         Row::CancelStep => States::NONE,
         Row::Status => SC.or(SF).or(TRM),
+        // Refused with their reason wherever the instance can still log.
+        Row::ModelExchange => RECOVERABLE,
     }
 }
 
@@ -146,6 +176,7 @@ pub fn state_name(state: State) -> &'static str {
         State::Instantiated => "instantiated",
         State::InitializationMode => "initializationMode",
         State::StepMode => "stepComplete",
+        State::EventMode => "Event Mode (of FMI 3.0 only)",
         State::StepFailed => "stepFailed",
         State::Terminated => "terminated",
         State::Error => "error",
@@ -197,6 +228,18 @@ impl guard::Call for Call {
             Call::GetIntegerStatus => ("fmi2GetIntegerStatus", Row::Status),
             Call::GetBooleanStatus => ("fmi2GetBooleanStatus", Row::Status),
             Call::GetStringStatus => ("fmi2GetStringStatus", Row::Status),
+            Call::EnterEventMode => ("fmi2EnterEventMode", Row::ModelExchange),
+            Call::NewDiscreteStates => ("fmi2NewDiscreteStates", Row::ModelExchange),
+            Call::EnterContinuousTimeMode => ("fmi2EnterContinuousTimeMode", Row::ModelExchange),
+            Call::CompletedIntegratorStep => ("fmi2CompletedIntegratorStep", Row::ModelExchange),
+            Call::SetTime => ("fmi2SetTime", Row::ModelExchange),
+            Call::SetContinuousStates => ("fmi2SetContinuousStates", Row::ModelExchange),
+            Call::GetDerivatives => ("fmi2GetDerivatives", Row::ModelExchange),
+            Call::GetEventIndicators => ("fmi2GetEventIndicators", Row::ModelExchange),
+            Call::GetContinuousStates => ("fmi2GetContinuousStates", Row::ModelExchange),
+            Call::GetNominalsOfContinuousStates => {
+                ("fmi2GetNominalsOfContinuousStates", Row::ModelExchange)
+            }
         };
         Entry::new(name, row)
     }

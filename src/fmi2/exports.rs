@@ -7,6 +7,7 @@ use super::calls::{allowed, Call};
 use super::logger::Logger;
 use super::status;
 use super::types::*;
+use super::unsupported::*;
 use crate::fmu::log::Log;
 use crate::fmu::Instance;
 use crate::guard::{out, panic_text, run, slice, slice_mut, text, texts};
@@ -540,6 +541,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 
 /// Each export has exactly the function type of the standard's header (the
 /// bindgen-generated `fmi2...TYPE`): a signature that differs does not build.
+/// The list is every function of fmi2Functions.h.
 macro_rules! typed_as_in_the_header {
     ($($function:ident: $header_type:ident),* $(,)?) => {
         $(const _: fmi_sys::fmi2::$header_type = Some($function);)*
@@ -581,4 +583,14 @@ typed_as_in_the_header!(
     fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE,
     fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE,
     fmi2GetStringStatus: fmi2GetStringStatusTYPE,
+    fmi2EnterEventMode: fmi2EnterEventModeTYPE,
+    fmi2NewDiscreteStates: fmi2NewDiscreteStatesTYPE,
+    fmi2EnterContinuousTimeMode: fmi2EnterContinuousTimeModeTYPE,
+    fmi2CompletedIntegratorStep: fmi2CompletedIntegratorStepTYPE,
+    fmi2SetTime: fmi2SetTimeTYPE,
+    fmi2SetContinuousStates: fmi2SetContinuousStatesTYPE,
+    fmi2GetDerivatives: fmi2GetDerivativesTYPE,
+    fmi2GetEventIndicators: fmi2GetEventIndicatorsTYPE,
+    fmi2GetContinuousStates: fmi2GetContinuousStatesTYPE,
+    fmi2GetNominalsOfContinuousStates: fmi2GetNominalsOfContinuousStatesTYPE,
 );

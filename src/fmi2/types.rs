@@ -16,8 +16,8 @@ use fmi_sys::fmi2 as c;
 pub use fmi_sys::fmi2::{
     fmi2Boolean, fmi2Byte, fmi2CallbackAllocateMemory, fmi2CallbackFreeMemory,
     fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Char, fmi2Component, fmi2ComponentEnvironment,
-    fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2StepFinished, fmi2String,
-    fmi2Type, fmi2ValueReference,
+    fmi2EventInfo, fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind,
+    fmi2StepFinished, fmi2String, fmi2Type, fmi2ValueReference,
 };
 
 pub const fmi2True: fmi2Boolean = c::fmi2True as fmi2Boolean;

@@ -1,17 +1,20 @@
-//! FMI 3.0's call table for co-simulation without Event Mode (hasEventMode =
-//! false), as the standard's state machine (sections 2.3 and 4.2) allows: which
+//! FMI 3.0's call table for co-simulation with Event Mode (hasEventMode =
+//! true), as the standard's state machine (sections 2.3 and 4.2) allows: which
 //! function may be called in which state, in the shape of [`guard::Call`]
 //! (each function's row, the states each row allows, the states' names). The
 //! states are the core's ([`State`]); FMI 3.0 names them differently, has no
 //! stepFailed (a discarded step leaves the instance in Step Mode, so the
 //! core's step failed counts as Step Mode here), and has no error state (after
 //! an error the instance is Terminated, so the core's error counts as
-//! Terminated).
+//! Terminated). Event Mode is entered only by an instance whose host
+//! instantiated it with `eventModeUsed = true`; `fmi3EnterEventMode` of any
+//! other is refused by the core.
 //!
 //! Every function of fmi3Functions.h is exported, as the standard requires;
 //! those of the interface types and capabilities this FMU has not (Model
-//! Exchange, Scheduled Execution, Event Mode, clocks, structural parameters)
-//! are callable in every state but fatal and refuse with a message saying why.
+//! Exchange, Scheduled Execution, clocks, structural parameters, the
+//! evaluation of discrete states) are callable in every state but fatal and
+//! refuse with a message saying why.
 
 use super::types::*;
 use crate::fmu::{State, Status};
@@ -35,6 +38,9 @@ pub enum Row {
     Derivatives,
     OutputDerivatives,
     DoStep,
+    EnterEventMode,
+    /// Of Event Mode only: the discrete-state update, the way out.
+    EventMode,
     /// Of an interface type or capability this FMU does not have.
     Unsupported,
 }
@@ -48,7 +54,7 @@ pub const ENTER_INITIALIZATION_MODE: Call =
     Call::new("fmi3EnterInitializationMode", Row::EnterInitializationMode);
 pub const EXIT_INITIALIZATION_MODE: Call =
     Call::new("fmi3ExitInitializationMode", Row::ExitInitializationMode);
-pub const ENTER_EVENT_MODE: Call = Call::new("fmi3EnterEventMode", Row::Unsupported);
+pub const ENTER_EVENT_MODE: Call = Call::new("fmi3EnterEventMode", Row::EnterEventMode);
 pub const TERMINATE: Call = Call::new("fmi3Terminate", Row::Terminate);
 pub const RESET: Call = Call::new("fmi3Reset", Row::Reset);
 pub const GET_FLOAT32: Call = Call::new("fmi3GetFloat32", Row::Get);
@@ -105,7 +111,7 @@ pub const SET_SHIFT_DECIMAL: Call = Call::new("fmi3SetShiftDecimal", Row::Unsupp
 pub const SET_SHIFT_FRACTION: Call = Call::new("fmi3SetShiftFraction", Row::Unsupported);
 pub const EVALUATE_DISCRETE_STATES: Call =
     Call::new("fmi3EvaluateDiscreteStates", Row::Unsupported);
-pub const UPDATE_DISCRETE_STATES: Call = Call::new("fmi3UpdateDiscreteStates", Row::Unsupported);
+pub const UPDATE_DISCRETE_STATES: Call = Call::new("fmi3UpdateDiscreteStates", Row::EventMode);
 pub const ENTER_CONTINUOUS_TIME_MODE: Call =
     Call::new("fmi3EnterContinuousTimeMode", Row::Unsupported);
 pub const COMPLETED_INTEGRATOR_STEP: Call =
@@ -122,7 +128,7 @@ pub const GET_NUMBER_OF_EVENT_INDICATORS: Call =
     Call::new("fmi3GetNumberOfEventIndicators", Row::Unsupported);
 pub const GET_NUMBER_OF_CONTINUOUS_STATES: Call =
     Call::new("fmi3GetNumberOfContinuousStates", Row::Unsupported);
-pub const ENTER_STEP_MODE: Call = Call::new("fmi3EnterStepMode", Row::Unsupported);
+pub const ENTER_STEP_MODE: Call = Call::new("fmi3EnterStepMode", Row::EventMode);
 pub const ACTIVATE_MODEL_PARTITION: Call =
     Call::new("fmi3ActivateModelPartition", Row::Unsupported);
 pub const GET_OUTPUT_DERIVATIVES: Call =
@@ -208,11 +214,12 @@ const INS: States = States::of(State::Instantiated);
 const INI: States = States::of(State::InitializationMode);
 /// Step Mode, also after a discarded step.
 const STEP: States = States::of(State::StepMode).or(States::of(State::StepFailed));
+const EVT: States = States::of(State::EventMode);
 /// Terminated, also after an error.
 const TRM: States = States::of(State::Terminated).or(States::of(State::Error));
 const FAT: States = States::of(State::Fatal);
 /// The super state FMU State Settable: everything but fatal.
-const SETTABLE: States = INS.or(INI).or(STEP).or(TRM);
+const SETTABLE: States = INS.or(INI).or(STEP).or(EVT).or(TRM);
 
 /// The table.
 const fn allowed_states(row: Row) -> States {
@@ -220,19 +227,21 @@ const fn allowed_states(row: Row) -> States {
         Row::SetDebugLogging | Row::Reset | Row::FmuState => SETTABLE,
         // Listed in Instantiated, Initialization Mode, Event Mode and
         // Terminated, not in Step Mode (sections 2.3 and 4.2.1).
-        Row::Dependencies => INS.or(INI).or(TRM),
+        Row::Dependencies => INS.or(INI).or(EVT).or(TRM),
         Row::FreeInstance => SETTABLE.or(FAT),
         Row::EnterInitializationMode => INS,
         Row::ExitInitializationMode => INI,
-        Row::Terminate => STEP,
+        Row::Terminate => STEP.or(EVT),
         // Start values can be read before initialization.
         Row::Get => SETTABLE,
         // Which variables may be set in which of these states is decided per
         // value by their causality and variability (crate::fmu::lifecycle).
-        Row::Set => INS.or(INI).or(STEP),
-        Row::Derivatives => INI.or(STEP).or(TRM),
+        Row::Set => INS.or(INI).or(STEP).or(EVT),
+        Row::Derivatives => INI.or(STEP).or(EVT).or(TRM),
         Row::OutputDerivatives => STEP.or(TRM),
         Row::DoStep => STEP,
+        Row::EnterEventMode => STEP,
+        Row::EventMode => EVT,
         Row::Unsupported => SETTABLE,
     }
 }
@@ -243,6 +252,7 @@ pub fn state_name(state: State) -> &'static str {
         State::Instantiated => "Instantiated",
         State::InitializationMode => "Initialization Mode",
         State::StepMode | State::StepFailed => "Step Mode",
+        State::EventMode => "Event Mode",
         State::Terminated => "Terminated",
         State::Error => "Terminated (after an error)",
         State::Fatal => "fatal",
@@ -285,6 +295,17 @@ mod tests {
             assert!(a.name.starts_with("fmi3"));
             assert!(ALL[i + 1..].iter().all(|b| b.name != a.name), "{}", a.name);
         }
+    }
+
+    #[test]
+    fn event_mode_is_left_only_into_step_mode() {
+        assert!(allowed(ENTER_STEP_MODE, State::EventMode));
+        assert!(allowed(UPDATE_DISCRETE_STATES, State::EventMode));
+        assert!(allowed(SET_FLOAT64, State::EventMode));
+        assert!(allowed(TERMINATE, State::EventMode));
+        assert!(!allowed(DO_STEP, State::EventMode));
+        assert!(!allowed(ENTER_EVENT_MODE, State::EventMode));
+        assert!(!allowed(ENTER_STEP_MODE, State::StepMode));
     }
 
     #[test]

@@ -47,11 +47,12 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 }
 
 /// Returns NULL, after logging why if there is a logger, for a NULL or empty
-/// instance name, a token that is not this binary's, `eventModeUsed` (the FMU
-/// has no Event Mode) and required intermediate variables (it provides no
-/// intermediate update). `earlyReturnAllowed` is accepted either way: the FMU
-/// never returns early. A NULL logger is allowed: the instance then works
-/// silently.
+/// instance name, a token that is not this binary's and required intermediate
+/// variables (it provides no intermediate update). With `eventModeUsed` the
+/// instance enters Event Mode after initialization and on
+/// `fmi3EnterEventMode`; without, it stays in Step Mode. `earlyReturnAllowed`
+/// is accepted either way: the FMU never returns early. A NULL logger is
+/// allowed: the instance then works silently.
 ///
 /// # Safety
 /// Pointers are NULL or valid as the standard describes.
@@ -76,12 +77,6 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             Box::new(Logger::new(logMessage, instanceEnvironment)),
             loggingOn,
         );
-        if eventModeUsed {
-            log.error(&format!(
-                "{FUNCTION}: eventModeUsed = true, but this FMU has no Event Mode (hasEventMode = false)"
-            ));
-            return std::ptr::null_mut();
-        }
         if nRequiredIntermediateVariables > 0 {
             log.error(&format!(
                 "{FUNCTION}: {nRequiredIntermediateVariables} required intermediate variables, but \
@@ -93,7 +88,12 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         let name = unsafe { text(instanceName, "instanceName") };
         let token = unsafe { text(instantiationToken, "instantiationToken") };
         match Instance::create(FUNCTION, name, token, "instantiationToken", log) {
-            Some(inst) => Box::into_raw(Box::new(inst)) as fmi3Instance,
+            Some(mut inst) => {
+                if eventModeUsed {
+                    inst.use_event_mode();
+                }
+                Box::into_raw(Box::new(inst)) as fmi3Instance
+            }
             None => std::ptr::null_mut(),
         }
     }));
@@ -159,6 +159,62 @@ pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> f
     run(instance, calls::EXIT_INITIALIZATION_MODE, |i| {
         i.exit_initialization()
     })
+}
+
+/// From Step Mode into Event Mode, for an instance created with
+/// `eventModeUsed = true`: the inputs set there and the outputs read there are
+/// those of the current communication point, evaluated from the committed
+/// state as between two steps (the compensator's v answers the u_d set in the
+/// same Event Mode, without a step's delay).
+///
+/// # Safety
+/// `instance` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
+    run(instance, calls::ENTER_EVENT_MODE, |i| i.enter_event_mode())
+}
+
+/// The FMU has no discrete states, clocks or events of its own: every flag
+/// is false, and no next event time is defined (`nextEventTime` 0).
+///
+/// # Safety
+/// `instance` is NULL or a live instance; the out-pointers are valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    instance: fmi3Instance,
+    discreteStatesNeedUpdate: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+    nextEventTimeDefined: *mut fmi3Boolean,
+    nextEventTime: *mut fmi3Float64,
+) -> fmi3Status {
+    run(instance, calls::UPDATE_DISCRETE_STATES, |i| {
+        let status = i.update_discrete_states()?;
+        // One at a time: the host may pass one variable for several flags.
+        *out(discreteStatesNeedUpdate, "discreteStatesNeedUpdate")? = false;
+        *out(terminateSimulation, "terminateSimulation")? = false;
+        *out(
+            nominalsOfContinuousStatesChanged,
+            "nominalsOfContinuousStatesChanged",
+        )? = false;
+        *out(
+            valuesOfContinuousStatesChanged,
+            "valuesOfContinuousStatesChanged",
+        )? = false;
+        *out(nextEventTimeDefined, "nextEventTimeDefined")? = false;
+        *out(nextEventTime, "nextEventTime")? = 0.0;
+        Ok(status)
+    })
+}
+
+/// From Event Mode back into Step Mode.
+///
+/// # Safety
+/// `instance` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
+    run(instance, calls::ENTER_STEP_MODE, |i| i.enter_step_mode())
 }
 
 /// # Safety
@@ -539,8 +595,9 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     })
 }
 
-/// The out-arguments: no event handling is ever needed (no Event Mode), the
-/// FMU never asks to terminate and never returns early; `lastSuccessfulTime`
+/// The out-arguments: no event handling is ever needed (the FMU has no events
+/// of its own: a host using Event Mode enters it at communication points of
+/// its choosing), the FMU never asks to terminate and never returns early; `lastSuccessfulTime`
 /// is the end of the step, or its start when the step was discarded. They are
 /// written whatever the status, when the pointers are not NULL.
 ///

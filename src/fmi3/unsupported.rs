@@ -2,8 +2,8 @@
 //! requires every function of fmi3Functions.h to be exported; these check
 //! their instance and call state like all others and refuse with a message
 //! that says why: Model Exchange and Scheduled Execution (the FMU is
-//! co-simulation only), Event Mode, clocks, structural parameters, and the
-//! variable types the FMU has no variables of.
+//! co-simulation only), clocks, structural parameters, the evaluation of
+//! discrete states, and the variable types the FMU has no variables of.
 #![allow(non_snake_case)]
 
 use super::calls::{self, Call};
@@ -14,7 +14,8 @@ use crate::fmu::log::Log;
 use crate::guard::{run, slice, slice_mut};
 
 const CO_SIMULATION_ONLY: &str = "this FMU is co-simulation only";
-const NO_EVENT_MODE: &str = "this FMU has no Event Mode (hasEventMode = false)";
+const NO_DISCRETE_STATES: &str =
+    "this FMU has no discrete states to evaluate (providesEvaluateDiscreteStates = false)";
 const NO_CLOCKS: &str = "this FMU has no clocks";
 const NO_STRUCTURAL_PARAMETERS: &str = "this FMU has no structural parameters";
 
@@ -388,39 +389,12 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
 /// # Safety
 /// `instance` is NULL or a live instance.
 #[no_mangle]
-pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    refuse(instance, calls::ENTER_EVENT_MODE, NO_EVENT_MODE)
-}
-
-/// Only from Event Mode, which this FMU has not.
-///
-/// # Safety
-/// `instance` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
-    refuse(instance, calls::ENTER_STEP_MODE, NO_EVENT_MODE)
-}
-
-/// # Safety
-/// `instance` is NULL or a live instance.
-#[no_mangle]
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
-    refuse(instance, calls::EVALUATE_DISCRETE_STATES, NO_EVENT_MODE)
-}
-
-/// # Safety
-/// `instance` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-    instance: fmi3Instance,
-    _discreteStatesNeedUpdate: *mut fmi3Boolean,
-    _terminateSimulation: *mut fmi3Boolean,
-    _nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
-    _valuesOfContinuousStatesChanged: *mut fmi3Boolean,
-    _nextEventTimeDefined: *mut fmi3Boolean,
-    _nextEventTime: *mut fmi3Float64,
-) -> fmi3Status {
-    refuse(instance, calls::UPDATE_DISCRETE_STATES, NO_EVENT_MODE)
+    refuse(
+        instance,
+        calls::EVALUATE_DISCRETE_STATES,
+        NO_DISCRETE_STATES,
+    )
 }
 
 /// # Safety

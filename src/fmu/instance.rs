@@ -46,6 +46,10 @@ pub struct Instance {
     /// accepted back, so a foreign pointer is refused instead of dereferenced.
     snapshots: Vec<*mut Snapshot>,
     last_step: Status,
+    /// The host steps with Event Mode (FMI 3.0's `eventModeUsed`): after
+    /// initialization and whenever it asks, the instance is in Event Mode
+    /// between steps. An instantiation argument: a reset keeps it.
+    event_mode_used: bool,
 }
 
 impl Drop for Instance {
@@ -99,6 +103,7 @@ impl Instance {
                 simulation,
                 snapshots: Vec::new(),
                 last_step: Status::Ok,
+                event_mode_used: false,
             }),
             Err(e) => refuse(&e),
         }
@@ -137,6 +142,11 @@ impl Instance {
         status
     }
 
+    /// The host will use Event Mode (an instantiation argument).
+    pub fn use_event_mode(&mut self) {
+        self.event_mode_used = true;
+    }
+
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Outcome {
         self.log.set_debug_logging(on, categories)?;
         Ok(Status::Ok)
@@ -163,10 +173,48 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// Into Step Mode, or into Event Mode for a host that uses it.
     pub fn exit_initialization(&mut self) -> Outcome {
         let notices = self.simulation.exit_initialization()?;
-        self.state = State::StepMode;
+        self.state = self.between_steps();
         Ok(self.report(notices))
+    }
+
+    /// Where the instance waits between steps: Event Mode for a host that
+    /// uses it, else Step Mode.
+    fn between_steps(&self) -> State {
+        if self.event_mode_used {
+            State::EventMode
+        } else {
+            State::StepMode
+        }
+    }
+
+    /// From Step Mode into Event Mode at the current communication point.
+    /// Nothing is committed: in Event Mode inputs are set and outputs read as
+    /// between two steps, evaluated from the committed state.
+    pub fn enter_event_mode(&mut self) -> Outcome {
+        if !self.event_mode_used {
+            return Err(
+                "Event Mode is not used: the instance was created with eventModeUsed = false"
+                    .into(),
+            );
+        }
+        self.state = State::EventMode;
+        Ok(Status::Ok)
+    }
+
+    /// The discrete-state update of Event Mode: this FMU has no discrete
+    /// states, clocks or time events, so nothing changes and no further
+    /// update is needed.
+    pub fn update_discrete_states(&mut self) -> Outcome {
+        Ok(Status::Ok)
+    }
+
+    /// From Event Mode back into Step Mode.
+    pub fn enter_step_mode(&mut self) -> Outcome {
+        self.state = State::StepMode;
+        Ok(Status::Ok)
     }
 
     pub fn terminate(&mut self) -> Outcome {
@@ -283,11 +331,18 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// The call state is the saved one, except that a state saved in Event
+    /// Mode restores into Step Mode in an instance whose host does not use
+    /// Event Mode (the same point of the simulation: Event Mode commits
+    /// nothing), since that host could not leave Event Mode.
     pub fn set_fmu_state(&mut self, state: *mut c_void) -> Outcome {
         let p = self.owned(state)?;
         // SAFETY: p is a live snapshot owned by this instance.
         let snapshot = unsafe { (*p).clone() };
-        self.state = snapshot.state;
+        self.state = match snapshot.state {
+            State::EventMode if !self.event_mode_used => State::StepMode,
+            saved => saved,
+        };
         self.simulation = snapshot.simulation;
         Ok(Status::Ok)
     }

@@ -17,6 +17,10 @@ pub enum State {
     InitializationMode,
     /// FMI 2.0's stepComplete, FMI 3.0's Step Mode.
     StepMode,
+    /// FMI 3.0's Event Mode of co-simulation, for a host that instantiated
+    /// with Event Mode: inputs are set and outputs read at one instant, as
+    /// between two steps, and no step is taken.
+    EventMode,
     /// A step returned Discard (FMI 2.0's stepFailed).
     StepFailed,
     Terminated,
@@ -26,10 +30,11 @@ pub enum State {
 
 impl State {
     /// Every state.
-    pub const ALL: [State; 7] = [
+    pub const ALL: [State; 8] = [
         State::Instantiated,
         State::InitializationMode,
         State::StepMode,
+        State::EventMode,
         State::StepFailed,
         State::Terminated,
         State::Error,
@@ -50,15 +55,15 @@ pub enum NotSettable {
 
 /// Whether a variable of this causality and variability can be set in `state`
 /// (FMI 2.0 section 4.2.4, FMI 3.0 section 4.2.1: inputs and tunable
-/// parameters until the end of the simulation, fixed parameters until the end
-/// of initialization).
+/// parameters until the end of the simulation, in Step Mode as in Event Mode,
+/// fixed parameters until the end of initialization).
 pub fn settable(
     causality: Causality,
     variability: Variability,
     state: State,
 ) -> Result<(), NotSettable> {
     let before_steps = matches!(state, State::Instantiated | State::InitializationMode);
-    let stepping = state == State::StepMode;
+    let stepping = matches!(state, State::StepMode | State::EventMode);
     if !(before_steps || stepping) {
         return Err(NotSettable::State);
     }
@@ -96,6 +101,14 @@ mod tests {
         assert_eq!(
             settable(Causality::Input, Variability::Continuous, State::Terminated),
             Err(NotSettable::State)
+        );
+        assert_eq!(
+            settable(Causality::Input, Variability::Continuous, State::EventMode),
+            Ok(())
+        );
+        assert_eq!(
+            settable(Causality::Parameter, Variability::Fixed, State::EventMode),
+            Err(NotSettable::Fixed)
         );
     }
 }

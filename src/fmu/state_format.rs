@@ -20,7 +20,7 @@
 //!
 //! | section | content |
 //! |---|---|
-//! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error |
+//! | call state | u8: 0 instantiated, 1 initialization mode, 2 step mode, 3 step failed, 4 terminated, 5 error, 7 event mode (6 is fatal, which has no state to save) |
 //! | [`Parameters`] | the model's parameters and curve, v_max, series, the tolerances |
 //! | [`Inputs`] | the inputs and their derivatives |
 //! | [`Experiment`] | start, stop and current time |
@@ -67,15 +67,19 @@ pub const FORMAT_VERSION: u32 = 5;
 const GUID_LEN: usize = 38;
 pub const HEADER_LEN: usize = 8 + 4 + GUID_LEN + 8 + 4;
 
-/// The call states a serialized state may be in, by code (fatal never).
-const STATES: [State; 6] = [
-    State::Instantiated,
-    State::InitializationMode,
-    State::StepMode,
-    State::StepFailed,
-    State::Terminated,
-    State::Error,
+/// The call states a serialized state may be in, and their codes (fatal
+/// never).
+const STATES: [(u8, State); 7] = [
+    (0, State::Instantiated),
+    (1, State::InitializationMode),
+    (2, State::StepMode),
+    (3, State::StepFailed),
+    (4, State::Terminated),
+    (5, State::Error),
+    (7, State::EventMode),
 ];
+/// The code of fatal, refused with a message of its own.
+const FATAL: u8 = 6;
 
 fn guid_bytes() -> [u8; GUID_LEN] {
     let mut b = [b' '; GUID_LEN];
@@ -204,11 +208,11 @@ impl<'a> Reader<'a> {
 
 fn encode(s: &Snapshot) -> Result<Vec<u8>, String> {
     let mut w = Writer(Vec::with_capacity(512));
-    let code = STATES
+    let (code, _) = STATES
         .iter()
-        .position(|&x| x == s.state)
+        .find(|&&(_, x)| x == s.state)
         .ok_or("an instance in state fatal has no state to save")?;
-    w.u8(code as u8);
+    w.u8(*code);
     let sim = &s.simulation;
     sim.parameters.write(&mut w);
     sim.inputs.write(&mut w);
@@ -223,10 +227,13 @@ fn decode(payload: &[u8]) -> Result<Snapshot, String> {
         at: 0,
     };
     let code = r.u8("the call state")?;
-    let state = *STATES.get(usize::from(code)).ok_or_else(|| match code {
-        6 => "serialized state is in state fatal".to_string(),
-        _ => format!("the call state {code} is not a state (0..=5)"),
-    })?;
+    let (_, state) = *STATES
+        .iter()
+        .find(|&&(c, _)| c == code)
+        .ok_or_else(|| match code {
+            FATAL => "serialized state is in state fatal".to_string(),
+            _ => format!("the call state {code} is not a state (0..=5 or 7)"),
+        })?;
     let parameters = Parameters::read(&mut r)?;
     let inputs = Inputs::read(&mut r)?;
     let experiment = Experiment::read(&mut r)?;

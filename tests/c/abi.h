@@ -66,7 +66,10 @@ typedef unsigned int vr_t;
     X(SetString) X(GetFMUstate) X(SetFMUstate) X(FreeFMUstate) X(SerializedFMUstateSize) \
     X(SerializeFMUstate) X(DeSerializeFMUstate) X(GetDirectionalDerivative) \
     X(SetRealInputDerivatives) X(GetRealOutputDerivatives) X(DoStep) X(CancelStep) X(GetStatus) \
-    X(GetRealStatus) X(GetIntegerStatus) X(GetBooleanStatus) X(GetStringStatus)
+    X(GetRealStatus) X(GetIntegerStatus) X(GetBooleanStatus) X(GetStringStatus) \
+    X(EnterEventMode) X(NewDiscreteStates) X(EnterContinuousTimeMode) X(CompletedIntegratorStep) \
+    X(SetTime) X(SetContinuousStates) X(GetDerivatives) X(GetEventIndicators) \
+    X(GetContinuousStates) X(GetNominalsOfContinuousStates)
 
 #define DECLARE(name) static fmi2##name##TYPE *fmi2##name;
 FUNCTIONS(DECLARE)

@@ -285,9 +285,6 @@ static void case_bad_input(void) {
     check(fmi2Instantiate("bad", fmi2CoSimulation, fmu_guid, "", NULL, fmi2False, fmi2False) == NULL,
           "NULL callbacks were accepted");
 #else
-    check(fmi3InstantiateCoSimulation("bad", fmu_guid, NULL, fmi3False, fmi3False, fmi3True,
-                                      fmi3False, NULL, 0, "bad", logger, NULL) == NULL,
-          "eventModeUsed was accepted");
     check(fmi3InstantiateScheduledExecution("bad", fmu_guid, NULL, fmi3False, fmi3False, "bad",
                                             logger, NULL, NULL, NULL) == NULL,
           "Scheduled Execution was accepted");
@@ -334,7 +331,10 @@ static void case_bad_input(void) {
     expect("reset", abi_reset(c), ST_OK);
     expect("setTime (Model Exchange)", fmi3SetTime(c, 1.0), ST_ERROR);
     expect("reset", abi_reset(c), ST_OK);
-    expect("enterEventMode (no Event Mode)", fmi3EnterEventMode(c), ST_ERROR);
+    expect("enterEventMode (eventModeUsed = false)", fmi3EnterEventMode(c), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+#else
+    expect("enterEventMode (Model Exchange)", fmi2EnterEventMode(c), ST_ERROR);
     expect("reset", abi_reset(c), ST_OK);
 #endif
 
@@ -406,6 +406,44 @@ static void case_fmi3(void) {
     printf("J*1 = %.17g %.17g, J^T*1 = %.17g %.17g\n", d[0], d[1], a[0], a[1]);
     /* J = [[dv/du, 0], [0, dM/dH]] (not in series): J*1 and J^T*1 agree. */
     check(d[0] == a[0] && d[1] == a[1], "the adjoint is not the transpose");
+    abi_free(c);
+}
+
+/* Event Mode as a master that evaluates direct feedthrough uses it: at each
+ * communication point Event Mode with the inputs of that instant, v read
+ * there, then Step Mode and the step, whose held input makes the v after it
+ * the same value. */
+static void case_event_mode(void) {
+    printf("case event mode\n");
+    instance c = fmi3InstantiateCoSimulation("events", fmu_guid, NULL, fmi3False, fmi3False,
+                                             fmi3True, fmi3False, NULL, 0, "events", logger,
+                                             NULL);
+    check(c != NULL, "instantiation with eventModeUsed returned NULL");
+    if (!c) return;
+    initialize(c, 0, 0.0);
+    expect("doStep in Event Mode", abi_do_step(c, 0.0, H), ST_ERROR);
+    expect("reset", abi_reset(c), ST_OK);
+    initialize(c, 0, 0.0);
+    fmi3Boolean flags[5] = {1, 1, 1, 1, 1};
+    fmi3Float64 next = 1.0;
+    expect("update discrete states",
+           fmi3UpdateDiscreteStates(c, &flags[0], &flags[1], &flags[2], &flags[3], &flags[4],
+                                    &next),
+           ST_OK);
+    check(!flags[0] && !flags[1] && !flags[2] && !flags[3] && !flags[4],
+          "an update of discrete states was asked for");
+    expect("enter Step Mode", fmi3EnterStepMode(c), ST_OK);
+    const vr_t u = VR_U_D, v = VR_V;
+    for (int i = 0; i < 20; i++) {
+        const double x = 3e4 * (i < 10 ? i : 20 - i);
+        int ok = fmi3EnterEventMode(c) == ST_OK && abi_set_reals(c, &u, 1, &x) == ST_OK;
+        double at = NAN, after = NAN;
+        ok = ok && abi_get_reals(c, &v, 1, &at) == ST_OK && fmi3EnterStepMode(c) == ST_OK;
+        ok = ok && abi_do_step(c, i * H, H) == ST_OK && abi_get_reals(c, &v, 1, &after) == ST_OK;
+        check(ok, "event mode step");
+        check(at == after, "v in Event Mode differs from v after the held step");
+        printf("event u_d %.17g v %.17g\n", x, at);
+    }
     abi_free(c);
 }
 #endif
@@ -516,6 +554,7 @@ int main(int argc, char **argv) {
         case_bad_input();
 #if FMI_VERSION == 3
         case_fmi3();
+        case_event_mode();
 #endif
     }
     printf("%d failed checks\n", failures);

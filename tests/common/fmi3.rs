@@ -76,6 +76,11 @@ impl Fmu3 {
         Fmu3::try_new(GUID, false).0.expect("instantiates")
     }
 
+    /// An instance whose host uses Event Mode (`eventModeUsed = true`).
+    pub fn with_event_mode() -> Fmu3 {
+        Fmu3::try_new(GUID, true).0.expect("instantiates")
+    }
+
     pub fn messages(&self) -> Vec<Message> {
         self.log.borrow().clone()
     }
@@ -102,7 +107,8 @@ impl Fmu3 {
         unsafe { fmi3ExitInitializationMode(self.c) }
     }
 
-    /// Instantiated -> Step Mode, asserting success.
+    /// Instantiated -> Step Mode (Event Mode with `eventModeUsed`), asserting
+    /// success.
     pub fn initialize(&self) {
         assert_eq!(self.enter(), fmi3OK, "{}", self.last_error());
         assert_eq!(self.exit(), fmi3OK, "{}", self.last_error());

@@ -1,8 +1,8 @@
 """The FMI 3.0 FMU against the FMI 2.0 one and the reference: the two ABIs are
 shells over one core, so the same inputs give bit-identical results, a state
 saved by one restores in the other, and what FMI 3.0 adds (dependencies,
-adjoint derivatives, fmi3DoStep's out-arguments, the refused interface types)
-does what the model description declares.
+adjoint derivatives, fmi3DoStep's out-arguments, Event Mode, the refused
+interface types) does what the model description declares.
 
 The results tests of test_fmu_results.py run through both versions too
 (conftest's `any_slave`)."""
@@ -16,7 +16,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from conftest import (CURVE_OF, MAJOR, MINOR, STEP, TOL, U_MAJOR, VR, Log3, assert_close,
-                      ref_forward)
+                      ref_forward, ref_inverse)
 
 CURVES = [1, 2]
 
@@ -172,7 +172,62 @@ def test_other_interface_types_are_refused_with_a_message(unzipdir3, model_descr
         me.instantiate(logMessage=log)
     assert any("Model Exchange is not supported" in m for _, _, m in log.messages), log.format()
     cs = FMU3Slave(guid=model_description3.guid, unzipDirectory=unzipdir3,
-                   modelIdentifier="JilesAtherton", instanceName="events")
+                   modelIdentifier="JilesAtherton", instanceName="no-events")
+    cs.instantiate(eventModeUsed=False, logMessage=log)
+    cs.enterInitializationMode()
+    cs.exitInitializationMode()
     with pytest.raises(Exception):
-        cs.instantiate(eventModeUsed=True, logMessage=log)
-    assert any("no Event Mode" in m for _, _, m in log.messages), log.format()
+        cs.enterEventMode()
+    assert any("Event Mode is not used" in m for _, _, m in log.messages), log.format()
+    cs.freeInstance()
+
+
+def _event_mode_master(unzipdir3, model_description3, u_d, H):
+    """Drives the FMU as a master that evaluates direct feedthrough at each
+    communication point (Simulink with an FMI 3.0 co-simulation FMU that has
+    Event Mode): per step, Event Mode at t_n with the inputs of t_n, the
+    outputs of t_n read there, then Step Mode and the step. Returns v and M
+    read in Event Mode, and the flags the FMU reported."""
+    from fmpy.fmi3 import FMU3Slave
+
+    log = Log3()
+    fmu = FMU3Slave(guid=model_description3.guid, unzipDirectory=unzipdir3,
+                    modelIdentifier="JilesAtherton", instanceName="simulink-like")
+    fmu.instantiate(eventModeUsed=True, logMessage=log)
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()  # into Event Mode
+    flags = [fmu.updateDiscreteStates()]
+    fmu.enterStepMode()
+    v = np.empty(len(u_d))
+    M = np.empty(len(u_d))
+    steps = []
+    for n in range(len(u_d)):
+        fmu.enterEventMode()
+        fmu.setFloat64([VR["u_d"], VR["H"]], [float(u_d[n]), float(H[n])])
+        v[n], M[n] = fmu.getFloat64([VR["v"], VR["M"]])
+        flags.append(fmu.updateDiscreteStates())
+        fmu.enterStepMode()
+        steps.append(fmu.doStep(currentCommunicationPoint=n * STEP, communicationStepSize=STEP))
+    fmu.terminate()
+    fmu.freeInstance()
+    log.assert_clean()
+    return v, M, flags, steps
+
+
+def test_event_mode_gives_the_feedthrough_without_a_steps_delay(unzipdir3, model_description3,
+                                                                record_err):
+    """v(t_n) read in Event Mode answers u_d(t_n) and M(t_n) answers H(t_n):
+    the reference after each sample, with no lag (a master without Event Mode
+    reads the outputs after the step, which the held inputs make the same
+    values one communication point later). The FMU asks for nothing: no
+    discrete-state update, no event, no termination."""
+    u = U_MAJOR
+    H = np.resize(MINOR, len(u))
+    v, M, flags, steps = _event_mode_master(unzipdir3, model_description3, u, H)
+    v_ref, _ = ref_inverse(u, "ising")
+    record_err("v", assert_close(v, v_ref, "v read in Event Mode at t_n"))
+    record_err("M", assert_close(M, ref_forward(H, "ising"), "M read in Event Mode at t_n"))
+    # the lag would be visible: the reference one sample late is far off
+    assert np.max(np.abs(v[1:] - v_ref[:-1])) > 1e2
+    assert all(f == (False, False, False, False, False, 0.0) for f in flags), flags[:3]
+    assert all(not (event or terminate or early) for event, terminate, early, _ in steps)

@@ -174,7 +174,8 @@ def test_the_two_model_descriptions_describe_one_interface(model_description, mo
                  "providesAdjointDerivatives", "providesPerElementDependencies",
                  "canHandleVariableCommunicationStepSize"):
         assert cs.get(flag) == "true", flag
-    for flag in ("hasEventMode", "providesIntermediateUpdate", "canBeInstantiatedOnlyOncePerProcess"):
+    assert cs.get("hasEventMode") == "true"
+    for flag in ("providesIntermediateUpdate", "canBeInstantiatedOnlyOncePerProcess"):
         assert cs.get(flag) == "false", flag
     assert cs.get("maxOutputDerivativeOrder") == "1"
 

@@ -211,11 +211,13 @@ def test_the_harness_covers_every_case(transcripts, abi):
     for case in ("loops, anhysteretic 1", "loops, anhysteretic 2", "inverse", "series",
                  "parameters", "tolerance 1e-10", "field limit", "state", "bad input"):
         assert f"case {case}" in t
+    if abi == 3:
+        assert "case event mode" in t and t.count("event u_d ") == 20
     assert t.count("log limit Warning") == 2
     assert "checksum mismatch" in t and "wrong magic" in t and "does not match" in t
     if abi == 3:
         assert "after initialization vr 4 depends on 1 2" in t
-        assert "this FMU is co-simulation only" in t and "no Event Mode" in t
+        assert "this FMU is co-simulation only" in t and "Event Mode is not used" in t
 
 
 @pytest.mark.parametrize("abi", ABIS)
