@@ -2,7 +2,15 @@
 # Builds the FMU's libraries and assembles the FMUs: target/fmu/JilesAtherton.fmu
 # (FMI 2.0) and target/fmu/JilesAtherton-fmi3.fmu (FMI 3.0), with the same
 # libraries (each exports both ABIs over one core) and model descriptions
-# from the one source, modelDescription/modelDescription.xml.
+# from the one source, modelDescription/modelDescription.xml. Each FMU also
+# carries its documentation (documentation/index.html), the licences of what
+# its libraries are built from (documentation/licenses/, written by
+# build_support/licenses.py from each platform's dependency tree), the
+# reference results (documentation/reference-results/, from
+# tests/python/cross_check/) and the icon (build_support/icon.py): model.png
+# in FMI 2.0, terminalsAndIcons/ with the terminals in FMI 3.0. The reference
+# results are also written to target/fmu/reference-results/2.0/ and 3.0/
+# (not with --output).
 #
 #   ./package.sh [--params PARAMS.json] [--output FILE.fmu] [--host-only]
 #
@@ -40,7 +48,7 @@ while (($#)); do
     --params) PARAMS="${2:?--params needs a file}"; shift 2 ;;
     --output) OUTPUT="${2:?--output needs a file}"; shift 2 ;;
     --host-only) HOST_ONLY=1; shift ;;
-    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
     -*) echo "package.sh: unknown option $1" >&2; exit 2 ;;
     *) PARAMS="$1"; shift ;;
   esac
@@ -65,11 +73,18 @@ source build_support/platforms.sh
 
 # The platforms' folders in FMI 2.0 and in FMI 3.0.
 declare -A FMI3_FOLDER=([linux64]=x86_64-linux [win64]=x86_64-windows [aarch64-linux]=aarch64-linux)
+# Their Rust targets and where their standard library comes from
+# (build_support/platforms.sh: the rustup toolchain's, or rebuilt from
+# Debian's rust-web-src), for the licences.
+declare -A RUST_TARGET=([linux64]=x86_64-unknown-linux-gnu:rustup [win64]=x86_64-pc-windows-gnu:debian
+                        [aarch64-linux]=aarch64-unknown-linux-gnu:debian)
 BINARIES=()
 BINARIES3=()
+LICENSE_PLATFORMS=()
 add() {  # platform library
   BINARIES+=(--binary "$1=$2")
   BINARIES3+=(--binary "${FMI3_FOLDER[$1]}=$2")
+  LICENSE_PLATFORMS+=(--platform "$1=${RUST_TARGET[$1]}")
 }
 if ((HOST_ONLY)); then
   build_host
@@ -80,6 +95,11 @@ else
     add "$platform" "$(library_of "$platform")"
   done
 fi
+
+# The licences of each platform's dependency tree, and the icon.
+"$VENV/bin/python" build_support/licenses.py --out "$STAGE/licenses" "${LICENSE_PLATFORMS[@]}"
+"$VENV/bin/python" build_support/icon.py "$STAGE/icon"
+REFERENCE=tests/python/cross_check
 
 # The report figures made by scripts/main.sh, when the checkout has them.
 FIGURES=()
@@ -102,8 +122,18 @@ for version in 2 3; do
     --fmi-version "$version" \
     "${binaries[@]}" \
     --template docs/index.html.in \
+    --licenses "$STAGE/licenses" \
+    --reference-results "$REFERENCE" \
+    --icon "$STAGE/icon" \
     ${FIGURES[@]+"${FIGURES[@]}"} \
     --out "$fmu"
   echo "package.sh: FMI $version.0: $fmu, platforms: $(printf '%s ' "${binaries[@]}" | sed 's/--binary //g; s/=[^ ]*//g')" >&2
+  if [[ -z "$OUTPUT" ]]; then
+    results="$OUT/reference-results/$version.0"
+    rm -rf "$results"
+    mkdir -p "$results"
+    cp -r "$REFERENCE"/*/ "$results/"
+    echo "package.sh: FMI $version.0 reference results: $results" >&2
+  fi
 done
 echo "$FMU2"

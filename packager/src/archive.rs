@@ -94,19 +94,23 @@ fn library_entry(platform: &Platform, version: Version) -> String {
     )
 }
 
-/// One library per platform (each platform once); `figures` go to
-/// `documentation/figures/NAME`.
+/// One library per platform (each platform once); `files` are the other
+/// entries (documentation, icons, terminals), by their path in the archive.
 pub fn write(
     out: &Path,
     version: Version,
     xml: &str,
     libraries: &[(&Platform, Vec<u8>)],
-    html: &str,
-    figures: &[(String, Vec<u8>)],
+    files: &[(String, Vec<u8>)],
 ) -> Result<(), String> {
     for (i, (p, _)) in libraries.iter().enumerate() {
         if libraries[..i].iter().any(|(q, _)| q.fmi2 == p.fmi2) {
             return Err(format!("platform {} is given twice", p.folder(version)));
+        }
+    }
+    for (i, (name, _)) in files.iter().enumerate() {
+        if files[..i].iter().any(|(other, _)| other == name) {
+            return Err(format!("{name} is given twice"));
         }
     }
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", out.display());
@@ -116,21 +120,16 @@ pub fn write(
     let file = std::fs::File::create(out).map_err(|e| err(&e))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(&str, &[u8]); 2] = [
-        ("modelDescription.xml", xml.as_bytes()),
-        ("documentation/index.html", html.as_bytes()),
-    ];
     let binaries = libraries
         .iter()
         .map(|(p, bytes)| (library_entry(p, version), bytes.as_slice()));
-    let figures = figures
-        .iter()
-        .map(|(name, bytes)| (format!("documentation/figures/{name}"), bytes.as_slice()));
-    let entries = entries
-        .into_iter()
-        .map(|(name, bytes)| (name.to_string(), bytes))
+    let entries = std::iter::once(("modelDescription.xml".to_string(), xml.as_bytes()))
         .chain(binaries)
-        .chain(figures);
+        .chain(
+            files
+                .iter()
+                .map(|(name, bytes)| (name.clone(), bytes.as_slice())),
+        );
     for (name, bytes) in entries {
         zip.start_file(name, opts).map_err(|e| err(&e))?;
         zip.write_all(bytes).map_err(|e| err(&e))?;

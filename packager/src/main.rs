@@ -7,16 +7,22 @@
 //! jiles-atherton-packager xml ... --fmi3-out PATH
 //!     also writes the FMI 3.0 translation of the model description
 //! jiles-atherton-packager fmu --xml PATH [--fmi-version 2|3] --binary PLATFORM=PATH...
-//!         --template PATH --out FILE.fmu
+//!         --template PATH --licenses DIR --reference-results DIR --icon DIR
+//!         [--figures DIR] --out FILE.fmu
 //!     writes the archive: modelDescription.xml (translated for FMI 3.0),
 //!     binaries/PLATFORM/JilesAtherton.so (.dll on Windows) for each binary
-//!     (PLATFORM in the standard's names: linux64 or x86_64-linux, ...), and
-//!     documentation/index.html generated from the XML and the template
+//!     (PLATFORM in the standard's names: linux64 or x86_64-linux, ...),
+//!     documentation/index.html generated from the XML and the template,
+//!     documentation/licenses/ (build_support/licenses.py writes it),
+//!     documentation/reference-results/ (one folder per run), the figures,
+//!     and the icon: model.png for FMI 2.0; terminalsAndIcons/ (icon.png,
+//!     icon.svg and the terminals) for FMI 3.0
 //! ```
 
 mod archive;
 mod docs;
 mod params;
+mod terminals;
 
 use clap::{Parser, Subcommand};
 use ja_interface::fmi3_xml;
@@ -72,6 +78,17 @@ enum Command {
         /// A folder of PNG figures for documentation/figures/.
         #[arg(long)]
         figures: Option<PathBuf>,
+        /// The licences folder written by build_support/licenses.py
+        /// (components.tsv and the texts), for documentation/licenses/.
+        #[arg(long)]
+        licenses: PathBuf,
+        /// The reference results: one folder per run, each with a ReadMe.txt
+        /// whose first line says what the run checks.
+        #[arg(long)]
+        reference_results: PathBuf,
+        /// The folder with icon.png and icon.svg (build_support/icon.py).
+        #[arg(long)]
+        icon: PathBuf,
         #[arg(long)]
         out: PathBuf,
     },
@@ -93,6 +110,62 @@ fn read(path: &Path) -> Result<String, String> {
 
 fn read_bytes(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+/// Files by name, with their content.
+type Files = Vec<(String, Vec<u8>)>;
+
+/// The files of a folder (not of its subfolders), sorted by name.
+fn files(dir: &Path) -> Result<Files, String> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
+    let mut out = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
+        if let (true, Some(name)) = (path.is_file(), path.file_name().and_then(|n| n.to_str())) {
+            out.push((name.to_string(), read_bytes(&path)?));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// The runs of the reference results: each subfolder of `dir`, with the
+/// first line of its ReadMe.txt, and its files.
+fn reference_runs(dir: &Path) -> Result<Vec<(docs::Run, Files)>, String> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
+    let mut out = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
+        let Some(name) = path.file_name().and_then(|n| n.to_str()).map(String::from) else {
+            continue;
+        };
+        if !path.is_dir() {
+            continue;
+        }
+        let content = files(&path)?;
+        let readme = content
+            .iter()
+            .find(|(n, _)| n == "ReadMe.txt")
+            .ok_or_else(|| format!("{}: no ReadMe.txt", path.display()))?;
+        let what = String::from_utf8_lossy(&readme.1)
+            .lines()
+            .next()
+            .unwrap_or("")
+            .to_string();
+        let run = docs::Run {
+            name,
+            what,
+            files: content.iter().map(|(n, _)| n.clone()).collect(),
+        };
+        out.push((run, content));
+    }
+    if out.is_empty() {
+        return Err(format!("{}: no runs", dir.display()));
+    }
+    out.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+    Ok(out)
 }
 
 /// The PNG files of a folder, sorted by name.
@@ -141,6 +214,9 @@ fn run(command: Command) -> Result<(), String> {
             binaries,
             template,
             figures: figure_dir,
+            licenses,
+            reference_results,
+            icon,
             out,
         } => {
             let source = read(&xml)?;
@@ -162,10 +238,81 @@ fn run(command: Command) -> Result<(), String> {
                 Some(dir) => figures(&dir)?,
                 None => Vec::new(),
             };
+            let licence_files = files(&licenses)?;
+            let tsv = licence_files
+                .iter()
+                .find(|(n, _)| n == "components.tsv")
+                .ok_or_else(|| format!("{}: no components.tsv", licenses.display()))?;
+            let licence_list = docs::parse_licences(&String::from_utf8_lossy(&tsv.1))?;
+            for (p, _) in &libraries {
+                if !licence_list.iter().any(|l| l.platform == p.fmi2) {
+                    return Err(format!(
+                        "{}: no licences of platform {}",
+                        licenses.display(),
+                        p.fmi2
+                    ));
+                }
+            }
+            let runs = reference_runs(&reference_results)?;
+            let icons = files(&icon)?;
+            let icon_file = |name: &str| {
+                icons
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map(|(_, b)| b.clone())
+                    .ok_or_else(|| format!("{}: no {name}", icon.display()))
+            };
             let names: Vec<&str> = figures.iter().map(|(n, _)| n.as_str()).collect();
             let platforms: Vec<&archive::Platform> = libraries.iter().map(|(p, _)| *p).collect();
-            let html = docs::render(&source, version, &template, &names, &platforms)?;
-            archive::write(&out, version, &xml, &libraries, &html, &figures)
+            let run_list: Vec<docs::Run> = runs
+                .iter()
+                .map(|(r, _)| docs::Run {
+                    name: r.name.clone(),
+                    what: r.what.clone(),
+                    files: r.files.clone(),
+                })
+                .collect();
+            let terminal_list: &[terminals::Terminal] = match version {
+                archive::Version::Fmi2 => &[],
+                archive::Version::Fmi3 => &terminals::TERMINALS,
+            };
+            let contents = docs::Contents {
+                figures: &names,
+                platforms: &platforms,
+                licences: &licence_list,
+                runs: &run_list,
+                terminals: terminal_list,
+            };
+            let html = docs::render(&source, version, &template, &contents)?;
+            let mut entries = vec![("documentation/index.html".to_string(), html.into_bytes())];
+            for (name, bytes) in figures {
+                entries.push((format!("documentation/figures/{name}"), bytes));
+            }
+            for (name, bytes) in licence_files {
+                entries.push((format!("documentation/licenses/{name}"), bytes));
+            }
+            for (run, content) in runs {
+                for (name, bytes) in content {
+                    entries.push((
+                        format!("documentation/reference-results/{}/{name}", run.name),
+                        bytes,
+                    ));
+                }
+            }
+            match version {
+                archive::Version::Fmi2 => {
+                    entries.push(("model.png".into(), icon_file("icon.png")?))
+                }
+                archive::Version::Fmi3 => {
+                    entries.push((
+                        "terminalsAndIcons/terminalsAndIcons.xml".into(),
+                        terminals::document(&source)?.into_bytes(),
+                    ));
+                    entries.push(("terminalsAndIcons/icon.png".into(), icon_file("icon.png")?));
+                    entries.push(("terminalsAndIcons/icon.svg".into(), icon_file("icon.svg")?));
+                }
+            }
+            archive::write(&out, version, &xml, &libraries, &entries)
         }
     }
 }
