@@ -25,7 +25,7 @@ from fmpy import simulate_fmu
 from fmpy.simulation import Input
 
 import reference as R
-from conftest import (MS, N_STEPS, STEP, TOL, U_AMP, assert_close, fmpy_input_derivatives_fixed, ref_forward,
+from conftest import (MS, N_STEPS, STEP, TOL, U_AMP, VR, assert_close, fmpy_input_derivatives_fixed, ref_forward,
                       ref_inverse, triangle)
 
 VENV_BIN = Path(sys.executable).parent
@@ -339,3 +339,97 @@ def test_fmucontainer_chain(fmu_path, workdir, sequential, record_err):
     record_err("M", assert_close(res["M"], np.r_[0.0, M_ref], f"container M, delay {delay}"))
     bad = [a for a in logs if a[2] >= 1 and not any(p.search(a[4].decode()) for p in CONTAINER_BANNER)]
     assert not bad, "container logged:\n" + "\n".join(f"[{a[2]}] {a[3]}: {a[4]}" for a in bad)
+
+
+# --------------------------------------------------------------------------
+# fmuloader: resolves every function of the standard's header when it loads
+# the library (FMI 2.0's Model Exchange functions too)
+
+
+def _fmuloader_messages():
+    messages = []
+
+    def log(*args):
+        messages.append(args)
+
+    return messages, log
+
+
+def _fmuloader_bad(messages):
+    """Messages at status warning or worse: (..., status, category, message)
+    with the status the first int among the arguments."""
+    return [m for m in messages if next(a for a in m if isinstance(a, int)) >= 1]
+
+
+def test_fmuloader_fmi2_series(fmu_path, model_description, record_err):
+    from fmuloader.fmi2 import Fmi2Slave, Fmi2Type
+
+    messages, log = _fmuloader_messages()
+    s = Fmi2Slave(fmu_path, model_identifier="JilesAtherton")
+    s.instantiate("series", Fmi2Type.CO_SIMULATION, guid=model_description.guid, log_message_callback=log)
+    s.set_boolean([VR["series"]], [True])
+    s.setup_experiment(start_time=0.0)
+    s.enter_initialization_mode()
+    s.exit_initialization_mode()
+    v = np.empty(N_STEPS)
+    M = np.empty(N_STEPS)
+    for n in range(N_STEPS):
+        s.set_real([1], [float(U[n])])
+        s.do_step(n * STEP, STEP)
+        v[n], M[n] = s.get_real([3, 4])
+    # and the Model Exchange functions it bound refuse, saying why
+    with pytest.raises(Exception):
+        s.enter_event_mode()
+    s.free_instance()
+    v_ref, _ = ref_inverse(U[:-1], "ising")
+    record_err("v", assert_close(v, v_ref, "v"))
+    record_err("M_vs_u", assert_close(M, U[:-1], "M == u_n"))
+    # fmuloader's FMI 2.0 logger is a ctypes callback without the variadic
+    # arguments: it receives the format ("%s") instead of the message, so only
+    # the one error (of the Model Exchange call) can be checked
+    bad = _fmuloader_bad(messages)
+    assert [(m[2], m[3]) for m in bad] == [(3, b"logStatusError")], bad
+
+
+def test_fmuloader_fmi3_series_and_event_mode(fmu3_path, model_description3, record_err):
+    """Series mode stepped as usual, then the compensator driven through
+    Event Mode: v(t_n) read in Event Mode answers u_d(t_n)."""
+    from fmuloader.fmi3 import Fmi3Slave
+
+    messages, log = _fmuloader_messages()
+    s = Fmi3Slave(fmu3_path, model_identifier="JilesAtherton")
+    s.instantiate_co_simulation("series", instantiation_token=model_description3.guid,
+                                log_message_callback=log)
+    s.set_boolean([VR["series"]], [True])
+    s.enter_initialization_mode(start_time=0.0)
+    s.exit_initialization_mode()
+    v = np.empty(N_STEPS)
+    M = np.empty(N_STEPS)
+    for n in range(N_STEPS):
+        s.set_float64([1], [float(U[n])])
+        s.do_step(n * STEP, STEP)
+        v[n], M[n] = s.get_float64([3, 4])
+    s.terminate()
+    s.free_instance()
+    v_ref, _ = ref_inverse(U[:-1], "ising")
+    record_err("v", assert_close(v, v_ref, "v"))
+    record_err("M_vs_u", assert_close(M, U[:-1], "M == u_n"))
+
+    e = Fmi3Slave(fmu3_path, model_identifier="JilesAtherton")
+    e.instantiate_co_simulation("events", instantiation_token=model_description3.guid,
+                                event_mode_used=True, log_message_callback=log)
+    e.enter_initialization_mode(start_time=0.0)
+    e.exit_initialization_mode()
+    e.update_discrete_states()
+    e.enter_step_mode()
+    v_event = np.empty(N_STEPS)
+    for n in range(N_STEPS):
+        e.enter_event_mode()
+        e.set_float64([1], [float(U[n])])
+        v_event[n] = e.get_float64([3])[0]
+        e.enter_step_mode()
+        e.do_step(n * STEP, STEP)
+    e.terminate()
+    e.free_instance()
+    record_err("v_event", assert_close(v_event, v_ref, "v in Event Mode, no delay"))
+    assert not _fmuloader_bad(messages), messages
