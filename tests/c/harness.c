@@ -331,6 +331,7 @@ static void case_bad_input(void) {
     expect("reset", abi_reset(c), ST_OK);
     expect("setTime (Model Exchange)", fmi3SetTime(c, 1.0), ST_ERROR);
     expect("reset", abi_reset(c), ST_OK);
+    initialize(c, 0, 0.0);
     expect("enterEventMode (eventModeUsed = false)", fmi3EnterEventMode(c), ST_ERROR);
     expect("reset", abi_reset(c), ST_OK);
 #else
@@ -436,9 +437,9 @@ static void case_event_mode(void) {
     const vr_t u = VR_U_D, v = VR_V;
     for (int i = 0; i < 20; i++) {
         const double x = 3e4 * (i < 10 ? i : 20 - i);
-        int ok = fmi3EnterEventMode(c) == ST_OK && abi_set_reals(c, &u, 1, &x) == ST_OK;
+        int ok = (int)fmi3EnterEventMode(c) == ST_OK && abi_set_reals(c, &u, 1, &x) == ST_OK;
         double at = NAN, after = NAN;
-        ok = ok && abi_get_reals(c, &v, 1, &at) == ST_OK && fmi3EnterStepMode(c) == ST_OK;
+        ok = ok && abi_get_reals(c, &v, 1, &at) == ST_OK && (int)fmi3EnterStepMode(c) == ST_OK;
         ok = ok && abi_do_step(c, i * H, H) == ST_OK && abi_get_reals(c, &v, 1, &after) == ST_OK;
         check(ok, "event mode step");
         check(at == after, "v in Event Mode differs from v after the held step");
