@@ -52,17 +52,11 @@ AARCH64_SYSROOT = "/usr/aarch64-linux-gnu"
 WINE = shutil.which("wine64") or "/usr/lib/wine/wine64"
 
 #: the functions of fmi2Functions.h a co-simulation FMU exports
-FMI2_FUNCTIONS = sorted(
-    "fmi2" + f
-    for f in (
-        "GetTypesPlatform GetVersion SetDebugLogging Instantiate FreeInstance SetupExperiment "
-        "EnterInitializationMode ExitInitializationMode Terminate Reset GetReal GetInteger "
-        "GetBoolean GetString SetReal SetInteger SetBoolean SetString GetFMUstate SetFMUstate "
-        "FreeFMUstate SerializedFMUstateSize SerializeFMUstate DeSerializeFMUstate "
-        "GetDirectionalDerivative SetRealInputDerivatives GetRealOutputDerivatives DoStep "
-        "CancelStep GetStatus GetRealStatus GetIntegerStatus GetBooleanStatus GetStringStatus"
-    ).split()
-)
+def fmi2_functions() -> list[str]:
+    """Every function fmi2Functions.h declares (the Model Exchange ones too:
+    the library exports them for importers that resolve them all)."""
+    text = (headers() / "fmi2Functions.h").read_text()
+    return sorted(set(re.findall(r"#define\s+(fmi2\w+)\s+fmi2FullName", text)))
 
 
 def fmi3_functions() -> list[str]:
@@ -303,11 +297,11 @@ def test_elf_libraries_need_no_glibc_newer_than_2_17(platform, platform_dir):
 
 @pytest.mark.parametrize("platform", ["linux64", "aarch64-linux"])
 def test_elf_libraries_export_exactly_the_fmi_functions(platform, platform_dir):
-    assert elf_exports(library(platform_dir, platform)) == sorted(FMI2_FUNCTIONS + fmi3_functions())
+    assert elf_exports(library(platform_dir, platform)) == sorted(fmi2_functions() + fmi3_functions())
 
 
 def test_dll_imports_only_system_dlls_and_exports_exactly_the_fmi_functions(platform_dir):
     imports, exports = pe_info(library(platform_dir, "win64"))
     foreign = [d for d in imports if d not in SYSTEM_DLLS and not d.startswith("api-ms-win-")]
     assert not foreign, f"the DLL needs non-system DLLs: {foreign} (of {imports})"
-    assert exports == sorted(FMI2_FUNCTIONS + fmi3_functions())
+    assert exports == sorted(fmi2_functions() + fmi3_functions())
