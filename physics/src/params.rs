@@ -59,6 +59,16 @@ pub enum ParamName {
     Thickness,
     /// Excess-loss coefficient.
     Excess,
+    /// Permittivity of the second-order term.
+    Epsilon,
+    /// Relaxation time of the linear dynamic field.
+    Tau,
+    /// The reference temperature of the temperature coefficients.
+    TRef,
+    /// A temperature coefficient (of the parameter named).
+    TemperatureCoefficient(&'static str),
+    /// The temperature the parameters are taken at.
+    Temperature,
 }
 
 impl ParamName {
@@ -77,6 +87,11 @@ impl ParamName {
             ParamName::Sigma => "sigma",
             ParamName::Thickness => "d",
             ParamName::Excess => "k_exc",
+            ParamName::Epsilon => "epsilon",
+            ParamName::Tau => "tau",
+            ParamName::TRef => "T_ref",
+            ParamName::TemperatureCoefficient(name) => name,
+            ParamName::Temperature => "T",
         }
     }
 }

@@ -4,7 +4,7 @@ The FMU under test is taken from the environment variable JA_FMU, by default
 <repo>/target/fmu/JilesAtherton.fmu (written by ./package.sh). A missing FMU
 is a test failure, never a skip.
 
-Time semantics used throughout (MODEL.md, "Time semantics in the FMU"):
+Time semantics used throughout (docs/model.md, "Time semantics of the FMU"):
 with held inputs, the outputs after fmi2DoStep(t, h) are the operators
 evaluated at the inputs set at t (so the output row at t + h belongs to the
 input sample at t); with input derivatives d the outputs after the step are
@@ -36,8 +36,14 @@ TOL = 1e-6 * MS
 
 #: value references, as in the model description (checked by the compliance tests)
 VR = dict(u_d=1, H=2, v=3, M=4, Ms=5, a=6, alpha=7, k=8, c=9, v_max=10, anhysteretic=11, series=12,
-          tolerance=13, K_an=14, psi=15, t=16, time=0)
-REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max", "tolerance", "K_an", "psi", "t")
+          tolerance=13, K_an=14, psi=15, t=16, time=0, B=17, T=18, H_of_B=19, B_of_H=20,
+          p_hyst=21, p_eddy=22, p_exc=23, w_cycle=24, drive=25, sigma=26, d=27, geometry=28,
+          k_exc=29, T_ref=30, Ms_T=31, a_T=32, alpha_T=33, k_T=34, c_T=35, sigma_T=36, k_exc_T=37,
+          epsilon=38, tau=39)
+REAL_PARAMS = ("Ms", "a", "alpha", "k", "c", "v_max", "tolerance", "K_an", "psi", "t", "sigma", "d",
+               "k_exc", "T_ref", "Ms_T", "a_T", "alpha_T", "k_T", "c_T", "sigma_T", "k_exc_T",
+               "epsilon", "tau")
+ENUM_PARAMS = ("anhysteretic", "drive", "geometry")
 CURVE_OF = {1: "ising", 2: "langevin"}
 
 STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
@@ -178,7 +184,7 @@ class Slave:
         for name, value in params.items():
             if name in REAL_PARAMS:
                 f.setReal([VR[name]], [float(value)])
-            elif name == "anhysteretic":
+            elif name in ENUM_PARAMS:
                 f.setInteger([VR[name]], [int(value)])
             elif name == "series":
                 f.setBoolean([VR[name]], [bool(value)])
@@ -299,7 +305,7 @@ class Slave3(Slave):
         for name, value in params.items():
             if name in REAL_PARAMS:
                 f.setFloat64([VR[name]], [float(value)])
-            elif name == "anhysteretic":
+            elif name in ENUM_PARAMS:
                 f.setInt64([VR[name]], [int(value)])
             elif name == "series":
                 f.setBoolean([VR[name]], [bool(value)])
