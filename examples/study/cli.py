@@ -18,7 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import native
-from .params import NAMES, PAPER, StudyInputError, check_box, check_names, load_params
+from .params import (DEFAULTS, DT, DYNAMIC, NAMES, PAPER, REALS, SWEEPABLE, TEMPERATURE,
+                     StudyInputError, check_box, check_names, check_params, check_relative,
+                     load_params, parse_assignments, unit)
 from .signals import WAVES, Timing, parse_signal
 
 PARTS = ("mismatch", "sobol", "envelope")
@@ -48,16 +50,25 @@ class Config:
     timing: Timing
     progress: bool
     driver: str = "native"
+    #: the eddy currents' geometry of both instances (None: not set, the FMU's start value)
+    geometry: str | None = None
+    #: the actuator at T_ref + dT, the compensator at T_ref (the designs have dT)
+    temperature: bool = False
+    #: the parameters in which the compensator differs from the nominal set
+    compensator: dict = field(default_factory=dict)
     # mismatch curves
     mismatch_params: tuple = NAMES
     mismatch_range: tuple = (-0.30, 0.30)
     mismatch_points: int = 25
     mismatch_signals: tuple = ()
+    mismatch_freqs: tuple = (1.0,)
+    mismatch_dT: tuple = (-50.0, 50.0)  # K
     # global sensitivity
     sobol_params: tuple = NAMES
-    sobol_bounds: dict = field(default_factory=dict)  # name -> (lo, hi), relative
+    sobol_bounds: dict = field(default_factory=dict)  # name -> (lo, hi), relative; dT in K
     sobol_n: int = 4096
     sobol_signals: tuple = ()
+    sobol_freqs: tuple = (1.0,)
     seed: int = 0
     # envelope
     amp_limit: float = 1.3e5
@@ -82,17 +93,26 @@ def _list(text: str) -> list[str]:
     return [s.strip() for s in text.split(",") if s.strip()]
 
 
-def _percent_range(text: str, what: str) -> tuple[float, float]:
+def _percent_range(text: str, what: str, unit: str = "%") -> tuple[float, float]:
+    """MIN:MAX in percent (returned as fractions), or with unit "K" in kelvin (as given)."""
     m = re.fullmatch(r"\s*([-+]?[\d.eE+-]+)\s*:\s*([-+]?[\d.eE+-]+)\s*", text)
+    example = "in percent, e.g. -30:30" if unit == "%" else "in K, e.g. -20:20"
     try:
         lo, hi = float(m.group(1)), float(m.group(2))
     except (AttributeError, ValueError):
-        raise StudyInputError(f"{what}: {text!r} is not MIN:MAX in percent, e.g. -30:30") from None
+        raise StudyInputError(f"{what}: {text!r} is not MIN:MAX {example}") from None
     if not (math.isfinite(lo) and math.isfinite(hi)):
         raise StudyInputError(f"{what}: {text!r} must be finite")
     if lo > hi:
-        raise StudyInputError(f"{what}: min {lo:g} % > max {hi:g} %")
-    return lo / 100, hi / 100
+        raise StudyInputError(f"{what}: min {lo:g} {unit} > max {hi:g} {unit}")
+    return (lo / 100, hi / 100) if unit == "%" else (lo, hi)
+
+
+def _freqs(text: str, what: str) -> tuple:
+    freqs = _grid(text, what, log=True)
+    if not all(f > 0 for f in freqs):
+        raise StudyInputError(f"{what}: frequencies must be > 0")
+    return freqs
 
 
 def _grid(text: str, what: str, log: bool) -> tuple:
@@ -127,7 +147,20 @@ def parser() -> argparse.ArgumentParser:
     g = p.add_argument_group("model and output")
     g.add_argument("--fmu", default="target/fmu/JilesAtherton.fmu", help="the packaged FMU")
     g.add_argument("--params", help="nominal parameters from a ja-fit JSON file "
-                   "(if not given: the paper's Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000, c=0.18, Ising)")
+                   "(if not given: the paper's Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000, c=0.18, "
+                   "Ising); beside Ms, a, alpha, k, c and anhysteretic it may give the dynamic "
+                   "field's and the temperature law's parameters under the FMU's names")
+    g.add_argument("--nominal", action="append", metavar="NAME=VALUE,...",
+                   help="nominal parameters in place of or beside the paper's or the file's "
+                   f"(repeatable): {', '.join(REALS)} (the FMU's units: sigma S/m, d m, k_exc "
+                   "A/m/(T/s)^0.5, epsilon F/m, tau s, T_ref K, coefficients 1/K) and "
+                   "geometry=lamination|rod, e.g. --nominal sigma=1.7e6,d=3.2e-3,k_exc=20; "
+                   "those not given keep the FMU's start values")
+    g.add_argument("--compensator", action="append", metavar="NAME=VALUE,...",
+                   help="parameters in which the compensator differs from the nominal set, "
+                   f"which the actuator has (repeatable; of {', '.join(NAMES + DYNAMIC)}), e.g. "
+                   "--compensator sigma=0,k_exc=0 for a static compensator on a dynamic "
+                   "actuator")
     g.add_argument("--out", default="results/study", help="figures, data and the resumable runs")
     g.add_argument("--parts", default=",".join(PARTS), help="which parts")
     g.add_argument("--steps-per-period", type=int, default=1000,
@@ -151,26 +184,38 @@ def parser() -> argparse.ArgumentParser:
                    "about 20 times slower)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     g = p.add_argument_group("mismatch curves (one actuator parameter off at a time)")
-    g.add_argument("--mismatch-params", default=",".join(NAMES), help="parameters to vary")
+    g.add_argument("--mismatch-params", default=",".join(NAMES),
+                   help=f"parameters to vary, of {', '.join(SWEEPABLE)}; dT: the actuator at "
+                   "T_ref + dT, the compensator at T_ref")
     g.add_argument("--mismatch-range", default="-30:30", help="MIN:MAX offset in %% of nominal")
+    g.add_argument("--mismatch-dT", default="-50:50",
+                   help="MIN:MAX of dT in K (with dT in --mismatch-params)")
     g.add_argument("--mismatch-points", type=int, default=25, help="offsets from MIN to MAX")
     g.add_argument("--mismatch-signals",
                    help="list of WAVE:AMPLITUDE at 1 Hz, amplitude in A/m or as a fraction of "
                    "Ms (0.5Ms); if not given: " + DEFAULT_SIGNALS["paper"] + " for the paper's "
                    "parameters (6.5e5 A/m is the main job's 0.85 Ms), "
                    + DEFAULT_SIGNALS["other"] + " with --params")
+    g.add_argument("--mismatch-freqs", default="1",
+                   help="frequencies of the signals, Hz: a list or START:STOP:COUNT "
+                   "(log-spaced); every signal at each")
     g = p.add_argument_group("global sensitivity (Sobol indices of the RMS tracking error)")
-    g.add_argument("--sobol-params", default=",".join(NAMES), help="parameters to vary")
+    g.add_argument("--sobol-params", default=",".join(NAMES),
+                   help="parameters to vary (as --mismatch-params)")
     g.add_argument("--sobol-range", type=float, default=10.0,
                    help="every varied parameter uniformly within +-this %%")
     g.add_argument("--range", action="append", default=None, metavar="NAME=MIN:MAX",
-                   help="range of one parameter in %% (overrides --sobol-range; repeatable)")
+                   help="range of one parameter in %% (overrides --sobol-range; repeatable); "
+                   "of dT in K, and required for it, e.g. --range=dT=-20:20")
     g.add_argument("--sobol-n", type=int, default=4096,
                    help="Saltelli base sample N (simulations: N*(D+2) per signal)")
     g.add_argument("--sobol-signals",
                    help="signals (as --mismatch-signals), each with its own indices; if not "
                    f"given: {DEFAULT_SOBOL_SIGNALS['paper']} for the paper's parameters, "
                    f"{DEFAULT_SOBOL_SIGNALS['other']} with --params")
+    g.add_argument("--sobol-freqs", default="1",
+                   help="frequencies of the signals (as --mismatch-freqs), each with its own "
+                   "indices")
     g.add_argument("--seed", type=int, default=0, help="seed of the Sobol' sequence scrambling "
                    "and of the bootstrap")
     g = p.add_argument_group("operating envelope (exact actuator behind the Fig. 6 amplifier)")
@@ -216,12 +261,29 @@ def config(argv=None) -> Config:
     if not (a.connect_timeout > 0):
         raise StudyInputError(f"--connect-timeout: {a.connect_timeout:g} must be positive")
 
+    geometry = None
     if a.params:
-        nominal, curve = load_params(a.params)
+        nominal, curve, geometry = load_params(a.params)
         source = a.params
     else:
         nominal, curve, source = dict(PAPER), "Ising", "paper"
     kind = "paper" if source == "paper" else "other"
+    given = parse_assignments(a.nominal, "--nominal")
+    if given:
+        geometry = given.pop("geometry", geometry)
+        given.pop("drive", None)  # "field", checked
+        nominal.update(given)
+        source += " with --nominal " + ",".join(f"{n}={v:g}" for n, v in given.items())
+        if nominal["Ms"] != PAPER["Ms"]:
+            kind = "other"
+        check_params(nominal, curve, "--nominal")
+    comp = parse_assignments(a.compensator, "--compensator")
+    bad = [n for n in comp if n not in NAMES + DYNAMIC]
+    if bad:
+        raise StudyInputError(f"--compensator: {', '.join(bad)}: only the parameters of the "
+                              f"static model and of the dynamic field ({', '.join(NAMES + DYNAMIC)})"
+                              " may differ for the compensator (it runs at T_ref)")
+    check_params({**nominal, **comp}, curve, "--compensator")
     if a.mismatch_signals is None:
         a.mismatch_signals = DEFAULT_SIGNALS[kind]
     if a.sobol_signals is None:
@@ -230,7 +292,9 @@ def config(argv=None) -> Config:
     mm_params = tuple(_list(a.mismatch_params))
     check_names(mm_params, "--mismatch-params")
     mm_range = _percent_range(a.mismatch_range, "--mismatch-range")
+    mm_dT = _percent_range(a.mismatch_dT, "--mismatch-dT", "K")
     mm_signals = _signals(a.mismatch_signals, "--mismatch-signals", nominal["Ms"])
+    mm_freqs = _freqs(a.mismatch_freqs, "--mismatch-freqs")
     sb_params = tuple(_list(a.sobol_params))
     check_names(sb_params, "--sobol-params")
     if not sb_params:
@@ -238,6 +302,7 @@ def config(argv=None) -> Config:
     if not (math.isfinite(a.sobol_range) and a.sobol_range >= 0):
         raise StudyInputError(f"--sobol-range: {a.sobol_range:g} must be >= 0")
     bounds = {n: (-a.sobol_range / 100, a.sobol_range / 100) for n in sb_params}
+    ranged = set()
     for spec in a.range or ():
         name, sep, rng = spec.partition("=")
         name = name.strip()
@@ -247,11 +312,31 @@ def config(argv=None) -> Config:
         if name not in sb_params:
             raise StudyInputError(f"--range: {name} is not among --sobol-params "
                                   f"({', '.join(sb_params)})")
-        bounds[name] = _percent_range(rng, f"--range {name}")
+        bounds[name] = _percent_range(rng, f"--range {name}", unit(name))
+        ranged.add(name)
+    if DT in sb_params and DT not in ranged and "sobol" in parts:
+        raise StudyInputError("--sobol-params: dT is an absolute offset in K, not in % of a "
+                              "nominal value: give its range with --range, e.g. "
+                              "--range=dT=-20:20")
     flat = [n for n, (lo, hi) in bounds.items() if lo == hi]
     if flat and "sobol" in parts:
         raise StudyInputError(f"Sobol range of {', '.join(flat)} is empty (min = max): "
                               "leave it out of --sobol-params")
+    # a relative offset needs a nominal value other than 0; every swept parameter and every
+    # one the compensator sets gets a column of the design (at the FMU's start value where
+    # the nominal set has none)
+    swept = (mm_params if "mismatch" in parts else ()) + (sb_params if "sobol" in parts else ())
+    if "mismatch" in parts:
+        check_relative(nominal, mm_params, "--mismatch-params")
+    if "sobol" in parts:
+        check_relative(nominal, sb_params, "--sobol-params")
+    for n in tuple(comp) + swept:
+        if n != DT and n not in nominal:
+            nominal[n] = DEFAULTS[n]
+    temperature = DT in swept or any(n in nominal for n in TEMPERATURE)
+    if temperature:
+        nominal.setdefault("T_ref", DEFAULTS["T_ref"])
+    nominal = {n: nominal[n] for n in REALS if n in nominal}
     sb_signals = _signals(a.sobol_signals, "--sobol-signals", nominal["Ms"])
 
     env_waves = tuple(_list(a.envelope_waves))
@@ -271,17 +356,27 @@ def config(argv=None) -> Config:
     if not (math.isfinite(a.envelope_threshold) and a.envelope_threshold > 0):
         raise StudyInputError(f"--envelope-threshold: {a.envelope_threshold:g} must be > 0")
 
+    sb_freqs = _freqs(a.sobol_freqs, "--sobol-freqs")
+
     # every actuator the study will build must be a valid parameter set (docs/model.md)
     if "mismatch" in parts:
         for n in mm_params:
-            check_box(nominal, curve, {n: mm_range}, f"--mismatch-range for {n}")
+            if n == DT:
+                check_box(nominal, curve, {DT: mm_dT}, "--mismatch-dT")
+            else:
+                check_box(nominal, curve, {n: mm_range}, f"--mismatch-range for {n}")
         check_box(nominal, curve, {"k": (-0.1, 0.1), "a": (-0.1, 0.1)}, "Fig. 5(b) case")
     if "sobol" in parts:
         check_box(nominal, curve, bounds, "Sobol ranges")
 
-    from .simulate import read_fmu  # reads and checks the file
+    from .simulate import GEOMETRY_VARIABLE, TEMPERATURE_VARIABLE, read_fmu  # reads the file
 
-    fmu_data = read_fmu(a.fmu, here=not a.scheduler)  # a cluster's machines may differ
+    needs = {n: "Real" for n in nominal}
+    if temperature:
+        needs[TEMPERATURE_VARIABLE] = "Real"
+    if geometry is not None:
+        needs[GEOMETRY_VARIABLE] = "Enumeration"
+    fmu_data = read_fmu(a.fmu, here=not a.scheduler, needs=needs)  # a cluster's machines may differ
     if a.driver == "native" and native.installed_sha() is None:
         raise StudyInputError(f"--driver native: the native driver ({native.MODULE}) is not "
                               "installed in this environment (scripts/setup.sh builds it); "
@@ -291,10 +386,11 @@ def config(argv=None) -> Config:
         params_source=source, parts=parts, serial=a.serial, workers=a.workers,
         scheduler=a.scheduler, connect_timeout=a.connect_timeout, batch_size=a.batch_size,
         timing=Timing(a.steps_per_period, a.periods), progress=not a.no_progress,
-        driver=a.driver,
+        driver=a.driver, geometry=geometry, temperature=temperature, compensator=comp,
         mismatch_params=mm_params, mismatch_range=mm_range, mismatch_points=a.mismatch_points,
-        mismatch_signals=mm_signals, sobol_params=sb_params, sobol_bounds=bounds,
-        sobol_n=a.sobol_n, sobol_signals=sb_signals, seed=a.seed, amp_limit=a.amp_limit,
+        mismatch_signals=mm_signals, mismatch_freqs=mm_freqs, mismatch_dT=mm_dT,
+        sobol_params=sb_params, sobol_bounds=bounds, sobol_n=a.sobol_n,
+        sobol_signals=sb_signals, sobol_freqs=sb_freqs, seed=a.seed, amp_limit=a.amp_limit,
         amp_slew=a.amp_slew, envelope_waves=env_waves, envelope_amplitudes=amps,
         envelope_freqs=freqs, threshold=a.envelope_threshold)
 

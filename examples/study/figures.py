@@ -11,34 +11,54 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
-COLORS = dict(Ms="tab:blue", a="tab:orange", alpha="tab:green", k="tab:red", c="tab:purple")
+from .params import DT  # noqa: E402
+from .report import range_text  # noqa: E402
+
+COLORS = dict(Ms="tab:blue", a="tab:orange", alpha="tab:green", k="tab:red", c="tab:purple",
+              sigma="tab:brown", d="tab:pink", k_exc="tab:olive", epsilon="tab:cyan",
+              tau="tab:gray", dT="black")
 FLOOR = 1e-6  # % (exact parameters give ~1e-7 %): the bottom of the log axes
 
 
+def title(signal: str) -> str:
+    """A signal's label with its frequency: the labels of parts run at 1 Hz only have none."""
+    return signal if signal.endswith(" Hz") else f"1 Hz {signal}"
+
+
 def mismatch(df: pd.DataFrame, path: str) -> None:
+    """Per signal: max and RMS error against the relative offsets (with the Fig. 5(b) pair),
+    and against dT (K) where it was swept."""
     signals = list(dict.fromkeys(df["signal"]))
-    fig, axes = plt.subplots(2, len(signals), figsize=(4.2 * len(signals), 7.8),
+    kinds = [("relative", "actuator parameter off by  [% of nominal]", 100.0)]
+    if (df["param"] == DT).any():
+        kinds.append(("dT", "actuator's temperature T_ref + dT:  dT  [K]", 1.0))
+    fig, axes = plt.subplots(2 * len(kinds), len(signals),
+                             figsize=(4.2 * len(signals), 7.8 * len(kinds)),
                              constrained_layout=True, squeeze=False)
     for j, signal in enumerate(signals):
         g = df[df["signal"] == signal]
-        for i, (metric, label) in enumerate((("max_err", "max"), ("rms_err", "RMS"))):
-            ax = axes[i, j]
-            for param, h in g[g["param"] != "k+a"].groupby("param", sort=False):
-                h = h.sort_values("offset")
-                ax.plot(h["offset"] * 100, h[metric], lw=1.6, marker=".", ms=4,
-                        color=COLORS.get(param), label=param)
-            pair = g[g["param"] == "k+a"]
-            ax.plot(pair["offset"] * 100, pair[metric], "kx", ms=8, mew=2,
-                    label="k and a together (Fig. 5(b))")
-            for thr in (1.0, 5.0):
-                ax.axhline(thr, color="0.5", lw=0.8, ls=":")
-            ax.set_ylim(0, None)
-            ax.grid(alpha=0.3)
-            ax.set_xlabel("actuator parameter off by  [% of nominal]")
-            if j == 0:
-                ax.set_ylabel(f"{label} tracking error  [% of amplitude]")
-            ax.set_title(f"1 Hz {signal}: {label} error", fontsize=10)
-    axes[0, 0].legend(loc="upper center", fontsize=8.5)
+        for k, (kind, xlabel, scale) in enumerate(kinds):
+            curves = g[g["param"] == DT] if kind == "dT" else g[~g["param"].isin((DT, "k+a"))]
+            for i, (metric, label) in enumerate((("max_err", "max"), ("rms_err", "RMS"))):
+                ax = axes[2 * k + i, j]
+                for param, h in curves.groupby("param", sort=False):
+                    h = h.sort_values("offset")
+                    ax.plot(h["offset"] * scale, h[metric], lw=1.6, marker=".", ms=4,
+                            color=COLORS.get(param), label=param)
+                if kind == "relative":
+                    pair = g[g["param"] == "k+a"]
+                    ax.plot(pair["offset"] * 100, pair[metric], "kx", ms=8, mew=2,
+                            label="k and a together (Fig. 5(b))")
+                for thr in (1.0, 5.0):
+                    ax.axhline(thr, color="0.5", lw=0.8, ls=":")
+                ax.set_ylim(0, None)
+                ax.grid(alpha=0.3)
+                ax.set_xlabel(xlabel)
+                if j == 0:
+                    ax.set_ylabel(f"{label} tracking error  [% of amplitude]")
+                ax.set_title(f"{title(signal)}: {label} error", fontsize=10)
+    for k in range(len(kinds)):
+        axes[2 * k, 0].legend(loc="upper center", fontsize=8.5)
     fig.suptitle("Mismatch curves: compensator at the nominal parameters, actuator with one "
                  "parameter off\n(the others nominal); dotted: 1 % and 5 %", fontsize=11)
     fig.savefig(path, dpi=130)
@@ -52,8 +72,7 @@ def sobol(df: pd.DataFrame, ind: pd.DataFrame, q: pd.DataFrame, prob: dict, path
     fig, axes = plt.subplots(len(signals), 2, figsize=(12, 4.3 * len(signals)),
                              constrained_layout=True, squeeze=False)
     names = prob["names"]
-    bounds = ", ".join(f"{n} {lo * 100:+g}..{hi * 100:+g} %"
-                       for n, (lo, hi) in zip(names, prob["bounds"]))
+    bounds = ", ".join(range_text(n, lo, hi) for n, (lo, hi) in zip(names, prob["bounds"]))
     for i, signal in enumerate(signals):
         s = ind[ind["signal"] == signal].set_index("param").loc[names]
         ax = axes[i, 0]
@@ -64,7 +83,7 @@ def sobol(df: pd.DataFrame, ind: pd.DataFrame, q: pd.DataFrame, prob: dict, path
         ax.set_ylim(min(-0.05, float((s["S1"] - s["S1_conf"]).min()) - 0.02), 1.05)
         ax.axhline(0, color="black", lw=0.8)
         ax.set_ylabel("Sobol index of the RMS error")
-        ax.set_title(f"1 Hz {signal}: indices with 95 % intervals",
+        ax.set_title(f"{title(signal)}: indices with 95 % intervals",
                      fontsize=10)
         ax.legend(fontsize=9)
         ax.grid(alpha=0.3, axis="y")

@@ -57,7 +57,9 @@ def run_design(cfg, engine, part: str, model, design: pd.DataFrame, on_batch=Non
 def fmu_model(cfg) -> FmuModel:
     return FmuModel(sha256(cfg.fmu_data), tuple((n, cfg.nominal[n]) for n in cfg.nominal),
                     cfg.curve, cfg.timing, cfg.driver,
-                    native.installed_sha() if cfg.driver == "native" else None)
+                    native.installed_sha() if cfg.driver == "native" else None,
+                    geometry=cfg.geometry, temperature=cfg.temperature,
+                    compensator=tuple(cfg.compensator.items()))
 
 
 def sobol_problem(cfg) -> dict:
@@ -70,15 +72,17 @@ def part_designs(cfg) -> dict:
     out = {}
     if "mismatch" in cfg.parts:
         out["mismatch"] = designs.mismatch(cfg.nominal, cfg.mismatch_params, *cfg.mismatch_range,
-                                           cfg.mismatch_points, cfg.mismatch_signals)
+                                           cfg.mismatch_points, cfg.mismatch_signals,
+                                           cfg.mismatch_freqs, cfg.temperature, cfg.mismatch_dT)
     if "sobol" in cfg.parts:
         prob = sobol_problem(cfg)
         X = sb.sample(prob, cfg.sobol_n, cfg.seed)
-        out["sobol"] = designs.sobol(cfg.nominal, X, prob["names"], cfg.sobol_signals)
+        out["sobol"] = designs.sobol(cfg.nominal, X, prob["names"], cfg.sobol_signals,
+                                     cfg.sobol_freqs, cfg.temperature)
     if "envelope" in cfg.parts:
         out["envelope"] = designs.envelope(cfg.nominal, cfg.envelope_waves,
                                            cfg.envelope_amplitudes, cfg.envelope_freqs,
-                                           cfg.amp_limit, cfg.amp_slew)
+                                           cfg.amp_limit, cfg.amp_slew, cfg.temperature)
     return out
 
 
@@ -90,8 +94,8 @@ def run_study(cfg, on_batch=None) -> int:
         engine_text = engine.describe()
         os.makedirs(cfg.out, exist_ok=True)
         print(f"study: {engine_text}; driver {cfg.driver}; nominal parameters: {cfg.params_source} "
-              f"({', '.join(f'{k}={v:g}' for k, v in cfg.nominal.items())}, {cfg.curve}); "
-              f"output in {os.path.abspath(cfg.out)}", file=sys.stderr)
+              f"({report.parameters_text(cfg)}); output in {os.path.abspath(cfg.out)}",
+              file=sys.stderr)
         results, stats = {}, {}
         for part, d in part_designs(cfg).items():
             results[part], stats[part] = run_design(cfg, engine, part, model, d, on_batch)

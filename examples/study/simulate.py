@@ -14,9 +14,11 @@ Two drivers make these calls:
 * `fmpy`, the reference: FMPy's fmi2* functions (which check every status) with ctypes
   arrays allocated once per simulation, one Python call per FMI call.
 
-Both read the value references and types from the FMU's model description by name and set
-the parameters they are given (Real, then Integer and Enumeration, then Boolean, one call
-per type), so a new parameter of the FMU needs no change here or in the native code.
+Both read the value references and types from the FMU's model description by name (the
+values of enumeration items too) and set the variables they are given in initialization
+mode (Real, then Integer and Enumeration, then Boolean, one call per type): the parameters,
+and with a temperature the input T, which then holds over the simulation. So a new
+parameter of the FMU needs no change here or in the native code.
 
 An FMU is identified by the SHA-256 of its bytes. `install_fmu(data)` extracts it once per
 process into a private temporary folder (no shared file system is assumed) and keeps the
@@ -42,7 +44,7 @@ import numpy as np
 import pandas as pd
 
 from . import native
-from .params import CURVE_CODE, NAMES, StudyInputError
+from .params import DT, NAMES, StudyInputError
 from .signals import WAVES, Timing, time_axis, waveform
 
 #: variables the study needs, with their types
@@ -66,18 +68,20 @@ def sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def read_fmu(path: str, here: bool = True) -> bytes:
+def read_fmu(path: str, here: bool = True, needs: dict | None = None) -> bytes:
     """The FMU's bytes, after checking that it is an FMI 2.0 co-simulation FMU of this model
-    and, if `here` (the simulations run on this machine), that it has a binary for it."""
+    with the variables `needs` (name -> type) beside the REQUIRED ones and, if `here` (the
+    simulations run on this machine), that it has a binary for it."""
     if not os.path.isfile(path):
         raise StudyInputError(f"FMU {path}: no such file (build it with ./package.sh)")
     with open(path, "rb") as fh:
         data = fh.read()
-    check_fmu(data, path, here)
+    check_fmu(data, path, here, needs)
     return data
 
 
-def check_fmu(data: bytes, what: str = "FMU", here: bool = True) -> None:
+def check_fmu(data: bytes, what: str = "FMU", here: bool = True,
+              needs: dict | None = None) -> None:
     from fmpy import platform, read_model_description, supported_platforms
 
     if not zipfile.is_zipfile(io.BytesIO(data)):
@@ -95,6 +99,10 @@ def check_fmu(data: bytes, what: str = "FMU", here: bool = True) -> None:
     if bad:
         raise StudyInputError(f"FMU {what}: lacks the variables {', '.join(bad)} of the "
                               "Jiles-Atherton model")
+    bad = [f"{n} ({t})" for n, t in (needs or {}).items() if types.get(n) != t]
+    if bad:
+        raise StudyInputError(f"FMU {what}: lacks the variables {', '.join(bad)} that the "
+                              "study's parameters set (an FMU of an older version?)")
     if here:
         platforms = supported_platforms(io.BytesIO(data))
         if platform not in platforms:
@@ -131,6 +139,17 @@ class FmuRunner:
         self._drop_pair()
         self._local.native = None
         shutil.rmtree(self.dir, ignore_errors=True)
+
+    def item(self, variable: str, name: str) -> int:
+        """The value of the enumeration item `name` of the variable's type, from the model
+        description."""
+        var = next((v for v in self.md.modelVariables if v.name == variable), None)
+        items = getattr(getattr(var, "declaredType", None), "items", None) or []
+        for item in items:
+            if item.name == name:
+                return int(item.value)
+        raise ValueError(f"FMU {self.sha[:12]}: {variable} has no item {name!r} (items: "
+                         f"{', '.join(i.name for i in items) or 'none'})")
 
     def settings(self, names) -> list[tuple[str, list[int], list[str]]]:
         """How the variables `names` are set: [(setter, value references, names)] in the
@@ -394,54 +413,88 @@ def percent_errors(y: np.ndarray, ref: np.ndarray, amplitude: float) -> tuple[fl
     return float(np.max(np.abs(e))), float(np.sqrt(np.mean(e**2)))
 
 
-#: the columns of a design the FMU model reads
-DESIGN_COLUMNS = NAMES + ("wave", "amp", "freq", "amp_limit", "amp_slew")
+#: the columns of a design that describe the signal and the amplifier (the FMU model reads
+#: them beside the actuator's parameters)
+SIGNAL_COLUMNS = ("wave", "amp", "freq", "amp_limit", "amp_slew")
+#: the columns of the default study's designs the FMU model reads
+DESIGN_COLUMNS = NAMES + SIGNAL_COLUMNS
 #: the columns it returns
 OUTPUT_COLUMNS = ("max_err", "rms_err", "peak_v", "limited", "saturated")
+#: the FMU's temperature input and the enumeration of the eddy currents' geometry
+TEMPERATURE_VARIABLE = "T"
+GEOMETRY_VARIABLE = "geometry"
 
 
 @dataclass(frozen=True)
 class FmuModel:
     """The tracking error of the mismatched chain, one design row per simulation.
 
-    Design columns: the actuator's parameters (those of `nominal`: Ms, a, alpha, k, c); wave
+    Design columns (`inputs`): the actuator's value of every parameter of `nominal` (Ms, a,
+    alpha, k, c, and those of the dynamic field and the temperature law it carries); with
+    `temperature`, dT (K: the actuator runs at T = T_ref + dT, the compensator at T_ref); wave
     (index into signals.WAVES); amp (u_d amplitude, A/m); freq (Hz); amp_limit, amp_slew (the
     amplifier's limits, inf for none). Outputs: max_err, rms_err (% of the amplitude), peak_v
     (A/m), limited (fraction of the steps the amplifier changed v), saturated (compensator
     steps at v_max).
 
-    The compensator gets `nominal`, the actuator the row's values of the same parameters,
-    both the curve. `driver` runs the chain ("native" or "fmpy"); `driver_sha` is the hash of
-    the native driver's module that workers load (native.py). The driver is not part of the
-    description (the key of the stored results): both give the same results bit for bit.
+    The compensator gets `nominal` with `compensator`'s values in their place (the
+    parameters in which it differs from the actuator's nominal set), the actuator the row's
+    values of the same parameters; both the curve and, if given, the geometry (enumeration
+    items by name, their values read from the FMU). A parameter the set does not carry is
+    not set: both instances keep the FMU's start value. `driver` runs the chain ("native" or
+    "fmpy"); `driver_sha` is the hash of the native driver's module that workers load
+    (native.py). The driver is not part of the description (the key of the stored
+    results): both give the same results bit for bit.
     """
 
     fmu_sha: str
-    nominal: tuple  # ((name, value), ...) in NAMES order
+    nominal: tuple  # ((name, value), ...) in params.REALS order
     curve: str = "Ising"
     timing: Timing = field(default_factory=Timing)
     driver: str = "native"
     driver_sha: str | None = None
-    inputs = DESIGN_COLUMNS
+    geometry: str | None = None
+    temperature: bool = False
+    compensator: tuple = ()  # ((name, value), ...): where the compensator differs
+
+    @property
+    def inputs(self) -> tuple:
+        return (tuple(n for n, _ in self.nominal) + ((DT,) if self.temperature else ())
+                + SIGNAL_COLUMNS)
 
     def describe(self) -> dict:
-        return dict(model="fmu", fmu_sha256=self.fmu_sha, nominal=dict(self.nominal),
-                    curve=self.curve, steps_per_period=self.timing.steps_per_period,
-                    periods=self.timing.periods)
+        out = dict(model="fmu", fmu_sha256=self.fmu_sha, nominal=dict(self.nominal),
+                   curve=self.curve, steps_per_period=self.timing.steps_per_period,
+                   periods=self.timing.periods)
+        # only where given, so that the default study keeps its key
+        if self.geometry is not None:
+            out["geometry"] = self.geometry
+        if self.compensator:
+            out["compensator"] = dict(self.compensator)
+        if self.temperature:
+            out["temperature"] = "actuator at T_ref + dT, compensator at T_ref"
+        return out
 
     def __call__(self, design: pd.DataFrame, profile: dict | None = None) -> pd.DataFrame:
         """profile: if given, collects the time inside fmi2DoStep (bench.py)."""
         if self.driver not in DRIVERS:
             raise ValueError(f"unknown driver {self.driver!r} (choose from {', '.join(DRIVERS)})")
         runner = runner_for(self.fmu_sha)
-        code = CURVE_CODE[self.curve]
-        compensator = {**dict(self.nominal), CURVE_VARIABLE: code}
+        fixed = {CURVE_VARIABLE: runner.item(CURVE_VARIABLE, self.curve)}
+        if self.geometry is not None:
+            fixed[GEOMETRY_VARIABLE] = runner.item(GEOMETRY_VARIABLE, self.geometry)
+        compensator = {**dict(self.nominal), **dict(self.compensator)}
+        if self.temperature:
+            compensator[TEMPERATURE_VARIABLE] = compensator["T_ref"]
+        compensator.update(fixed)
         params = [n for n, _ in self.nominal]
         signals: dict = {}  # u_d of each (wave, amplitude, frequency) in the batch, made once
         sims = []
         for r in design.itertuples(index=False):
             act = {n: float(getattr(r, n)) for n in params}
-            act[CURVE_VARIABLE] = code
+            if self.temperature:  # the FMU's T - T_ref is then dT up to its rounding
+                act[TEMPERATURE_VARIABLE] = act["T_ref"] + float(getattr(r, DT))
+            act.update(fixed)
             A, freq = float(r.amp), float(r.freq)
             key = (int(r.wave), A, freq)
             ud = signals.get(key)
