@@ -192,10 +192,10 @@ def parser() -> argparse.ArgumentParser:
                    help="MIN:MAX of dT in K (with dT in --mismatch-params)")
     g.add_argument("--mismatch-points", type=int, default=25, help="offsets from MIN to MAX")
     g.add_argument("--mismatch-signals",
-                   help="list of WAVE:AMPLITUDE at 1 Hz, amplitude in A/m or as a fraction of "
+                   help="list of WAVE:AMPLITUDE (at --mismatch-freqs), amplitude in A/m or as a fraction of "
                    "Ms (0.5Ms); if not given: " + DEFAULT_SIGNALS["paper"] + " for the paper's "
                    "parameters (6.5e5 A/m is the main job's 0.85 Ms), "
-                   + DEFAULT_SIGNALS["other"] + " with --params")
+                   + DEFAULT_SIGNALS["other"] + " with --params or another Ms")
     g.add_argument("--mismatch-freqs", default="1",
                    help="frequencies of the signals, Hz: a list or START:STOP:COUNT "
                    "(log-spaced); every signal at each")
@@ -212,7 +212,7 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--sobol-signals",
                    help="signals (as --mismatch-signals), each with its own indices; if not "
                    f"given: {DEFAULT_SOBOL_SIGNALS['paper']} for the paper's parameters, "
-                   f"{DEFAULT_SOBOL_SIGNALS['other']} with --params")
+                   f"{DEFAULT_SOBOL_SIGNALS['other']} with --params or another Ms")
     g.add_argument("--sobol-freqs", default="1",
                    help="frequencies of the signals (as --mismatch-freqs), each with its own "
                    "indices")
@@ -270,10 +270,11 @@ def config(argv=None) -> Config:
     kind = "paper" if source == "paper" else "other"
     given = parse_assignments(a.nominal, "--nominal")
     if given:
+        source += " with --nominal " + ",".join(
+            f"{n}={v:g}" if isinstance(v, float) else f"{n}={v}" for n, v in given.items())
         geometry = given.pop("geometry", geometry)
         given.pop("drive", None)  # "field", checked
         nominal.update(given)
-        source += " with --nominal " + ",".join(f"{n}={v:g}" for n, v in given.items())
         if nominal["Ms"] != PAPER["Ms"]:
             kind = "other"
         check_params(nominal, curve, "--nominal")

@@ -33,7 +33,7 @@ def mismatch(df: pd.DataFrame, path: str) -> None:
     if (df["param"] == DT).any():
         kinds.append(("dT", "actuator's temperature T_ref + dT:  dT  [K]", 1.0))
     fig, axes = plt.subplots(2 * len(kinds), len(signals),
-                             figsize=(4.2 * len(signals), 7.8 * len(kinds)),
+                             figsize=(max(4.2 * len(signals), 8.4), 7.8 * len(kinds)),
                              constrained_layout=True, squeeze=False)
     for j, signal in enumerate(signals):
         g = df[df["signal"] == signal]

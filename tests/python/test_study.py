@@ -359,6 +359,190 @@ def test_amplifier_cases_equal_main_job_fig6(fmu_path, main_job):
     assert free["max_err"].max() < 1e-5
 
 
+# ------------------------------------------------------------------------ dynamic field, temperature
+@pytest.fixture(scope="module")
+def main_job_fig8(fmu_path, tmp_path_factory):
+    """The main job's own fig8 rows: {case: (max %, RMS %)}."""
+    import paper_experiment as pe
+    from fmu_instance import FmuFile
+
+    out = str(tmp_path_factory.mktemp("main-job-fig8"))
+    fmu = FmuFile(str(fmu_path))
+    try:
+        rows = pe.fig8_dynamic(fmu, out)
+    finally:
+        fmu.cleanup()
+    return {r.case: (r.max_err, r.rms_err) for r in rows}
+
+
+def test_dynamic_mismatch_equals_main_job_fig8(fmu_path, tmp_path, main_job_fig8):
+    """At the main job's fig8 settings (its actuator's dynamic field, triangle of 6.5e5 A/m,
+    1000 steps per period, 2 periods, 1, 100 and 1000 Hz) the study's sigma curve at +0 % is
+    the main job's dynamic compensator bit for bit, and with --compensator sigma=0,k_exc=0
+    its static compensator."""
+    import paper_experiment as pe
+
+    dyn = ",".join(f"{k}={v!r}" for k, v in pe.DYNAMIC.items())
+    base = ["--fmu", str(fmu_path), "--no-progress", "--parts", "mismatch", "--nominal", dyn,
+            "--mismatch-params", "sigma", "--mismatch-points", "3",
+            "--mismatch-freqs", ",".join(f"{f:g}" for f in pe.FREQUENCIES),
+            "--mismatch-signals", f"triangle:{pe.UD_AMPLITUDE!r}"]
+
+    def sigma_curve(*extra, out):
+        cfg = cli.config([*base, *extra, "--out", str(tmp_path / out)])
+        assert (cfg.timing.steps_per_period, cfg.timing.periods) == (pe.STEPS_PER_PERIOD, 2.0)
+        assert {k: cfg.nominal[k] for k in pe.DYNAMIC} == pe.DYNAMIC
+        d = part_designs(cfg)["mismatch"]
+        df, _ = run_design(cfg, SerialEngine(cfg.fmu_data), "mismatch", fmu_model(cfg), d)
+        return df[df["param"] == "sigma"]
+
+    dynamic = sigma_curve(out="dynamic")
+    static = sigma_curve("--compensator", "sigma=0,k_exc=0", out="static")
+    errors = {}
+    for f in pe.FREQUENCIES:
+        for curve, case in ((dynamic, "dynamic compensator"), (static, "static compensator")):
+            at = curve[(curve["freq"] == f) & (curve["offset"] == 0.0)]
+            assert len(at) == 1
+            errors[f, case] = (at["max_err"].iloc[0], at["rms_err"].iloc[0])
+            assert errors[f, case] == main_job_fig8[f"{f:g} Hz, {case}"], (f, case)
+    # the static compensator falls behind with the frequency, to several % at 1000 Hz; the
+    # one with the actuator's dynamic field is exact at 1 Hz
+    static_max = [errors[f, "static compensator"][0] for f in pe.FREQUENCIES]
+    assert static_max == sorted(static_max) and static_max[-1] > 3.0
+    assert errors[1.0, "dynamic compensator"][0] < 0.01
+    # a sigma error matters more at 1000 Hz than at 1 Hz
+    off = dynamic[dynamic["offset"] == 0.3].set_index("freq")["max_err"]
+    assert off[1000.0] - errors[1000.0, "dynamic compensator"][0] > 0.5
+    assert off[1.0] - errors[1.0, "dynamic compensator"][0] < 0.01
+
+
+def mismatch_of(cfg):
+    d = part_designs(cfg)["mismatch"]
+    df, _ = run_design(cfg, SerialEngine(cfg.fmu_data), "mismatch", fmu_model(cfg), d)
+    return df
+
+
+def test_temperature_sweep_of_zero_coefficients_costs_nothing(fmu_path, tmp_path):
+    """With every temperature coefficient 0, the actuator at T_ref + dT (the input T set to
+    it) tracks exactly as the actuator at T_ref, bit for bit, and as the chain without any
+    temperature."""
+    cfg = make_cfg(fmu_path, tmp_path / "a", "--parts", "mismatch", "--mismatch-params", "dT,k",
+                   "--mismatch-dT=-40:60", "--mismatch-points", "5",
+                   "--mismatch-signals", "triangle:6.5e5")
+    assert cfg.temperature and "dT" in fmu_model(cfg).inputs
+    df = mismatch_of(cfg)
+    sweep = df[df["param"] == "dT"]
+    assert sorted(sweep["offset"]) == [-40.0, -15.0, 10.0, 35.0, 60.0]
+    plain = mismatch_of(make_cfg(fmu_path, tmp_path / "b", "--parts", "mismatch",
+                                 "--mismatch-params", "k", "--mismatch-points", "3",
+                                 "--mismatch-signals", "triangle:6.5e5"))
+    exact = plain[(plain["param"] == "k") & (plain["offset"] == 0.0)]
+    assert exact["max_err"].iloc[0] < 1e-5
+    for col in ("max_err", "rms_err"):
+        assert (sweep[col] == exact[col].iloc[0]).all(), col
+
+
+def test_temperature_sweep_is_the_parameters_at_that_temperature(fmu_path, tmp_path):
+    """Ms_T = -1/1024 per K about T_ref = 300 K: the actuator at dT = +-8 K has Ms off by
+    -+1/128 (exact in binary), the same chain as the Ms mismatch of -+0.78125 % run in the
+    same study (compensator at T_ref)."""
+    cfg = make_cfg(fmu_path, tmp_path, "--parts", "mismatch", "--nominal",
+                   f"T_ref=300,Ms_T={-1 / 1024!r}", "--mismatch-params", "dT,Ms",
+                   "--mismatch-dT=-8:8", "--mismatch-range=-0.78125:0.78125",
+                   "--mismatch-points", "3", "--mismatch-signals", "triangle:6.5e5,sine:0.5Ms")
+    df = mismatch_of(cfg)
+    for signal, g in df.groupby("signal"):
+        by = {(p, o): r for p, o, r in zip(g["param"], g["offset"], g.itertuples())}
+        for dT, off in ((8.0, -0.0078125), (-8.0, 0.0078125)):
+            t, m = by["dT", dT], by["Ms", off]
+            assert m.max_err > 0.5
+            assert (t.max_err, t.rms_err) == (m.max_err, m.rms_err), (signal, dT)
+        assert by["dT", 0.0].max_err == by["Ms", 0.0].max_err < 1e-5
+
+
+def test_results_key_has_the_new_parameters(fmu_path, tmp_path):
+    """The stored results' key (the model's description and the design's columns) changes
+    with every new nominal value, with the compensator's own values and the geometry, which
+    are no columns of the design; a resumed run with another one reuses nothing. The default
+    study's description is the one it always had."""
+    default = fmu_model(make_cfg(fmu_path, tmp_path))
+    assert default.describe() == dict(model="fmu", fmu_sha256=default.fmu_sha,
+                                      nominal=dict(Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000.0,
+                                                   c=0.18),
+                                      curve="Ising", steps_per_period=250, periods=2.0)
+    assert default.inputs == ("Ms", "a", "alpha", "k", "c", "wave", "amp", "freq",
+                              "amp_limit", "amp_slew")
+    common = ["--parts", "mismatch", "--mismatch-params", "sigma", "--mismatch-points", "3",
+              "--mismatch-signals", "triangle:6.5e5", "--mismatch-freqs", "100"]
+    variants = [["--nominal", "sigma=1.7e6,d=3.2e-3"], ["--nominal", "sigma=1.6e6,d=3.2e-3"],
+                ["--nominal", "sigma=1.7e6,d=3.2e-3,geometry=rod"],
+                ["--nominal", "sigma=1.7e6,d=3.2e-3", "--compensator", "sigma=0"],
+                ["--nominal", "sigma=1.7e6,d=3.2e-3,k_exc_T=1e-3"],
+                ["--nominal", "sigma=1.7e6,d=3.2e-3,tau=1e-4,epsilon=120"]]
+    keys, out = [], tmp_path / "runs"
+    for args in variants:
+        cfg = make_cfg(fmu_path, out, *common, *args)
+        model, design = fmu_model(cfg), part_designs(cfg)["mismatch"]
+        keys.append(PartStore(str(out), "mismatch", model.describe(), design, model.inputs).key)
+        _, stats = run_design(cfg, SerialEngine(cfg.fmu_data), "mismatch", model, design)
+        assert stats["reused"] == 0
+        _, stats = run_design(cfg, SerialEngine(cfg.fmu_data), "mismatch", model, design)
+        assert stats["computed"] == 0  # the same arguments find their results
+    assert len(set(keys)) == len(variants)
+
+
+def test_parameter_file_with_dynamic_and_temperature_keys(fmu_path, tmp_path):
+    """A parameter file may give the new parameters under the FMU's names (geometry by item
+    name or number, drive only "field"); --nominal overrides the file's values."""
+    good = dict(Ms=7.65e5, a=1.5e5, alpha=0.032, k=5000, c=0.18, anhysteretic="Langevin",
+                sigma=1.7e6, d=3.2e-3, k_exc=20, epsilon=120, tau=1e-4, geometry="rod",
+                T_ref=300, Ms_T=-1e-3, k_exc_T=2e-3, drive="field")
+    path = write(tmp_path / "dyn.json", json.dumps(good))
+    cfg = make_cfg(fmu_path, tmp_path, "--params", path, "--parts", "envelope")
+    assert cfg.curve == "Langevin" and cfg.geometry == "rod" and cfg.temperature
+    assert cfg.nominal == {k: float(v) for k, v in good.items()
+                           if k not in ("anhysteretic", "geometry", "drive")}
+    by_number = write(tmp_path / "num.json", json.dumps(dict(good, geometry=2, drive=1)))
+    assert make_cfg(fmu_path, tmp_path, "--params", by_number).geometry == "rod"
+    cfg = make_cfg(fmu_path, tmp_path, "--params", path, "--nominal", "sigma=1e6,geometry=lamination")
+    assert cfg.nominal["sigma"] == 1e6 and cfg.geometry == "lamination"
+    assert cfg.params_source == f"{path} with --nominal sigma=1e+06,geometry=lamination"
+
+
+def test_defaults_and_value_references_are_the_model_descriptions(fmu_path):
+    """The study's start values of the new parameters and the geometry's items are the model
+    description's (read here with ElementTree from the FMU), and both drivers set the new
+    variables at the description's value references, with the items' values."""
+    import xml.etree.ElementTree as ET
+
+    from study import params
+
+    with zipfile.ZipFile(fmu_path) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    xml = {}
+    for v in root.iter("ScalarVariable"):
+        (typ,) = list(v)
+        xml[v.get("name")] = (int(v.get("valueReference")), typ.tag, typ.get("start"))
+    items = {t.get("name"): [(i.get("name"), int(i.get("value"))) for i in t.iter("Item")]
+             for t in root.iter("SimpleType")}
+    for name, value in params.DEFAULTS.items():
+        assert float(xml[name][2]) == value, name
+    assert [n for n, _ in items["EddyGeometry"]] == list(params.GEOMETRIES)
+    cfg = cli.config(["--fmu", str(fmu_path), "--no-progress"])
+    runner = install_fmu(cfg.fmu_data)
+    names = [*params.DYNAMIC, *params.TEMPERATURE, "T", "geometry"]
+    for setter, vrs, these in runner.settings(names):
+        assert setter == ("Real" if these != ["geometry"] else "Integer")
+        assert vrs == [xml[n][0] for n in these]
+    assert sorted(n for _, _, these in runner.settings(names) for n in these) == sorted(names)
+    for name, value in items["EddyGeometry"]:
+        assert runner.item("geometry", name) == value
+    assert [runner.item("anhysteretic", c) for c in params.CURVES] == [
+        dict(items["Anhysteretic"])[c] for c in params.CURVES]
+    with pytest.raises(ValueError, match="geometry has no item 'hexagon'"):
+        runner.item("geometry", "hexagon")
+
+
 # ------------------------------------------------------------------------ the two drivers
 def both_drivers(cfg):
     base = fmu_model(cfg)
@@ -442,6 +626,67 @@ def test_drivers_equal_trajectories_bit_for_bit(fmu_path):
     assert refs[2]["saturated"] > 0  # v_max was set: the compensator saturates
     assert refs[0]["saturated"] == 0
     assert np.any(refs[3]["H"] != refs[3]["v"])  # the amplifier limits
+
+
+def test_drivers_equal_bit_for_bit_with_the_dynamic_field_and_the_temperature(fmu_path):
+    """A sample of every part with the new columns (the dynamic field's parameters, a
+    temperature coefficient, dT, the geometry, a compensator of its own, 1 Hz to 1 kHz): the
+    native driver's outputs equal FMPy's bit for bit."""
+    cfg = cli.config([
+        "--fmu", str(fmu_path), "--no-progress", "--nominal",
+        "sigma=1.7e6,d=3.2e-3,k_exc=20,tau=1e-4,epsilon=120,Ms_T=-1e-3,sigma_T=4e-3,"
+        "geometry=rod", "--compensator", "k_exc=15", "--mismatch-params", "sigma,d,tau,dT",
+        "--mismatch-points", "5", "--mismatch-freqs", "1,100,1000", "--mismatch-signals",
+        "triangle:6.5e5,sine:0.5Ms", "--sobol-params", "sigma,k_exc,epsilon,Ms_T,dT",
+        "--range=dT=-20:20", "--sobol-n", "8", "--sobol-freqs", "1,300",
+        "--envelope-freqs", "1,100,1000", "--envelope-amplitudes", "0.3,0.6"])
+    assert cfg.temperature and cfg.geometry == "rod"
+    fmpy, nat = both_drivers(cfg)
+    SerialEngine(cfg.fmu_data)
+    cols = list(fmpy.inputs)
+    assert {"sigma", "d", "k_exc", "tau", "epsilon", "Ms_T", "sigma_T", "T_ref", "dT"} <= set(cols)
+    for part, design in part_designs(cfg).items():
+        sample = design if part == "envelope" else design.iloc[::4]
+        got = nat(sample[cols])
+        assert_same(got, fmpy(sample[cols]))
+        assert len(got) >= 6 and np.all(np.isfinite(got.to_numpy(dtype=float)))
+        assert sample["freq"].nunique() > 1
+        if part != "envelope":
+            assert sample["dT"].abs().max() > 0 and got["max_err"].max() > 0.5
+
+
+def test_drivers_equal_trajectories_with_the_dynamic_field_and_the_temperature(fmu_path):
+    """Whole trajectories, FMPy against the native batch: the dynamic field (with the
+    relaxation, for a rod), the actuator's temperature input T away from T_ref, the
+    compensator static or dynamic, at 1 Hz to 1 kHz."""
+    cfg = cli.config(["--fmu", str(fmu_path), "--no-progress"])
+    runner = install_fmu(cfg.fmu_data)
+    inf = float("inf")
+    base = {**cfg.nominal, "anhysteretic": 1, "geometry": 1, "sigma": 1.7e6, "d": 3.2e-3,
+            "k_exc": 20.0, "epsilon": 0.0, "tau": 0.0, "T_ref": 300.0, "Ms_T": -1e-3,
+            "sigma_T": 4e-3, "T": 300.0}
+    static = dict(base, sigma=0.0, k_exc=0.0)
+    rod = dict(base, geometry=2, tau=1e-4, epsilon=120.0)
+    cases = [(base, dict(base, T=320.0), "triangle", 6.5e5, 100.0, inf, inf),
+             (static, dict(base, sigma=1.9e6), "triangle", 6.5e5, 1000.0, inf, inf),
+             (rod, dict(rod, T=290.0, k_exc=25.0), "sine", 4e5, 50.0, inf, inf),
+             (base, dict(base, T=310.0), "sine", 5e5, 1.0, 1.3e5, 2e6)]
+    uds, steps, refs = [], [], []
+    for comp, act, wave, A, f, lim, slew in cases:
+        ud = waveform(wave, time_axis(f, cfg.timing), A, f)
+        uds.append(ud)
+        steps.append(cfg.timing.step(f))
+        refs.append(runner.run(comp, act, ud, steps[-1], lim, slew))
+    got = runner.run_batch([c[0] for c in cases], [c[1] for c in cases], np.array(uds),
+                           np.array(steps), np.array([c[5] for c in cases]),
+                           np.array([c[6] for c in cases]), native.installed_sha())
+    for i, ref in enumerate(refs):
+        for k in ("v", "H", "u"):
+            assert got[k][i].tobytes() == ref[k].tobytes(), (i, k)
+        assert got["saturated"][i] == ref["saturated"], i
+    # the temperature and the dynamic field act: the errors are not the exact chain's
+    for ref, (_, _, _, A, _, _, _), ud in zip(refs, cases, uds):
+        assert np.max(np.abs(ref["u"] - ud)) / A > 1e-3
 
 
 def test_native_driver_errors_are_clear_exceptions(fmu_path, tmp_path):
@@ -604,6 +849,58 @@ def bad_cases(tmp: Path, fmu: Path):
         (["--params", write(tmp / "c.json", json.dumps({**good, "c": 1.5}))],
          "c = 1.5 violates 0 <= c < 1"),
         (["--params", write(tmp / "miss.json", json.dumps({"Ms": 1e5}))], "missing a, alpha, k, c"),
+        # the dynamic field's and the temperature law's parameters
+        (["--nominal", "sigma=-1"], "--nominal: sigma = -1 violates sigma >= 0"),
+        (["--nominal", "d=0"], "--nominal: d = 0 violates d > 0"),
+        (["--nominal", "k_exc=-2"], "--nominal: k_exc = -2 violates k_exc >= 0"),
+        (["--nominal", "tau=-1e-3"], "--nominal: tau = -0.001 violates tau >= 0"),
+        (["--nominal", "epsilon=1e-9"], "epsilon = 1e-09 violates epsilon = 0 where tau = 0"),
+        (["--nominal", "sigma=1e6,tau=1e-3"], "a relaxing eddy field (tau = 0.001 > 0) without "
+         "epsilon or k_exc cannot be driven by the field"),
+        (["--nominal", "sigma=1e300,d=1e10"], "sigma = 1e+300 violates sigma*d^2 finite"),
+        (["--nominal", "T_ref=0"], "--nominal: T_ref = 0 violates T_ref > 0"),
+        (["--nominal", "sigmaa=1"], "--nominal: unknown parameter 'sigmaa'"),
+        (["--nominal", "sigma=fast"], "--nominal: sigma = 'fast' is not a number"),
+        (["--nominal", "sigma=inf"], "--nominal: sigma = inf must be a finite number"),
+        (["--nominal", "sigma"], "--nominal: 'sigma' is not NAME=VALUE"),
+        (["--nominal", "sigma=1", "--nominal", "sigma=2"], "--nominal: sigma is given twice"),
+        (["--nominal", "geometry=hexagon"], "geometry must be 'lamination' or 'rod'"),
+        (["--nominal", "drive=flux"], "drive = 'flux': drive is fixed"),
+        (["--nominal", "T=300"], "unknown parameter 'T' (the parameters are"),
+        (["--compensator", "T_ref=300"], "--compensator: T_ref: only the parameters of the "
+         "static model and of the dynamic field"),
+        (["--compensator", "sigma=-1"], "--compensator: sigma = -1 violates sigma >= 0"),
+        (["--mismatch-params", "Ms,sigma"], "--mismatch-params: sigma is 0 in the nominal set, "
+         "and a relative offset of 0 is 0: give sigma a nominal value (--nominal sigma=VALUE"),
+        (["--sobol-params", "k_exc"], "--sobol-params: k_exc is 0 in the nominal set"),
+        (["--nominal", "sigma=1e6", "--mismatch-params", "Ms_T"],
+         "--mismatch-params: Ms_T is 0 in the nominal set"),
+        (["--mismatch-params", "geometry"], "--mismatch-params: geometry is an enumeration"),
+        (["--sobol-params", "T_ref"], "--sobol-params: T_ref is the reference of both "
+         "instances: sweep dT"),
+        (["--sobol-params", "Ms,dT"], "--sobol-params: dT is an absolute offset in K"),
+        (["--sobol-params", "Ms,dT", "--range=dT=5:-5"], "--range dT: min 5 K > max -5 K"),
+        (["--mismatch-params", "dT", "--mismatch-dT", "10:-10"], "min 10 K > max -10 K"),
+        (["--mismatch-params", "dT", "--mismatch-dT", "cold"], "is not MIN:MAX in K"),
+        (["--mismatch-params", "dT", "--mismatch-dT=-400:10"],
+         "--mismatch-dT (at dT -400 K): T = T_ref + dT = -106.85 K violates T > 0"),
+        (["--nominal", "Ms_T=-1e-2", "--mismatch-params", "dT", "--mismatch-dT=-10:150"],
+         "(at dT +150 K), at T = 443.15 K: Ms = -382500 violates Ms > 0"),
+        (["--nominal", "alpha_T=1,Ms_T=-0.04", "--mismatch-params", "dT",
+          "--mismatch-dT=0:24"], "(at dT +12 K), at T = 305.15 K: alpha*Ms/a = 1.103 violates "
+         "alpha*Ms/a < 1"),
+        (["--nominal", "sigma=1e6", "--sobol-params", "sigma", "--range", "sigma=-110:0"],
+         "Sobol ranges (at sigma -110 %): sigma = -100000 violates sigma >= 0"),
+        (["--mismatch-freqs", "0,1"], "--mismatch-freqs: frequencies must be > 0"),
+        (["--sobol-freqs", "fast"], "--sobol-freqs: 'fast' is not START:STOP:COUNT"),
+        (["--params", write(tmp / "sig.json", json.dumps({**good, "sigma": "high"}))],
+         "sigma must be a number, got 'high'"),
+        (["--params", write(tmp / "geo.json", json.dumps({**good, "geometry": "hexagon"}))],
+         "geometry must be 'lamination' or 'rod'"),
+        (["--params", write(tmp / "drive.json", json.dumps({**good, "drive": "flux"}))],
+         "drive = 'flux': drive is fixed"),
+        (["--params", write(tmp / "tau.json", json.dumps({**good, "sigma": 1e6, "tau": 1e-3}))],
+         "a relaxing eddy field (tau = 0.001 > 0) without epsilon or k_exc"),
     ]
 
 
@@ -612,7 +909,18 @@ BAD_IDS = ["unknown-mismatch-param", "unknown-sobol-param", "unknown-range-param
            "alpha-coupling", "N-zero", "N-negative", "batch-zero", "seed-negative", "bad-signal",
            "scheduler-unreachable", "scheduler-malformed", "fmu-missing", "fmu-not-zip",
            "fmu-no-model-description", "fmu-no-binary", "params-missing", "params-bad-json",
-           "params-unknown-key", "params-invalid-value", "params-incomplete"]
+           "params-unknown-key", "params-invalid-value", "params-incomplete",
+           "sigma-negative", "d-zero", "k_exc-negative", "tau-negative", "epsilon-without-tau",
+           "relaxing-without-instant-part", "sigma-d2-infinite", "T_ref-zero",
+           "nominal-unknown", "nominal-not-a-number", "nominal-infinite", "nominal-no-value",
+           "nominal-twice", "geometry-unknown", "drive-flux", "nominal-T-input",
+           "compensator-T_ref", "compensator-invalid", "mismatch-zero-nominal",
+           "sobol-zero-nominal", "coefficient-zero-nominal", "sweep-geometry", "sweep-T_ref",
+           "sobol-dT-without-range", "range-dT-min-gt-max", "mismatch-dT-min-gt-max",
+           "mismatch-dT-malformed", "dT-below-absolute-zero", "Ms-at-temperature",
+           "coupling-inside-dT-range", "sobol-sigma-negative", "freqs-zero", "freqs-malformed",
+           "params-sigma-not-a-number", "params-geometry-unknown", "params-drive-flux",
+           "params-relaxing-without-instant-part"]
 
 
 @pytest.mark.parametrize("case", range(len(BAD_IDS)), ids=BAD_IDS)
