@@ -218,7 +218,7 @@ def parser() -> argparse.ArgumentParser:
                    "indices")
     g.add_argument("--seed", type=int, default=0, help="seed of the Sobol' sequence scrambling "
                    "and of the bootstrap")
-    g = p.add_argument_group("operating envelope (exact actuator behind the Fig. 6 amplifier)")
+    g = p.add_argument_group("operating envelope (the nominal actuator behind the Fig. 6 amplifier)")
     g.add_argument("--amp-limit", type=float, default=1.3e5, help="magnitude limit, A/m")
     g.add_argument("--amp-slew", type=float, default=2.0e6, help="slew-rate limit, A/m/s")
     g.add_argument("--envelope-waves", default=",".join(WAVES), help="waveforms")

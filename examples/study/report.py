@@ -45,10 +45,11 @@ def parameters_text(cfg) -> str:
 
 def _crossing(off: np.ndarray, err: np.ndarray, thr: float, direction: int):
     """From the offset nearest 0 outwards: where err first reaches thr (linear
-    interpolation), and whether it does within the grid."""
+    interpolation), and whether it does within the grid; NaN where err reaches thr there
+    already."""
     i = int(np.argmin(np.abs(off)))
-    if err[i] >= thr:
-        return 0.0, True
+    if err[i] >= thr:  # not even the nominal actuator: no interval
+        return float("nan"), True
     j = i + direction
     while 0 <= j < len(off):
         if err[j] >= thr:
@@ -100,6 +101,8 @@ def envelope_limits(df: pd.DataFrame, thr: float) -> pd.DataFrame:
 
 def _tol_text(row, thr, u: str = "pct") -> str:
     lo, hi = row[f"tol{thr:g}_lo_{u}"], row[f"tol{thr:g}_hi_{u}"]
+    if np.isnan(lo) or np.isnan(hi):
+        return "none"
     lo_s = f"{lo:+.1f}" if row[f"tol{thr:g}_lo_within_range"] else f"<{lo:+.0f}"
     hi_s = f"{hi:+.1f}" if row[f"tol{thr:g}_hi_within_range"] else f">{hi:+.0f}"
     return f"{lo_s}..{hi_s}"
