@@ -192,9 +192,9 @@ def parser() -> argparse.ArgumentParser:
                    help="MIN:MAX of dT in K (with dT in --mismatch-params)")
     g.add_argument("--mismatch-points", type=int, default=25, help="offsets from MIN to MAX")
     g.add_argument("--mismatch-signals",
-                   help="list of WAVE:AMPLITUDE (at --mismatch-freqs), amplitude in A/m or as a fraction of "
-                   "Ms (0.5Ms); if not given: " + DEFAULT_SIGNALS["paper"] + " for the paper's "
-                   "parameters (6.5e5 A/m is the main job's 0.85 Ms), "
+                   help="list of WAVE:AMPLITUDE (at --mismatch-freqs), amplitude in A/m or "
+                   "as a fraction of Ms (0.5Ms); if not given: " + DEFAULT_SIGNALS["paper"]
+                   + " for the paper's parameters (6.5e5 A/m is the main job's 0.85 Ms), "
                    + DEFAULT_SIGNALS["other"] + " with --params or another Ms")
     g.add_argument("--mismatch-freqs", default="1",
                    help="frequencies of the signals, Hz: a list or START:STOP:COUNT "
@@ -218,7 +218,8 @@ def parser() -> argparse.ArgumentParser:
                    "indices")
     g.add_argument("--seed", type=int, default=0, help="seed of the Sobol' sequence scrambling "
                    "and of the bootstrap")
-    g = p.add_argument_group("operating envelope (the nominal actuator behind the Fig. 6 amplifier)")
+    g = p.add_argument_group("operating envelope (the nominal actuator behind the Fig. 6 "
+                             "amplifier)")
     g.add_argument("--amp-limit", type=float, default=1.3e5, help="magnitude limit, A/m")
     g.add_argument("--amp-slew", type=float, default=2.0e6, help="slew-rate limit, A/m/s")
     g.add_argument("--envelope-waves", default=",".join(WAVES), help="waveforms")
@@ -282,8 +283,9 @@ def config(argv=None) -> Config:
     bad = [n for n in comp if n not in NAMES + DYNAMIC]
     if bad:
         raise StudyInputError(f"--compensator: {', '.join(bad)}: only the parameters of the "
-                              f"static model and of the dynamic field ({', '.join(NAMES + DYNAMIC)})"
-                              " may differ for the compensator (it runs at T_ref)")
+                              "static model and of the dynamic field "
+                              f"({', '.join(NAMES + DYNAMIC)}) may differ for the compensator "
+                              "(it runs at T_ref)")
     check_params({**nominal, **comp}, curve, "--compensator")
     if a.mismatch_signals is None:
         a.mismatch_signals = DEFAULT_SIGNALS[kind]

@@ -173,8 +173,9 @@ def summary(cfg, an: dict, stats: dict, wall: float, engine: str) -> str:
     if "envelope" in an:
         e = an["envelope"]
         L.append("")
+        actuator = "nominal actuator" if cfg.compensator else "exact actuator"
         L.append(f"3. Operating envelope behind the amplifier (|H| <= {cfg.amp_limit:g} A/m, "
-                 f"|dH/dt| <= {cfg.amp_slew:g} A/m/s), exact actuator: largest amplitude "
+                 f"|dH/dt| <= {cfg.amp_slew:g} A/m/s), {actuator}: largest amplitude "
                  f"(fraction of Ms) with max error < {cfg.threshold:g} %")
         for wave, g in e.groupby("wave", sort=False):
             cells = []

@@ -359,7 +359,7 @@ def test_amplifier_cases_equal_main_job_fig6(fmu_path, main_job):
     assert free["max_err"].max() < 1e-5
 
 
-# ------------------------------------------------------------------------ dynamic field, temperature
+# ------------------------------------------------------------------------ dynamic, temperature
 @pytest.fixture(scope="module")
 def main_job_fig8(fmu_path, tmp_path_factory):
     """The main job's own fig8 rows: {case: (max %, RMS %)}."""
@@ -504,7 +504,8 @@ def test_parameter_file_with_dynamic_and_temperature_keys(fmu_path, tmp_path):
                            if k not in ("anhysteretic", "geometry", "drive")}
     by_number = write(tmp_path / "num.json", json.dumps(dict(good, geometry=2, drive=1)))
     assert make_cfg(fmu_path, tmp_path, "--params", by_number).geometry == "rod"
-    cfg = make_cfg(fmu_path, tmp_path, "--params", path, "--nominal", "sigma=1e6,geometry=lamination")
+    cfg = make_cfg(fmu_path, tmp_path, "--params", path, "--nominal",
+                   "sigma=1e6,geometry=lamination")
     assert cfg.nominal["sigma"] == 1e6 and cfg.geometry == "lamination"
     assert cfg.params_source == f"{path} with --nominal sigma=1e+06,geometry=lamination"
 
