@@ -86,3 +86,50 @@ def test_the_fit_commands_run_as_written(fmu_path, tmp_path):
     finally:
         for f in made:
             f.unlink(missing_ok=True)
+
+
+def test_the_variables_table_lists_every_variable_as_the_model_description_declares_it():
+    """The README's table of variables against modelDescription/modelDescription.xml, the
+    interface's one source: every variable has a row with its causality, variability and
+    start value (enumerations by item name), and no row names a variable that does not exist."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(REPO / "modelDescription" / "modelDescription.xml").getroot()
+    items = {t.get("name"): {i.get("value"): i.get("name") for i in t.iter("Item")}
+             for t in root.iter("SimpleType")}
+    declared = {}
+    for v in root.iter("ScalarVariable"):
+        (typ,) = list(v)
+        start = typ.get("start")
+        if typ.tag == "Enumeration":
+            start = items[typ.get("declaredType")][start]
+        declared[v.get("name")] = (v.get("causality"), v.get("variability"), start)
+    table = section("### Variables")
+    rows = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 6 or not cells[0].startswith("`"):
+            continue
+        for name in re.findall(r"`([^`]+)`", cells[0]):
+            rows[name] = (cells[1], cells[2], cells[3])
+    rows.pop("time", None)  # FMI 3.0's independent variable, not in the FMI 2.0 description
+    assert sorted(rows) == sorted(declared), "README rows and model description differ"
+    for name, (causality, variability, start) in declared.items():
+        got = rows[name]
+        assert got[:2] == (causality, variability), (name, got, declared[name])
+        if start is not None:
+            assert got[2] == start or float(got[2]) == float(start), (name, got[2], start)
+
+
+def test_the_fmus_documentation_carries_the_readmes_example():
+    """documentation/index.html's example is the README's snippet (for the archive's own name),
+    so the FMU's offline documentation runs and prints what the README's test checks."""
+    import html
+
+    sec = section("## Using the FMU from FMPy")
+    code = re.search(r"```python\n(.*?)```", sec, re.S).group(1)
+    page = (REPO / "docs" / "index.html.in").read_text()
+    example = html.unescape(re.search(r'<h2 id="example">.*?<pre>\n(.*?)</pre>', page, re.S).group(1))
+    assert example == code.replace("target/fmu/JilesAtherton.fmu", "JilesAtherton.fmu")
+    printed = re.search(r"It prints `([^`]*)`", sec).group(1)
+    assert html.escape(printed, quote=False) in page
