@@ -10,7 +10,7 @@
 //! | stop time | optional f64 |
 //! | time | f64 |
 
-use super::state_format::{Reader, Section, Writer, NOT_FINITE};
+use super::codec::{Reader, Section, Writer, NOT_FINITE};
 
 /// Relative tolerance on the communication point: masters accumulate t += h
 /// in floating point.

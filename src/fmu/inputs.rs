@@ -18,9 +18,8 @@
 //! | their derivatives for the next step, and whether they were set | f64 each, bool |
 //! | their derivatives of the last step | f64 each |
 
+use super::codec::{Reader, Section, Writer, NOT_FINITE};
 use super::interface::{start, RealInput};
-use super::operators::Ramps;
-use super::state_format::{Reader, Section, Writer, NOT_FINITE};
 use ja_physics::dynamic::Ramp;
 
 /// A number for each real input: their values, or their time derivatives.
@@ -234,5 +233,31 @@ impl Section for Inputs {
             return Err(NOT_FINITE.into());
         }
         Ok(())
+    }
+}
+
+/// The inputs over one step: each moving along its line from the step's
+/// start ([`Inputs::ramps`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ramps {
+    pub u_d: Ramp,
+    pub h: Ramp,
+    /// `B` in T.
+    pub b: Ramp,
+}
+
+impl Ramps {
+    /// Inputs at rest, over no time: what is read between steps.
+    pub fn at_rest(values: RealInputs) -> Ramps {
+        let rest = |x| Ramp::between(x, x, 0.0);
+        Ramps {
+            u_d: rest(values.u_d),
+            h: rest(values.h),
+            b: rest(values.b),
+        }
+    }
+
+    pub(super) fn duration(&self) -> f64 {
+        self.u_d.duration
     }
 }

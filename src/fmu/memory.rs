@@ -31,11 +31,11 @@
 //! Every path is a step of the field path: x is the field, y the
 //! magnetization (for the flux-driven actuator `H + M`).
 
-use super::inputs::RealInputs;
+use super::codec::{Reader, Section, Writer};
+use super::inputs::{Ramps, RealInputs};
 use super::notices::{Excursions, Notices};
-use super::operators::{Actuator, Element, Energy, Evaluation, Operators, Ramps};
+use super::operators::{Actuator, Element, Energy, Evaluation, Operators};
 use super::parameters::{check_model, tolerance_in_range, Parameters};
-use super::state_format::{Reader, Section, Writer};
 use ja_physics::dynamic::{Losses, Power};
 use ja_physics::series::SERIES_TERMS;
 use ja_physics::{

@@ -16,8 +16,9 @@
 //! * [`variables`], [`stepping`], [`derivatives`]: the jobs on the simulation
 //!   that need several of its parts.
 //! * [`state_format`]: FMU states and their serialized format, composed of
-//!   the parts' sections.
+//!   the parts' sections, in the encoding of [`codec`].
 
+pub mod codec;
 pub mod derivatives;
 pub mod experiment;
 pub mod inputs;

@@ -9,7 +9,7 @@
 //! its static field in time. What the actuator took in (its loss power and
 //! the energy of its last cycle) is committed with it.
 
-use super::inputs::RealInputs;
+use super::inputs::{Ramps, RealInputs};
 use super::interface::RealOutput;
 use super::parameters::{Drive, Parameters};
 use ja_physics::dynamic::actuator::{advance, DynamicForwardEval};
@@ -19,32 +19,6 @@ use ja_physics::{Direction, FluxDriven, Forward, ForwardEval, Inverse, InverseEv
 /// A field limit for the flux-driven actuator that no flux density a
 /// material takes comes near: the field a flux demands is finite.
 pub const FLUX_FIELD_LIMIT: f64 = 1e15;
-
-/// The inputs over one step: each moving along its line from the step's
-/// start ([`super::inputs::Inputs::ramps`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Ramps {
-    pub u_d: Ramp,
-    pub h: Ramp,
-    /// `B` in T.
-    pub b: Ramp,
-}
-
-impl Ramps {
-    /// Inputs at rest, over no time: what is read between steps.
-    pub fn at_rest(values: RealInputs) -> Ramps {
-        let rest = |x| Ramp::between(x, x, 0.0);
-        Ramps {
-            u_d: rest(values.u_d),
-            h: rest(values.h),
-            b: rest(values.b),
-        }
-    }
-
-    fn duration(&self) -> f64 {
-        self.u_d.duration
-    }
-}
 
 /// The actuator's hysteresis state, by what drives it.
 #[derive(Debug, Clone, PartialEq)]

@@ -19,10 +19,10 @@
 //! | sigma, d, geometry, k_exc, epsilon, tau | f64, f64, u8 (1 lamination, 2 rod), f64, f64, f64 |
 //! | T_ref and the temperature coefficients of Ms, a, alpha, k, c, sigma, k_exc | f64 each |
 
+use super::codec::{Reader, Section, Writer};
 use super::interface::{
     items, start, BooleanParameter, Enumeration, EnumerationParameter, RealParameter,
 };
-use super::state_format::{Reader, Section, Writer};
 use ja_physics::dynamic::{DynamicParams, EddyGeometry, Losses};
 use ja_physics::temperature::{TemperatureCoefficients, TemperatureLaw};
 use ja_physics::{

@@ -4,9 +4,9 @@
 //! [`Notices`]; the instance logs them.
 
 use super::experiment::Experiment;
-use super::inputs::RealInputs;
+use super::inputs::{Ramps, RealInputs};
 use super::notices::{Committed, Notice, Notices};
-use super::operators::{Evaluation, Ramps};
+use super::operators::Evaluation;
 use super::parameters::ToleranceNote;
 use super::simulation::Simulation;
 
