@@ -20,10 +20,10 @@
 //! | T_ref and the temperature coefficients of Ms, a, alpha, k, c, sigma, k_exc | f64 each |
 //! | adapt, the parameters estimated (bit i for Ms, a, alpha, k, c), adapt_time_constant, adapt_noise | bool, u8, f64, f64 |
 
+use super::codec::{Reader, Section, Writer};
 use super::interface::{
     items, start, BooleanParameter, Enumeration, EnumerationParameter, RealParameter,
 };
-use super::state_format::{Reader, Section, Writer};
 use ja_physics::adaptive::{AdaptError, AdaptSettings, Estimated, ParameterSet};
 use ja_physics::dynamic::{DynamicParams, EddyGeometry, Losses};
 use ja_physics::temperature::{TemperatureCoefficients, TemperatureLaw};

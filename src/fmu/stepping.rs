@@ -5,9 +5,9 @@
 
 use super::compensator::EvaluationError;
 use super::experiment::Experiment;
-use super::inputs::RealInputs;
+use super::inputs::{Ramps, RealInputs};
 use super::notices::{Committed, Notice, Notices};
-use super::operators::{Evaluation, Ramps};
+use super::operators::Evaluation;
 use super::parameters::ToleranceNote;
 use super::simulation::Simulation;
 
