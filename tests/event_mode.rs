@@ -186,3 +186,53 @@ fn an_fmu_state_saved_in_event_mode_restores_into_it_where_it_is_used() {
     assert_eq!(unsafe { fmi2SetFMUstate(two.c, p) }, fmi2OK);
     assert_eq!(two.step(0.0, H), fmi2OK, "{}", two.last_error());
 }
+
+/// Adaptation pairs M_meas with the command committed at the last step; a
+/// master in Event Mode measures the response to the command of the instant,
+/// so an instance that uses Event Mode refuses to adapt, whether adapt is set
+/// or arrives in a serialized state, and the refused value is not taken.
+#[test]
+fn an_instance_with_event_mode_refuses_to_adapt() {
+    let set_adapt = |f: &Fmu3, x: bool| {
+        let r = vr::ADAPT;
+        unsafe { fmi3SetBoolean(f.c, &r, 1, &x, 1) }
+    };
+    let get_adapt = |f: &Fmu3| {
+        let (r, mut x) = (vr::ADAPT, true);
+        assert_eq!(unsafe { fmi3GetBoolean(f.c, &r, 1, &mut x, 1) }, fmi3OK);
+        x
+    };
+    let f = Fmu3::with_event_mode();
+    assert_eq!(set_adapt(&f, true), fmi3Error);
+    assert!(
+        f.last_error()
+            .contains("adapt = true pairs M_meas with the command v committed"),
+        "{}",
+        f.last_error()
+    );
+    assert!(!get_adapt(&f), "the refused set changed adapt");
+    // An error leaves the instance to a reset (the standard's state table).
+    assert_eq!(unsafe { fmi3Reset(f.c) }, fmi3OK);
+    f.initialize();
+
+    // A state that adapts, from an instance in Step Mode.
+    let g = Fmu3::new();
+    assert_eq!(set_adapt(&g, true), fmi3OK, "{}", g.last_error());
+    g.initialize();
+    let bytes = g.serialize(g.get_state());
+    let (s, _) = f.deserialize(&bytes);
+    assert_eq!(s, fmi3Error);
+    assert!(
+        f.last_error()
+            .starts_with("fmi3DeserializeFMUState: the serialized state adapts: adapt = true"),
+        "{}",
+        f.last_error()
+    );
+    assert!(!get_adapt(&f));
+    // The same state restores into an instance without Event Mode, adapting.
+    let h = Fmu3::new();
+    let (s, p) = h.deserialize(&bytes);
+    assert_eq!(s, fmi3OK, "{}", h.last_error());
+    assert_eq!(unsafe { fmi3SetFMUState(h.c, p) }, fmi3OK);
+    assert!(get_adapt(&h));
+}

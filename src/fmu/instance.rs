@@ -4,7 +4,10 @@
 //! thing) and runs after the ABI's guard (`crate::guard::run`) has checked the
 //! pointers and that the call is legal in the current state.
 
-use super::interface::{name_of, DependencyKind, GUID, INITIAL_DEPENDENCIES, OUTPUT_DEPENDENCIES};
+use super::interface::{
+    name_of, Boolean, BooleanParameter, DependencyKind, GUID, INITIAL_DEPENDENCIES,
+    OUTPUT_DEPENDENCIES,
+};
 use super::lifecycle::State;
 use super::log::Log;
 use super::notices::Notices;
@@ -14,6 +17,16 @@ use super::state_format::Snapshot;
 use super::stepping::StepFailure;
 use super::variables::none_of_type;
 use std::os::raw::c_void;
+
+/// Why an instance that uses Event Mode does not adapt: the adaptive step
+/// pairs `M_meas` with the command committed at the end of the last step,
+/// while a master that evaluates the compensator in Event Mode feeds back the
+/// actuator's response to the command of the instant, a step later; the
+/// estimator would fit the actuator to the wrong commands.
+const ADAPT_IN_EVENT_MODE: &str = "adapt = true pairs M_meas with the command v committed at \
+     the last step, but in Event Mode (eventModeUsed = true) a master's M_meas answers the v \
+     evaluated at the instant, a step later, and the estimates would be biased: adaptation \
+     runs in Step Mode (instantiate with eventModeUsed = false)";
 
 /// The status of a call that was carried out; a call that was not is an
 /// `Err(message)` and becomes the ABI's error status at the guard. Discard
@@ -280,6 +293,12 @@ impl Instance {
     }
 
     pub fn set_booleans(&mut self, refs: &[u32], values: &[bool]) -> Outcome {
+        let adapt_on = refs.iter().zip(values).any(|(&r, &x)| {
+            x && Boolean::from_vr(r) == Some(Boolean::Parameter(BooleanParameter::Adapt))
+        });
+        if self.event_mode_used && adapt_on {
+            return Err(ADAPT_IN_EVENT_MODE.into());
+        }
         self.simulation.set_booleans(refs, values, self.state)?;
         Ok(Status::Ok)
     }
@@ -393,6 +412,11 @@ impl Instance {
 
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8], state: &mut *mut c_void) -> Outcome {
         let snapshot = Snapshot::deserialize(bytes)?;
+        if self.event_mode_used && snapshot.simulation.parameters.adapt() {
+            return Err(format!(
+                "the serialized state adapts: {ADAPT_IN_EVENT_MODE}"
+            ));
+        }
         self.store(state, snapshot)
     }
 
