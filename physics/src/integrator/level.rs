@@ -389,8 +389,11 @@ impl Segment {
 impl Path {
     /// As [`Path::read_inside`] for a move to a level ([`advance_to_level`]):
     /// `(x, y, limited)`. `guess` is this path's [`Path::level_guess`], which
-    /// a caller reading many levels off one step keeps.
-    #[inline]
+    /// a caller reading many levels off one step keeps. Always inline: it
+    /// is the common sample of every level operator, and with more than one
+    /// of them in a crate (the compensator and the flux-driven actuator) the
+    /// compiler would otherwise keep it out of line for all.
+    #[inline(always)]
     pub fn read_level_inside(
         &self,
         dir: Direction,
