@@ -73,7 +73,9 @@ impl Simulation {
             )));
         }
         let ramps = self.inputs.ramps(h);
-        let warmer = self.parameters.thermal() && end.t != ops.temperature;
+        // The temperature first: one comparison, where `thermal` compares
+        // every coefficient of the law.
+        let warmer = end.t != ops.temperature && self.parameters.thermal();
         if self.inputs.held_in_next_step() && !warmer {
             ops.evaluate_into(
                 self.parameters.series(),
