@@ -436,6 +436,9 @@ impl Operators {
     ///
     /// Over no time (the outputs read between steps) the rate, the power and
     /// the energy are the committed ones: they are those of the last step.
+    /// Inline, so that the step writes the outputs into its evaluation
+    /// instead of returning them to be copied there.
+    #[inline(always)]
     fn element_after(
         &self,
         h: f64,
