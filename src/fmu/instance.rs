@@ -236,6 +236,8 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// Inline, as [`Simulation::set_reals`]: the inputs of every step.
+    #[inline(always)]
     pub fn set_reals(&mut self, refs: &[u32], values: &[f64], accessed_as: &str) -> Outcome {
         self.simulation
             .set_reals(refs, values, self.state, accessed_as)?;

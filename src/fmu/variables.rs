@@ -101,6 +101,9 @@ impl Simulation {
         }
     }
 
+    /// Inline into each ABI's SetReal, with [`super::instance::Instance::set_reals`]:
+    /// a master calls it every step.
+    #[inline(always)]
     pub fn set_reals(
         &mut self,
         refs: &[u32],
