@@ -343,7 +343,9 @@ fn variable_enums(iface: &Interface) -> Result<String, String> {
         }
         let _ = writeln!(
             s,
-            "    /// The variable of this base type with value reference `vr`.\n    \
+            "    /// The variable of this base type with value reference `vr` (inline:\n    \
+             /// every get and set of a step looks its variables up).\n    \
+             #[inline(always)]\n    \
              pub const fn from_vr(vr: u32) -> Option<{base}> {{\n        Some(match vr {{\n{lookup}            _ => return None,\n        }})\n    }}"
         );
         for (method, ty) in [

@@ -244,6 +244,8 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// Inline, as [`Simulation::get_reals`].
+    #[inline(always)]
     pub fn get_reals(&mut self, refs: &[u32], values: &mut [f64], accessed_as: &str) -> Outcome {
         self.simulation.get_reals(refs, values, accessed_as)?;
         Ok(Status::Ok)

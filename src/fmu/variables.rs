@@ -53,6 +53,8 @@ fn check_settable(
 
 impl Simulation {
     /// `values[i]` = the variable `refs[i]`, in order up to the first error.
+    /// Inline, as [`Simulation::set_reals`]: the outputs of every step.
+    #[inline(always)]
     pub fn get_reals(
         &mut self,
         refs: &[u32],
