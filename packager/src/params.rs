@@ -1,10 +1,13 @@
 //! Parameter files of a fitted actuator (`ja_parameter_file::ParameterFile`,
 //! the type ja-fit writes), and the start values they rewrite. The values are checked by
-//! the model's own validation; the curve becomes the enumeration item of the
-//! same name in the model description.
+//! the model's own validation; the curve, the drive and the eddy currents'
+//! geometry become the enumeration items of the same names in the model
+//! description. The dynamic field's and the temperature law's keys become
+//! the start values of the FMU's variables of the same names; a file that
+//! gives one the model description does not have is refused by name.
 
 use ja_interface as interface;
-use ja_parameter_file::{CurveName, ParameterFile};
+use ja_parameter_file::{CurveName, DriveName, GeometryName, ParameterFile};
 use ja_physics::Curve;
 
 /// Start values to write, as (variable name, attribute text).
@@ -32,28 +35,82 @@ pub fn load(json: &str, xml: &str) -> Result<Starts, String> {
             CurveName::Langevin => "Langevin",
             CurveName::Anisotropic | CurveName::Mixed => "Anisotropic",
         };
-        starts.push((CURVE_VARIABLE, item_value(xml, item)?.to_string()));
+        starts.push((
+            CURVE_VARIABLE,
+            item_value(xml, CURVE_VARIABLE, item)?.to_string(),
+        ));
     }
     if let Some(x) = file.anisotropy()? {
         starts.push(("K_an", format!("{:?}", x.k_an)));
         starts.push(("psi", format!("{:?}", x.psi)));
         starts.push(("t", format!("{:?}", x.t)));
     }
+    file.dynamic()?;
+    file.temperature_law()?;
+    if let Some(drive) = file.drive {
+        let item = match drive {
+            DriveName::Field => "field",
+            DriveName::Flux => "flux",
+        };
+        starts.push(("drive", item_value(xml, "drive", item)?.to_string()));
+    }
+    if let Some(g) = file.geometry {
+        let item = match g {
+            GeometryName::Lamination => "lamination",
+            GeometryName::Rod => "rod",
+        };
+        starts.push(("geometry", item_value(xml, "geometry", item)?.to_string()));
+    }
+    let reals: [(&'static str, Option<f64>); 13] = [
+        ("sigma", file.sigma),
+        ("d", file.d),
+        ("k_exc", file.k_exc),
+        ("epsilon", file.epsilon),
+        ("tau", file.tau),
+        ("T_ref", file.t_ref),
+        ("Ms_T", file.ms_t),
+        ("a_T", file.a_t),
+        ("alpha_T", file.alpha_t),
+        ("k_T", file.k_t),
+        ("c_T", file.c_t),
+        ("sigma_T", file.sigma_t),
+        ("k_exc_T", file.k_exc_t),
+    ];
+    let names = variable_names(xml)?;
+    for (name, value) in reals {
+        if let Some(v) = value {
+            if !names.iter().any(|n| n == name) {
+                return Err(format!(
+                    "the parameter file gives {name}, which this FMU does not have (its model description has no variable {name}): package with an FMU that has it, or remove the key"
+                ));
+            }
+            starts.push((name, format!("{v:?}")));
+        }
+    }
     Ok(starts)
 }
 
-/// The value of the item called `name` of the curve variable's enumeration.
-fn item_value(xml: &str, name: &str) -> Result<i32, String> {
+/// The names of the model description's variables.
+fn variable_names(xml: &str) -> Result<Vec<String>, String> {
+    Ok(interface::parse(xml)?
+        .variables
+        .into_iter()
+        .map(|v| v.name)
+        .collect())
+}
+
+/// The value of the item called `name` of the enumeration of `variable`.
+fn item_value(xml: &str, variable: &str, name: &str) -> Result<i32, String> {
     let iface = interface::parse(xml)?;
     let var = iface
         .variables
         .iter()
-        .find(|v| v.name == CURVE_VARIABLE)
-        .ok_or_else(|| format!("the model description has no variable {CURVE_VARIABLE}"))?;
+        .find(|v| v.name == variable)
+        .ok_or_else(|| format!("the model description has no variable {variable}"))?;
     let ty = var
         .declared_type
         .as_deref()
-        .ok_or_else(|| format!("{CURVE_VARIABLE} has no declared enumeration type"))?;
+        .ok_or_else(|| format!("{variable} has no declared enumeration type"))?;
     let items: Vec<_> = iface
         .enum_items
         .iter()
@@ -157,6 +214,63 @@ mod tests {
         let starts = load(json, XML).expect("valid");
         assert_eq!(starts[0], ("Ms", "257735.0".to_string()));
         assert_eq!(starts[5], ("anhysteretic", "1".to_string()));
+    }
+
+    /// A flux-driven, dynamic, temperature-dependent fit (docs/ja-fit.md).
+    const DYNAMIC: &str = r#"{
+      "Ms": 380000, "a": 20, "alpha": 4e-5, "k": 15, "c": 0.4, "anhysteretic": "Ising",
+      "drive": "flux", "sigma": 0.012, "d": 0.001, "geometry": "rod", "k_exc": 0.02,
+      "T_ref": 330.65, "Ms_T": -0.004, "k_T": 0.002, "sigma_T": 0.01
+    }"#;
+
+    #[test]
+    fn the_dynamic_and_temperature_keys_become_start_values() {
+        let starts = load(DYNAMIC, XML).expect("valid");
+        let xml =
+            with_matching_guid(&rewrite_starts(XML, &starts).expect("rewrites")).expect("guid");
+        let iface = interface::parse(&xml).expect("parses");
+        let start = |n: &str| {
+            iface
+                .variables
+                .iter()
+                .find(|v| v.name == n)
+                .and_then(|v| v.start.clone())
+        };
+        for (name, want) in [
+            ("drive", "2"),
+            ("geometry", "2"),
+            ("sigma", "0.012"),
+            ("d", "0.001"),
+            ("k_exc", "0.02"),
+            ("T_ref", "330.65"),
+            ("Ms_T", "-0.004"),
+            ("k_T", "0.002"),
+            ("sigma_T", "0.01"),
+            // Not in the file: the model description's own.
+            ("a_T", "0"),
+        ] {
+            assert_eq!(start(name).as_deref(), Some(want), "{name}");
+        }
+    }
+
+    #[test]
+    fn a_key_the_fmu_has_no_variable_for_is_refused_by_name() {
+        // The model description without its variable sigma.
+        let begin = XML
+            .find(r#"<ScalarVariable name="sigma""#)
+            .expect("has sigma");
+        let end = begin + XML[begin..].find("</ScalarVariable>").expect("closed") + 17;
+        let without = format!("{}{}", &XML[..begin], &XML[end..]);
+        let e = load(DYNAMIC, &without).unwrap_err();
+        assert!(
+            e.contains("gives sigma, which this FMU does not have"),
+            "{e}"
+        );
+        // And the dynamic field's values are checked.
+        let e = load(&DYNAMIC.replace("\"k_exc\": 0.02", "\"k_exc\": -1"), XML).unwrap_err();
+        assert!(e.contains("invalid parameter k_exc = -1"), "{e}");
+        let e = load(&DYNAMIC.replace("\"T_ref\": 330.65", "\"T_ref\": 0"), XML).unwrap_err();
+        assert!(e.contains("invalid parameter T_ref = 0"), "{e}");
     }
 
     #[test]
