@@ -59,11 +59,7 @@ fn synthetic(curve: Curve) -> Loop {
             v + 0.01 * scale * 3f64.sqrt() * (2.0 * u - 1.0)
         })
         .collect();
-    Loop {
-        id: "synthetic".into(),
-        h,
-        m,
-    }
+    Loop::new("synthetic", h, m)
 }
 
 fn main() {

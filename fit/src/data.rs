@@ -20,7 +20,9 @@ pub const MAX_B_TESLA: f64 = 3.0;
 /// (iron-cobalt, the highest, is ~1.95e6 A/m).
 pub const MAX_M: f64 = 3.0e6;
 
-/// One measured loop: the field path and the magnetization along it.
+/// One measured loop: the field path and the magnetization along it, and
+/// when the data give them, the samples' times or the loop's frequency and
+/// its temperature.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loop {
     /// The value of the loop column, or the 1-based loop number in sample order.
@@ -29,9 +31,60 @@ pub struct Loop {
     pub h: Vec<f64>,
     /// Magnetization, A/m.
     pub m: Vec<f64>,
+    /// The samples' times, s (increasing).
+    pub time: Option<Vec<f64>>,
+    /// The loop is one period of a periodic steady state at this frequency,
+    /// Hz, its samples equally spaced over the period.
+    pub frequency: Option<f64>,
+    /// Temperature, K.
+    pub temperature: Option<f64>,
 }
 
 impl Loop {
+    /// A loop of field and magnetization samples, without times or temperature.
+    pub fn new(id: impl Into<String>, h: Vec<f64>, m: Vec<f64>) -> Loop {
+        Loop {
+            id: id.into(),
+            h,
+            m,
+            time: None,
+            frequency: None,
+            temperature: None,
+        }
+    }
+
+    /// A loop of field and flux-density (T) samples: `M = B/mu0 - H`.
+    pub fn from_flux(id: impl Into<String>, h: Vec<f64>, b: &[f64]) -> Loop {
+        let m = h.iter().zip(b).map(|(h, b)| b / MU0 - h).collect();
+        Loop::new(id, h, m)
+    }
+
+    /// The flux density at the samples, `mu0 (H + M)`, T.
+    pub fn b(&self) -> Vec<f64> {
+        self.h
+            .iter()
+            .zip(&self.m)
+            .map(|(h, m)| MU0 * (h + m))
+            .collect()
+    }
+
+    /// The durations of the lines arriving at each sample, s: from the
+    /// times (the first sample's 0: nothing arrives there), or for a
+    /// periodic loop `1/(n f)` each (the first sample's from the last). `None`
+    /// without either.
+    pub fn intervals(&self) -> Option<Vec<f64>> {
+        if let Some(f) = self.frequency {
+            let n = self.h.len();
+            return Some(vec![1.0 / (n as f64 * f); n]);
+        }
+        let t = self.time.as_ref()?;
+        Some(
+            (0..t.len())
+                .map(|i| if i == 0 { 0.0 } else { t[i] - t[i - 1] })
+                .collect(),
+        )
+    }
+
     /// Largest |M| of the loop: the scale of its normalized errors.
     pub fn m_scale(&self) -> f64 {
         self.m.iter().fold(0.0, |s, v| s.max(v.abs()))
@@ -62,6 +115,34 @@ pub enum LoopSplit {
     Order,
 }
 
+/// The unit of a temperature column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TemperatureUnit {
+    Kelvin,
+    Celsius,
+}
+
+/// An optional column: named, found by a default name, or not read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Optional {
+    /// This column, which must exist.
+    Named(String),
+    /// The default name if the file has it.
+    Auto,
+    /// Not read.
+    Off,
+}
+
+/// Default name of the time column (s).
+pub const TIME_COLUMN: &str = "time_s";
+/// Default name of the frequency column (Hz).
+pub const FREQUENCY_COLUMN: &str = "freq_Hz";
+/// Default names of the temperature column: in K, in degrees C.
+pub const TEMPERATURE_COLUMNS: [(&str, TemperatureUnit); 2] = [
+    ("T_K", TemperatureUnit::Kelvin),
+    ("temp_C", TemperatureUnit::Celsius),
+];
+
 /// What to read from the file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LoadOptions {
@@ -71,6 +152,16 @@ pub struct LoadOptions {
     /// A column that must strictly increase within each loop (a time or a
     /// sample index). `None`: `time`, `t` or `index`, whichever exists first.
     pub order_column: Option<String>,
+    /// The samples' times, s, increasing within each loop (default
+    /// [`TIME_COLUMN`]).
+    pub time_column: Optional,
+    /// Each loop's frequency, Hz: the loop is one period, its samples equally
+    /// spaced (default [`FREQUENCY_COLUMN`]); constant within a loop.
+    pub frequency_column: Optional,
+    /// Each loop's temperature (default: one of [`TEMPERATURE_COLUMNS`]);
+    /// constant within a loop. The unit of a named column.
+    pub temperature_column: Optional,
+    pub temperature_unit: TemperatureUnit,
 }
 
 impl Default for LoadOptions {
@@ -80,6 +171,10 @@ impl Default for LoadOptions {
             response: Response::M("M_A_per_m".into()),
             split: LoopSplit::Auto,
             order_column: None,
+            time_column: Optional::Auto,
+            frequency_column: Optional::Auto,
+            temperature_column: Optional::Auto,
+            temperature_unit: TemperatureUnit::Kelvin,
         }
     }
 }
@@ -134,6 +229,18 @@ pub enum DataError {
         max: f64,
     },
     NoLoopInOrder,
+    NotConstant {
+        column: String,
+        loop_id: String,
+        line: u64,
+    },
+    BadValue {
+        line: u64,
+        column: String,
+        value: f64,
+        condition: &'static str,
+    },
+    TimeAndFrequency,
 }
 
 impl fmt::Display for DataError {
@@ -193,6 +300,18 @@ impl fmt::Display for DataError {
                 f,
                 "no complete loop found in sample order: H must go from a positive tip through a negative one"
             ),
+            DataError::NotConstant { column, loop_id, line } => write!(
+                f,
+                "column '{column}' changes within loop {loop_id} at line {line}: it must be one value per loop"
+            ),
+            DataError::BadValue { line, column, value, condition } => write!(
+                f,
+                "line {line}, column '{column}': {value} must be {condition}"
+            ),
+            DataError::TimeAndFrequency => write!(
+                f,
+                "both a time and a frequency column: give one (--time-column or --frequency-column; 'off' for the other)"
+            ),
         }
     }
 }
@@ -244,9 +363,30 @@ pub fn load_reader<R: std::io::Read>(
             .iter()
             .find_map(|n| find(n).map(|i| (n.to_string(), i))),
     };
+    let optional = |o: &Optional, default: &str| -> Result<Option<(String, usize)>, DataError> {
+        match o {
+            Optional::Named(n) => Ok(Some((n.clone(), require(n)?))),
+            Optional::Auto => Ok(find(default).map(|i| (default.to_string(), i))),
+            Optional::Off => Ok(None),
+        }
+    };
+    let time_col = optional(&opts.time_column, TIME_COLUMN)?;
+    let freq_col = optional(&opts.frequency_column, FREQUENCY_COLUMN)?;
+    if time_col.is_some() && freq_col.is_some() {
+        return Err(DataError::TimeAndFrequency);
+    }
+    let temp_col = match &opts.temperature_column {
+        Optional::Named(n) => Some((n.clone(), require(n)?, opts.temperature_unit)),
+        Optional::Auto => TEMPERATURE_COLUMNS
+            .iter()
+            .find_map(|&(n, u)| find(n).map(|i| (n.to_string(), i, u))),
+        Optional::Off => None,
+    };
 
     // Rows: (line, loop key, order value, H, response).
     let mut rows: Vec<(u64, String, Option<f64>, f64, f64)> = Vec::new();
+    // Their time, frequency and temperature (K), where read.
+    let mut extra: Vec<[Option<f64>; 3]> = Vec::new();
     for rec in rdr.records() {
         let rec = rec.map_err(|e| DataError::Csv(e.to_string()))?;
         let line = rec.position().map_or(0, |p| p.line());
@@ -276,7 +416,46 @@ pub fn load_reader<R: std::io::Read>(
             Some((n, i)) => Some(num(*i, n)?),
             None => None,
         };
+        let time = match &time_col {
+            Some((n, i)) => Some(num(*i, n)?),
+            None => None,
+        };
+        let freq = match &freq_col {
+            Some((n, i)) => {
+                let f = num(*i, n)?;
+                if f <= 0.0 {
+                    return Err(DataError::BadValue {
+                        line,
+                        column: n.clone(),
+                        value: f,
+                        condition: "> 0 (Hz)",
+                    });
+                }
+                Some(f)
+            }
+            None => None,
+        };
+        let temp = match &temp_col {
+            Some((n, i, unit)) => {
+                let v = num(*i, n)?;
+                let kelvin = match unit {
+                    TemperatureUnit::Kelvin => v,
+                    TemperatureUnit::Celsius => v + 273.15,
+                };
+                if kelvin <= 0.0 {
+                    return Err(DataError::BadValue {
+                        line,
+                        column: n.clone(),
+                        value: v,
+                        condition: "above absolute zero",
+                    });
+                }
+                Some(kelvin)
+            }
+            None => None,
+        };
         rows.push((line, key, ord, h, r));
+        extra.push([time, freq, temp]);
     }
     if rows.is_empty() {
         return Err(DataError::Empty);
@@ -351,9 +530,45 @@ pub fn load_reader<R: std::io::Read>(
                 }
             }
         }
+        if let Some((name, _)) = &time_col {
+            for w in idx.windows(2) {
+                if extra[w[1]][0] <= extra[w[0]][0] {
+                    return Err(DataError::NotMonotone {
+                        column: name.clone(),
+                        loop_id: id,
+                        line: rows[w[1]].0,
+                    });
+                }
+            }
+        }
+        // The loop's frequency and temperature: one value.
+        let mut per_loop = [None, None];
+        for (slot, (k, name)) in [
+            (1, freq_col.as_ref().map(|c| c.0.clone())),
+            (2, temp_col.as_ref().map(|c| c.0.clone())),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let Some(name) = name else { continue };
+            let first = extra[idx[0]][k];
+            if let Some(&bad) = idx.iter().find(|&&i| extra[i][k] != first) {
+                return Err(DataError::NotConstant {
+                    column: name,
+                    loop_id: id,
+                    line: rows[bad].0,
+                });
+            }
+            per_loop[slot] = first;
+        }
         let lp = Loop {
             h: idx.iter().map(|&i| rows[i].3).collect(),
             m: idx.iter().map(|&i| rows[i].4).collect(),
+            time: time_col
+                .as_ref()
+                .map(|_| idx.iter().filter_map(|&i| extra[i][0]).collect()),
+            frequency: per_loop[0],
+            temperature: per_loop[1],
             id,
         };
         check_loop(&lp)?;

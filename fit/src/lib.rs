@@ -9,9 +9,15 @@
 
 pub mod data;
 pub mod estimate;
+pub mod magnet;
+pub mod material;
 pub mod optimize;
+pub mod parametrize;
+pub mod periodic;
+pub mod predict;
 pub mod report;
 pub mod simulate;
+pub mod staged;
 
 pub use data::{load_csv, load_reader, DataError, LoadOptions, Loop, LoopSplit, Response};
 pub use optimize::{default_restarts, evaluate, fit, FitError, FitOptions, FitResult, Progress};

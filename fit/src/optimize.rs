@@ -188,11 +188,75 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_> {
     }
 }
 
+/// The curve a family contains exactly, whose fit the family's starts
+/// from: the anisotropic curve contains the Langevin one (beta = 0, bit for
+/// bit), the mixed one the anisotropic one (t = 1, and through it Langevin).
+pub fn contained(curve: Curve) -> Option<Curve> {
+    match curve {
+        Curve::Anisotropic { t, .. } if t < 1.0 => Some(crate::simulate::anisotropic_family(false)),
+        Curve::Anisotropic { .. } => Some(Curve::Langevin),
+        _ => None,
+    }
+}
+
+/// The fitted curve of a contained family as a curve of the containing
+/// one (the same curve).
+fn within(curve: Curve) -> Curve {
+    match curve {
+        Curve::Langevin => Curve::Anisotropic { beta: 0.0, t: 1.0 },
+        other => other,
+    }
+}
+
+/// The objective of a result: the sum over loops of their squared NRMS.
+pub fn objective(result: &FitResult) -> f64 {
+    result.nrms.iter().map(|e| e * e).sum()
+}
+
 /// Fits one parameter set to all `loops`. `progress` is called after every
 /// residual evaluation.
+///
+/// A family that contains another ([`contained`]) is never fitted worse
+/// than it: the contained family is fitted first (with the same options),
+/// its optimum is one more start of the containing family's search, and
+/// the better of the two results by the objective (at the default
+/// tolerance) is returned, the contained optimum as a curve of the
+/// containing family (`K_an = 0`, or `t = 1`).
 pub fn fit(
     loops: &[Loop],
     opts: &FitOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<FitResult, FitError> {
+    let Some(inner_curve) = contained(opts.curve) else {
+        return fit_from(loops, opts, None, progress);
+    };
+    let inner_opts = FitOptions {
+        curve: inner_curve,
+        ..opts.clone()
+    };
+    let mut inner = fit(loops, &inner_opts, progress)?;
+    inner.curve = within(inner.curve);
+    let outer = fit_from(loops, opts, Some((inner.params, inner.curve)), progress)?;
+    let (evaluations, seconds) = (
+        inner.evaluations + outer.evaluations,
+        inner.seconds + outer.seconds,
+    );
+    let mut best = if objective(&outer) < objective(&inner) {
+        outer
+    } else {
+        inner
+    };
+    best.evaluations = evaluations;
+    best.seconds = seconds;
+    Ok(best)
+}
+
+/// [`fit`] of one family, with an extra start (a parameter set and a curve
+/// of the family) besides the screened ones.
+fn fit_from(
+    loops: &[Loop],
+    opts: &FitOptions,
+    extra: Option<(RawParams, Curve)>,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<FitResult, FitError> {
     if loops.is_empty() {
@@ -243,6 +307,9 @@ pub fn fit(
         if starts.len() == runs {
             break;
         }
+    }
+    if let Some((p, curve)) = extra {
+        starts.push(coords.from_start(&p, curve));
     }
 
     let lm = LevenbergMarquardt::new()

@@ -85,25 +85,25 @@ pub fn anisotropic_family(mixed: bool) -> Curve {
 }
 
 /// Keeps logistic values off 0 and 1 so the parameters stay strictly valid.
-const EDGE: f64 = 1e-9;
+pub(crate) const EDGE: f64 = 1e-9;
 
-fn logistic(x: f64) -> f64 {
+pub(crate) fn logistic(x: f64) -> f64 {
     (1.0 / (1.0 + (-x).exp())).clamp(EDGE, 1.0 - EDGE)
 }
 
-fn logit(p: f64) -> f64 {
+pub(crate) fn logit(p: f64) -> f64 {
     let p = p.clamp(EDGE, 1.0 - EDGE);
     (p / (1.0 - p)).ln()
 }
 
 /// `exp` on a clamped argument: keeps parameters finite and positive.
-fn exp_clamped(x: f64) -> f64 {
+pub(crate) fn exp_clamped(x: f64) -> f64 {
     x.clamp(-60.0, 60.0).exp()
 }
 
 /// Largest |beta| the search evaluates: beyond it the curve is its Ising
 /// (beta -> +inf) or linear (beta -> -inf) limit to far below any fit error.
-const BETA_MAX: f64 = 1e6;
+pub(crate) const BETA_MAX: f64 = 1e6;
 
 impl Coordinates {
     /// Coordinates of the five parameters: 5, or 4 with Ms fixed.
@@ -307,11 +307,8 @@ mod tests {
         let h: Vec<f64> = (0..40)
             .map(|j| 80.0 * (std::f64::consts::TAU * j as f64 / 40.0).cos())
             .collect();
-        let loops = [Loop {
-            id: "1".into(),
-            m: h.iter().map(|v| 3e3 * v).collect(),
-            h,
-        }];
+        let m = h.iter().map(|v| 3e3 * v).collect();
+        let loops = [Loop::new("1", h, m)];
         let coords = Coordinates {
             curve: Curve::Ising,
             fixed_ms: None,

@@ -36,11 +36,7 @@ pub fn noisy_loops(model: Model, amps: &[f64], samples: usize, seed: u64, level:
                 .iter()
                 .map(|v| v + level * scale * noise.normal())
                 .collect();
-            Loop {
-                id: (i + 1).to_string(),
-                h,
-                m,
-            }
+            Loop::new((i + 1).to_string(), h, m)
         })
         .collect()
 }

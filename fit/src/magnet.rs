@@ -1,0 +1,282 @@
+//! The dynamic-loop benchmark of `scripts/magnet.sh` (docs/ja-fit.md, "The
+//! MagNet benchmark"): measured one-period B(t), H(t) cycles of power
+//! materials in the column layout of the MagNet Challenge data, a train/test
+//! split, and the challenge's scores.
+//!
+//! **Columns** (CSV, optionally gzip-compressed): `material, cycle, index,
+//! freq_Hz, temp_C, B_T, H_A_per_m, split`; one row per sample, `index`
+//! `0..n` equally spaced over one period, `split` `train` or `test`.
+//!
+//! **Scores** of a predicted cycle against the measured one, at the samples:
+//! * SRE = RMS(H_pred - H_meas) / RMS(H_meas);
+//! * energy error = (E(H_pred) - E(H_meas)) / E(H_meas), `E` the area of the
+//!   closed sampled loop over the measured B:
+//!   `sum 0.5 (H_i + H_(i+1)) (B_(i+1) - B_i)`, indices modulo n.
+
+use crate::data::Loop;
+use std::io::Read;
+use std::path::Path;
+
+/// 0 degrees Celsius, K.
+pub const CELSIUS_ZERO: f64 = 273.15;
+
+/// One measured cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cycle {
+    pub material: String,
+    pub id: String,
+    /// Hz.
+    pub frequency: f64,
+    /// K.
+    pub temperature: f64,
+    /// T, at the samples.
+    pub b: Vec<f64>,
+    /// A/m, at the samples.
+    pub h: Vec<f64>,
+    /// In the test split (else train).
+    pub test: bool,
+}
+
+impl Cycle {
+    /// The cycle as a loop of the fitter (`M = B/mu0 - H`), with its
+    /// frequency and temperature.
+    pub fn to_loop(&self) -> Loop {
+        let mut l = Loop::from_flux(self.id.clone(), self.h.clone(), &self.b);
+        l.frequency = Some(self.frequency);
+        l.temperature = Some(self.temperature);
+        l
+    }
+}
+
+/// The columns the file must have, in any order.
+pub const COLUMNS: [&str; 8] = [
+    "material",
+    "cycle",
+    "index",
+    "freq_Hz",
+    "temp_C",
+    "B_T",
+    "H_A_per_m",
+    "split",
+];
+
+/// Reads a file of cycles (gzip-compressed if its name ends in `.gz`).
+pub fn read_cycles(path: &Path) -> Result<Vec<Cycle>, String> {
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+    let reader: Box<dyn Read> = if path.extension().is_some_and(|x| x == "gz") {
+        Box::new(flate2::read::GzDecoder::new(std::io::BufReader::new(file)))
+    } else {
+        Box::new(std::io::BufReader::new(file))
+    };
+    parse_cycles(reader).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Reads cycles from CSV text (see the module).
+pub fn parse_cycles<R: Read>(reader: R) -> Result<Vec<Cycle>, String> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(reader);
+    let headers: Vec<String> = rdr
+        .headers()
+        .map_err(|e| format!("malformed CSV: {e}"))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut col = [0usize; 8];
+    for (slot, name) in col.iter_mut().zip(COLUMNS) {
+        *slot = headers.iter().position(|h| h == name).ok_or_else(|| {
+            format!(
+                "no column '{name}'; the file has: {}; it needs: {}",
+                headers.join(", "),
+                COLUMNS.join(", ")
+            )
+        })?;
+    }
+    // (material, cycle) -> index in `cycles`, with each sample's index.
+    let mut cycles: Vec<Cycle> = Vec::new();
+    let mut indices: Vec<Vec<usize>> = Vec::new();
+    let mut by_key: std::collections::HashMap<(String, String), usize> =
+        std::collections::HashMap::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| format!("malformed CSV: {e}"))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let text = |i: usize| rec.get(col[i]).unwrap_or("");
+        let num = |i: usize| -> Result<f64, String> {
+            let t = text(i);
+            match t.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(format!(
+                    "line {line}, column '{}': '{t}' is not a finite number",
+                    COLUMNS[i]
+                )),
+            }
+        };
+        let index = text(2).parse::<usize>().map_err(|_| {
+            format!(
+                "line {line}, column 'index': '{}' is not a sample index (0, 1, ...)",
+                text(2)
+            )
+        })?;
+        let (f, t_c, b, h) = (num(3)?, num(4)?, num(5)?, num(6)?);
+        if f <= 0.0 {
+            return Err(format!("line {line}: frequency {f} Hz must be > 0"));
+        }
+        let test = match text(7) {
+            "test" => true,
+            "train" => false,
+            other => {
+                return Err(format!(
+                    "line {line}, column 'split': '{other}' is neither 'train' nor 'test'"
+                ))
+            }
+        };
+        let key = (text(0).to_string(), text(1).to_string());
+        let slot = match by_key.get(&key) {
+            Some(&s) => {
+                let c = &cycles[s];
+                if c.frequency != f || c.temperature != t_c + CELSIUS_ZERO || c.test != test {
+                    return Err(format!(
+                        "line {line}: cycle {} of {} changes its frequency, temperature or split",
+                        key.1, key.0
+                    ));
+                }
+                s
+            }
+            None => {
+                by_key.insert(key.clone(), cycles.len());
+                cycles.push(Cycle {
+                    material: key.0.clone(),
+                    id: key.1.clone(),
+                    frequency: f,
+                    temperature: t_c + CELSIUS_ZERO,
+                    b: Vec::new(),
+                    h: Vec::new(),
+                    test,
+                });
+                indices.push(Vec::new());
+                cycles.len() - 1
+            }
+        };
+        cycles[slot].b.push(b);
+        cycles[slot].h.push(h);
+        indices[slot].push(index);
+    }
+    if cycles.is_empty() {
+        return Err("the file has no data rows".into());
+    }
+    for (c, idx) in cycles.iter_mut().zip(&indices) {
+        let mut order: Vec<usize> = (0..idx.len()).collect();
+        order.sort_by_key(|&i| idx[i]);
+        if order.iter().enumerate().any(|(k, &i)| idx[i] != k) {
+            return Err(format!(
+                "cycle {} of {}: its indices are not 0..{} each once",
+                c.id,
+                c.material,
+                idx.len()
+            ));
+        }
+        c.b = order.iter().map(|&i| c.b[i]).collect();
+        c.h = order.iter().map(|&i| c.h[i]).collect();
+        if c.b.len() < 3 {
+            return Err(format!(
+                "cycle {} of {}: {} samples, need at least 3",
+                c.id,
+                c.material,
+                c.b.len()
+            ));
+        }
+    }
+    Ok(cycles)
+}
+
+/// The materials of `cycles` in order of first appearance.
+pub fn materials(cycles: &[Cycle]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for c in cycles {
+        if !out.contains(&c.material) {
+            out.push(c.material.clone());
+        }
+    }
+    out
+}
+
+/// RMS of `pred - meas` over RMS of `meas`.
+pub fn sre(pred: &[f64], meas: &[f64]) -> f64 {
+    let num: f64 = pred.iter().zip(meas).map(|(p, m)| (p - m) * (p - m)).sum();
+    let den: f64 = meas.iter().map(|m| m * m).sum();
+    (num / den).sqrt()
+}
+
+/// The area of the closed sampled loop of `h` over `b`:
+/// `sum 0.5 (h_i + h_(i+1)) (b_(i+1) - b_i)`, indices modulo n.
+pub fn loop_energy(b: &[f64], h: &[f64]) -> f64 {
+    let n = b.len();
+    (0..n)
+        .map(|i| {
+            let j = (i + 1) % n;
+            0.5 * (h[i] + h[j]) * (b[j] - b[i])
+        })
+        .sum()
+}
+
+/// `(E(pred) - E(meas)) / E(meas)` over the measured flux.
+pub fn energy_error(pred: &[f64], meas: &[f64], b: &[f64]) -> f64 {
+    let e = loop_energy(b, meas);
+    (loop_energy(b, pred) - e) / e
+}
+
+/// The `q`-quantile of `values` (0 <= q <= 1), linear between the sorted
+/// values at the fractional rank `q (n - 1)`.
+pub fn quantile(values: &[f64], q: f64) -> f64 {
+    let mut v: Vec<f64> = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let rank = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
+    let lo = rank.floor() as usize;
+    let hi = (lo + 1).min(v.len() - 1);
+    v[lo] + (rank - lo as f64) * (v[hi] - v[lo])
+}
+
+/// The scores of predictions of a set of cycles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scores {
+    pub cycles: usize,
+    pub mean_sre: f64,
+    pub p95_sre: f64,
+    pub mean_abs_energy_error: f64,
+}
+
+/// Scores `predictions` (H at the samples, one per cycle) of `cycles`.
+pub fn score(cycles: &[&Cycle], predictions: &[Vec<f64>]) -> Scores {
+    let sres: Vec<f64> = cycles
+        .iter()
+        .zip(predictions)
+        .map(|(c, p)| sre(p, &c.h))
+        .collect();
+    let energy: f64 = cycles
+        .iter()
+        .zip(predictions)
+        .map(|(c, p)| energy_error(p, &c.h, &c.b).abs())
+        .sum();
+    let n = sres.len().max(1) as f64;
+    Scores {
+        cycles: sres.len(),
+        mean_sre: sres.iter().sum::<f64>() / n,
+        p95_sre: quantile(&sres, 0.95),
+        mean_abs_energy_error: energy / n,
+    }
+}
+
+/// The benchmark's line of a material.
+pub fn result_line(material: &str, train: usize, scores: &Scores, parameters: usize) -> String {
+    format!(
+        "{material}: train {train} cycles, test {} cycles, parameters {parameters}, mean SRE {:.2}%, p95 SRE {:.2}%, mean |energy error| {:.2}%",
+        scores.cycles,
+        100.0 * scores.mean_sre,
+        100.0 * scores.p95_sre,
+        100.0 * scores.mean_abs_energy_error
+    )
+}
