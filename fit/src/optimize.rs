@@ -188,22 +188,30 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_> {
     }
 }
 
-/// The curve a family contains exactly, whose fit the family's starts
+/// The curves a family contains, whose fits the family's search starts
 /// from: the anisotropic curve contains the Langevin one (beta = 0, bit for
-/// bit), the mixed one the anisotropic one (t = 1, and through it Langevin).
-pub fn contained(curve: Curve) -> Option<Curve> {
+/// bit); the mixed one contains the anisotropic one (t = 1, and through it
+/// Langevin) and, as its easy-axis limit, the Ising one (beta -> +inf).
+pub fn contained(curve: Curve) -> Vec<Curve> {
     match curve {
-        Curve::Anisotropic { t, .. } if t < 1.0 => Some(crate::simulate::anisotropic_family(false)),
-        Curve::Anisotropic { .. } => Some(Curve::Langevin),
-        _ => None,
+        Curve::Anisotropic { t, .. } if t < 1.0 => {
+            vec![crate::simulate::anisotropic_family(false), Curve::Ising]
+        }
+        Curve::Anisotropic { .. } => vec![Curve::Langevin],
+        _ => Vec::new(),
     }
 }
 
 /// The fitted curve of a contained family as a curve of the containing
-/// one (the same curve).
+/// one: the same curve, or for Ising the anisotropic curve at the largest
+/// beta the search evaluates (which equals it far below any fit error).
 fn within(curve: Curve) -> Curve {
     match curve {
         Curve::Langevin => Curve::Anisotropic { beta: 0.0, t: 1.0 },
+        Curve::Ising => Curve::Anisotropic {
+            beta: crate::simulate::BETA_MAX,
+            t: 1.0,
+        },
         other => other,
     }
 }
@@ -216,47 +224,61 @@ pub fn objective(result: &FitResult) -> f64 {
 /// Fits one parameter set to all `loops`. `progress` is called after every
 /// residual evaluation.
 ///
-/// A family that contains another ([`contained`]) is never fitted worse
-/// than it: the contained family is fitted first (with the same options),
-/// its optimum is one more start of the containing family's search, and
-/// the better of the two results by the objective (at the default
-/// tolerance) is returned, the contained optimum as a curve of the
-/// containing family (`K_an = 0`, or `t = 1`).
+/// A family that contains others ([`contained`]) is never fitted worse
+/// than they are: each contained family is fitted first (with the same
+/// options), its optimum is one more start of the containing family's
+/// search, and the best of the results by the objective (at the default
+/// tolerance, each contained optimum evaluated as a curve of the containing
+/// family: `K_an = 0`, `t = 1` or the Ising limit) is returned.
 pub fn fit(
     loops: &[Loop],
     opts: &FitOptions,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<FitResult, FitError> {
-    let Some(inner_curve) = contained(opts.curve) else {
-        return fit_from(loops, opts, None, progress);
-    };
-    let inner_opts = FitOptions {
-        curve: inner_curve,
-        ..opts.clone()
-    };
-    let mut inner = fit(loops, &inner_opts, progress)?;
-    inner.curve = within(inner.curve);
-    let outer = fit_from(loops, opts, Some((inner.params, inner.curve)), progress)?;
-    let (evaluations, seconds) = (
-        inner.evaluations + outer.evaluations,
-        inner.seconds + outer.seconds,
-    );
-    let mut best = if objective(&outer) < objective(&inner) {
-        outer
-    } else {
-        inner
-    };
+    let inner_curves = contained(opts.curve);
+    if inner_curves.is_empty() {
+        return fit_from(loops, opts, &[], progress);
+    }
+    let mut inner = Vec::with_capacity(inner_curves.len());
+    for curve in inner_curves {
+        let inner_opts = FitOptions {
+            curve,
+            ..opts.clone()
+        };
+        let fitted = fit(loops, &inner_opts, progress)?;
+        let curve = within(fitted.curve);
+        let mut as_family = if curve == fitted.curve {
+            fitted.clone()
+        } else {
+            evaluate(loops, fitted.params, curve).map_err(FitError::Final)?
+        };
+        as_family.curve = curve;
+        as_family.ms_fixed = fitted.ms_fixed;
+        as_family.evaluations = fitted.evaluations;
+        as_family.seconds = fitted.seconds;
+        inner.push(as_family);
+    }
+    let extra: Vec<(RawParams, Curve)> = inner.iter().map(|r| (r.params, r.curve)).collect();
+    let outer = fit_from(loops, opts, &extra, progress)?;
+    let evaluations = outer.evaluations + inner.iter().map(|r| r.evaluations).sum::<usize>();
+    let seconds = outer.seconds + inner.iter().map(|r| r.seconds).sum::<f64>();
+    let mut best = outer;
+    for r in inner {
+        if objective(&r) < objective(&best) {
+            best = r;
+        }
+    }
     best.evaluations = evaluations;
     best.seconds = seconds;
     Ok(best)
 }
 
-/// [`fit`] of one family, with an extra start (a parameter set and a curve
-/// of the family) besides the screened ones.
+/// [`fit`] of one family, with extra starts (parameter sets and curves of
+/// the family) besides the screened ones.
 fn fit_from(
     loops: &[Loop],
     opts: &FitOptions,
-    extra: Option<(RawParams, Curve)>,
+    extra: &[(RawParams, Curve)],
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<FitResult, FitError> {
     if loops.is_empty() {
@@ -308,8 +330,8 @@ fn fit_from(
             break;
         }
     }
-    if let Some((p, curve)) = extra {
-        starts.push(coords.from_start(&p, curve));
+    for (p, curve) in extra {
+        starts.push(coords.from_start(p, *curve));
     }
 
     let lm = LevenbergMarquardt::new()

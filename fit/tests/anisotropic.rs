@@ -240,3 +240,43 @@ fn recovers_the_mixed_set_from_noise_free_loops() {
         r.report
     );
 }
+
+/// A curve family that contains another never fits worse than it: on the
+/// MnZn ferrite loops the mixed curve (which is the anisotropic curve at
+/// t = 1, and the Ising curve in its easy-axis limit) must reach at least
+/// the objective (the sum of the loops' squared NRMS, what every fit
+/// minimizes) of the separate anisotropic and Ising fits. A search of the
+/// mixed family from its own screened starts alone stops at the Ising limit
+/// (1.49% overall NRMS), above the anisotropic fit (1.31%).
+#[test]
+fn ferrite_mixed_is_never_worse_than_the_curves_it_contains() {
+    use ja_fit::optimize::objective;
+    let loops = data("mnzn_ferrite.csv");
+    let run = |curve: Curve| fit(&loops, &FitOptions::new(curve), &mut |_| {}).expect("fit");
+    let mixed = run(anisotropic_family(true));
+    // Rounding margin: the Ising optimum, evaluated as a mixed curve at the
+    // largest beta, differs from the Ising curve far below this.
+    let margin = 1.0 + 1e-6;
+    for (name, other) in [
+        ("anisotropic", run(anisotropic_family(false))),
+        ("Ising", run(Curve::Ising)),
+    ] {
+        println!(
+            "ferrite mixed: objective {:.6e}, NRMS {:?} (overall {:.4}%); {name}: {:.6e}, {:?} ({:.4}%)",
+            objective(&mixed),
+            mixed.nrms,
+            100.0 * mixed.nrms_overall,
+            objective(&other),
+            other.nrms,
+            100.0 * other.nrms_overall
+        );
+        assert!(
+            objective(&mixed) <= objective(&other) * margin,
+            "mixed objective {:.6e} worse than {name} {:.6e}",
+            objective(&mixed),
+            objective(&other)
+        );
+    }
+    // The anisotropic optimum (beta = -2.73, t = 1) is the best of the three.
+    assert!(mixed.nrms_overall <= 0.0131, "{}", mixed.nrms_overall);
+}
