@@ -60,16 +60,31 @@ pub const COLUMNS: [&str; 8] = [
     "split",
 ];
 
-/// Reads a file of cycles (gzip-compressed if its name ends in `.gz`).
+/// The first bytes of a gzip stream.
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
+/// Reads a file of cycles: gzip-compressed if it starts as gzip does (a
+/// file named `.gz` must), else CSV text.
 pub fn read_cycles(path: &Path) -> Result<Vec<Cycle>, String> {
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-    let reader: Box<dyn Read> = if path.extension().is_some_and(|x| x == "gz") {
-        Box::new(flate2::read::GzDecoder::new(std::io::BufReader::new(file)))
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let named_gz = path.extension().is_some_and(|x| x == "gz");
+    let gzip = bytes.starts_with(&GZIP_MAGIC);
+    if named_gz && !gzip {
+        return Err(format!(
+            "{}: named .gz but not gzip-compressed (it does not start with the gzip magic bytes 1f 8b)",
+            path.display()
+        ));
+    }
+    let text = if gzip {
+        let mut out = Vec::new();
+        flate2::read::GzDecoder::new(bytes.as_slice())
+            .read_to_end(&mut out)
+            .map_err(|e| format!("{}: not a valid gzip stream: {e}", path.display()))?;
+        out
     } else {
-        Box::new(std::io::BufReader::new(file))
+        bytes
     };
-    parse_cycles(reader).map_err(|e| format!("{}: {e}", path.display()))
+    parse_cycles(text.as_slice()).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Reads cycles from CSV text (see the module).
@@ -83,6 +98,12 @@ pub fn parse_cycles<R: Read>(reader: R) -> Result<Vec<Cycle>, String> {
         .iter()
         .map(str::to_string)
         .collect();
+    if headers.iter().all(|h| h.is_empty()) {
+        return Err(format!(
+            "the file is empty (no header line; it needs the columns {})",
+            COLUMNS.join(", ")
+        ));
+    }
     let mut col = [0usize; 8];
     for (slot, name) in col.iter_mut().zip(COLUMNS) {
         *slot = headers.iter().position(|h| h == name).ok_or_else(|| {
@@ -184,6 +205,27 @@ pub fn parse_cycles<R: Read>(reader: R) -> Result<Vec<Cycle>, String> {
                 c.id,
                 c.material,
                 c.b.len()
+            ));
+        }
+    }
+    // Every cycle of a material is sampled alike.
+    for c in &cycles {
+        let first = cycles
+            .iter()
+            .find(|d| d.material == c.material)
+            .map_or(c.b.len(), |d| d.b.len());
+        if c.b.len() != first {
+            return Err(format!(
+                "cycle {} of {}: {} samples, but the material's first cycle has {first}",
+                c.id,
+                c.material,
+                c.b.len()
+            ));
+        }
+        if loop_energy(&c.b, &c.h) <= 0.0 {
+            return Err(format!(
+                "cycle {} of {}: its measured loop encloses no positive area (the energy error is relative to it)",
+                c.id, c.material
             ));
         }
     }

@@ -125,8 +125,11 @@ pub struct Parametrization {
     /// The eddy currents' size and geometry the coefficients are written with.
     pub eddy_size: f64,
     pub geometry: EddyGeometry,
-    /// The units of the dynamic coefficients' coordinates `k/unit` (k_e,
-    /// k_x, k_2; linear, so that a term can start from zero).
+    /// The units of the dynamic coefficients' coordinates (k_e, k_x, k_2):
+    /// `k = unit softplus(v)`, positive for every coordinate (the model
+    /// refuses negative coefficients), linear in `v` above the unit and
+    /// exponential towards zero, so that a coefficient the data do not want
+    /// can shrink without bound and still keep a derivative.
     pub scales: Vec<(Slot, f64)>,
 }
 
@@ -303,10 +306,12 @@ impl Parametrization {
             .map_or(1.0, |x| x.1)
     }
 
-    /// The dynamic coefficients `(k_e, k_x, k_2, tau)` of local coordinates
-    /// (negative where the coordinate is: the model refuses them).
+    /// The dynamic coefficients `(k_e, k_x, k_2, tau)` of local coordinates.
     fn coefficients_of(&self, theta: &[f64]) -> (f64, f64, f64, f64) {
-        let g = |s| self.get(theta, s).map_or(0.0, |v| v * self.scale(s));
+        let g = |s| {
+            self.get(theta, s)
+                .map_or(0.0, |v| softplus(v) * self.scale(s))
+        };
         (
             g(Slot::Eddy),
             g(Slot::Excess),
@@ -347,9 +352,9 @@ impl Parametrization {
                     Curve::Anisotropic { t, .. } => Some(logit(t)),
                     _ => Some(logit(1.0)),
                 },
-                Slot::Eddy => Some(losses.eddy() / self.scale(Slot::Eddy)),
-                Slot::Excess => Some(losses.excess() / self.scale(Slot::Excess)),
-                Slot::Second => Some(losses.second() / self.scale(Slot::Second)),
+                Slot::Eddy => coefficient_coordinate(losses.eddy() / self.scale(Slot::Eddy)),
+                Slot::Excess => coefficient_coordinate(losses.excess() / self.scale(Slot::Excess)),
+                Slot::Second => coefficient_coordinate(losses.second() / self.scale(Slot::Second)),
                 Slot::Tau => positive_ln(losses.tau()),
             })
             .collect()
@@ -534,6 +539,25 @@ fn coupling(x: f64) -> f64 {
 
 fn coupling_coordinate(frac: f64) -> f64 {
     bounded_coordinate(frac)
+}
+
+/// `ln(1 + e^v)`: positive, `v` itself for large `v`.
+pub fn softplus(v: f64) -> f64 {
+    if v > 30.0 {
+        v
+    } else {
+        v.exp().ln_1p()
+    }
+}
+
+/// The coordinate `v` of a dynamic coefficient `y` in its unit
+/// (`softplus(v) = y`); `None` for zero (no such coordinate).
+pub fn coefficient_coordinate(y: f64) -> Option<f64> {
+    if y > 30.0 {
+        Some(y)
+    } else {
+        (y > 0.0).then(|| y.exp_m1().ln())
+    }
 }
 
 fn positive_ln(v: f64) -> Option<f64> {

@@ -214,6 +214,10 @@ fn key(t: Option<f64>) -> u64 {
     t.map_or(u64::MAX, f64::to_bits)
 }
 
+/// The start of a dynamic coefficient whose linear estimate is zero, in
+/// units of its natural size.
+const SMALL_START: f64 = 0.02;
+
 /// Forward-difference step in the local coordinates.
 const LOCAL_STEP: f64 = 1e-4;
 /// Central-difference step of the local coordinates by the fitted ones.
@@ -888,7 +892,10 @@ pub fn fit_staged(
                 let v = if e.slot == Slot::Tau {
                     e.value.ln()
                 } else {
-                    e.value / layout.scale(e.slot)
+                    // A coefficient the linear estimate puts at zero starts
+                    // at a small share of its natural size.
+                    let y = (e.value / layout.scale(e.slot)).max(SMALL_START);
+                    crate::parametrize::coefficient_coordinate(y).unwrap_or(0.0)
                 };
                 (e.slot, v)
             })
