@@ -497,7 +497,19 @@ impl Parametrization {
             None => (None, None, None),
         };
         let at = |t| previous(t).map(|l| self.theta_of(&l));
-        let (lo, mid, hi) = (at(t_lo)?, at(t_mid)?, at(t_hi)?);
+        let (lo, hi) = (at(t_lo)?, at(t_hi)?);
+        // Between the data's temperatures the previous law may leave the
+        // model's valid region (the bound of alpha is not linear in the
+        // parameters); the middle of the anchors' coordinates then.
+        let mid = at(t_mid).unwrap_or_else(|_| {
+            lo.iter()
+                .zip(&hi)
+                .map(|(a, b)| match (a, b) {
+                    (Some(a), Some(b)) => Some(0.5 * (a + b)),
+                    _ => a.or(*b),
+                })
+                .collect()
+        });
         let mut x = Vec::with_capacity(self.dim());
         for (i, (s, m)) in self.slots.iter().enumerate() {
             let fallback = defaults.iter().find(|(q, _)| q == s).map_or(-40.0, |d| d.1);
@@ -527,8 +539,15 @@ fn bounded(x: f64) -> f64 {
     logistic(LOGIT_BOUND * (x / LOGIT_BOUND).tanh())
 }
 
+/// Largest |tanh| of the coordinates [`bounded_coordinate`] gives: a
+/// fraction at its soft limit maps to a coordinate of +-16, where the map
+/// still has a slope (7% of its largest), not to the far end of the flat
+/// tail (where a search's difference Jacobian has a column of zeros and
+/// its steps along it run away).
+const BOUNDED_TANH: f64 = 0.964;
+
 fn bounded_coordinate(p: f64) -> f64 {
-    let l = (logit(p) / LOGIT_BOUND).clamp(-1.0 + 1e-12, 1.0 - 1e-12);
+    let l = (logit(p) / LOGIT_BOUND).clamp(-BOUNDED_TANH, BOUNDED_TANH);
     LOGIT_BOUND * l.atanh()
 }
 

@@ -214,6 +214,12 @@ fn key(t: Option<f64>) -> u64 {
     t.map_or(u64::MAX, f64::to_bits)
 }
 
+/// Rounds of Levenberg-Marquardt a stage runs at most, each from the last
+/// one's best point, and the relative gain of the objective below which it
+/// stops.
+const POLISH_ROUNDS: usize = 6;
+const POLISH_GAIN: f64 = 1e-3;
+
 /// The start of a dynamic coefficient whose linear estimate is zero, in
 /// units of its natural size.
 const SMALL_START: f64 = 0.02;
@@ -758,7 +764,24 @@ pub fn fit_staged(
             energy_weight,
             threads: opts.threads,
         };
-        let (x, c, evaluations, jacobians) = minimize(&target, x0, opts.max_evaluations);
+        let (mut x, mut c, mut evaluations, mut jacobians) =
+            minimize(&target, x0, opts.max_evaluations);
+        // Levenberg-Marquardt stops where a step along the difference
+        // Jacobian fails to descend; a fresh start (a new damping) from
+        // its best point often goes on. Until a round gains little.
+        for _ in 1..POLISH_ROUNDS {
+            let (y, d, e, j) = minimize(&target, &x, opts.max_evaluations);
+            evaluations += e;
+            jacobians += j;
+            let gain = c - d;
+            if d < c {
+                x = y;
+                c = d;
+            }
+            if !(gain > POLISH_GAIN * c) {
+                break;
+            }
+        }
         Stage {
             name: name.to_string(),
             parametrization: param.clone(),
