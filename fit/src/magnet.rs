@@ -322,3 +322,60 @@ pub fn result_line(material: &str, train: usize, scores: &Scores, parameters: us
         100.0 * scores.mean_abs_energy_error
     )
 }
+
+/// The scores of `predictions` of `cycles` by group: frequency band, peak
+/// flux density band and temperature (groups without cycles left out).
+pub fn breakdown(cycles: &[&Cycle], predictions: &[Vec<f64>]) -> Vec<(String, Scores)> {
+    type Group = (String, Box<dyn Fn(&Cycle) -> bool>);
+    let peak = |c: &Cycle| c.b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut groups: Vec<Group> = Vec::new();
+    for (lo, hi) in [(0.0, 100e3), (100e3, 250e3), (250e3, f64::INFINITY)] {
+        groups.push((
+            format!(
+                "f {:.0}-{} kHz",
+                lo / 1e3,
+                if hi.is_finite() {
+                    format!("{:.0}", hi / 1e3)
+                } else {
+                    "".into()
+                }
+            ),
+            Box::new(move |c: &Cycle| c.frequency >= lo && c.frequency < hi),
+        ));
+    }
+    for (lo, hi) in [(0.0, 0.05), (0.05, 0.1), (0.1, 0.2), (0.2, f64::INFINITY)] {
+        groups.push((
+            format!(
+                "Bpk {:.0}-{} mT",
+                lo * 1e3,
+                if hi.is_finite() {
+                    format!("{:.0}", hi * 1e3)
+                } else {
+                    "".into()
+                }
+            ),
+            Box::new(move |c: &Cycle| (lo..hi).contains(&peak(c))),
+        ));
+    }
+    let mut temperatures: Vec<f64> = cycles.iter().map(|c| c.temperature).collect();
+    temperatures.sort_by(f64::total_cmp);
+    temperatures.dedup();
+    for t in temperatures {
+        groups.push((
+            format!("T {:.0} C", t - CELSIUS_ZERO),
+            Box::new(move |c: &Cycle| c.temperature == t),
+        ));
+    }
+    groups
+        .into_iter()
+        .filter_map(|(name, pick)| {
+            let (cs, ps): (Vec<&Cycle>, Vec<Vec<f64>>) = cycles
+                .iter()
+                .zip(predictions)
+                .filter(|(c, _)| pick(c))
+                .map(|(c, p)| (*c, p.clone()))
+                .unzip();
+            (!cs.is_empty()).then(|| (name, score(&cs, &ps)))
+        })
+        .collect()
+}

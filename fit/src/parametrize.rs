@@ -536,8 +536,15 @@ const LOGIT_BOUND: f64 = 8.0;
 /// at an end keeps a derivative, and no step of the search, however long,
 /// jumps from one end to the other.
 fn bounded(x: f64) -> f64 {
+    // Constant beyond the coordinates of the soft limit: a search's
+    // difference Jacobian has an exact zero there (which it does not step
+    // along), not a vanishing slope (along which its scaled steps run away).
+    let x = x.clamp(-BOUNDED_COORDINATE, BOUNDED_COORDINATE);
     logistic(LOGIT_BOUND * (x / LOGIT_BOUND).tanh())
 }
+
+/// The largest |coordinate| of [`bounded`]: `8 atanh(0.964)`.
+const BOUNDED_COORDINATE: f64 = 15.97;
 
 /// Largest |tanh| of the coordinates [`bounded_coordinate`] gives: a
 /// fraction at its soft limit maps to a coordinate of +-16, where the map
@@ -560,8 +567,14 @@ fn coupling_coordinate(frac: f64) -> f64 {
     bounded_coordinate(frac)
 }
 
+/// The lowest coordinate of a dynamic coefficient.
+const SOFTPLUS_FLOOR: f64 = -10.0;
+
 /// `ln(1 + e^v)`: positive, `v` itself for large `v`.
 pub fn softplus(v: f64) -> f64 {
+    // Constant below the floor, for the reason of [`bounded`]: a
+    // coefficient the data do not want stops at 4.5e-5 of its unit.
+    let v = v.max(SOFTPLUS_FLOOR);
     if v > 30.0 {
         v
     } else {
@@ -575,7 +588,7 @@ pub fn coefficient_coordinate(y: f64) -> Option<f64> {
     if y > 30.0 {
         Some(y)
     } else {
-        (y > 0.0).then(|| y.exp_m1().ln())
+        (y > 0.0).then(|| y.exp_m1().ln().max(SOFTPLUS_FLOOR))
     }
 }
 

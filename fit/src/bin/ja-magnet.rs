@@ -91,6 +91,15 @@ struct Cli {
     /// Print each stage's objective and coordinates.
     #[arg(long)]
     verbose: bool,
+    /// Print the final model's test scores by frequency, peak flux density
+    /// and temperature.
+    #[arg(long)]
+    breakdown: bool,
+    /// Also fit the same model (without temperature law) to each of this many
+    /// test cycles alone, evenly spread, and score it on that cycle: the
+    /// floor of the model's form, with which one parameter set compares.
+    #[arg(long, default_value_t = 0)]
+    per_cycle: usize,
 }
 
 fn main() -> ExitCode {
@@ -223,10 +232,73 @@ fn bench_material(cli: &Cli, material: &str, cycles: &[&Cycle]) -> Result<(), St
             Err(e) => eprintln!("{material}: no parameter file: {e}"),
         }
     }
+    if cli.breakdown {
+        for (group, sc) in magnet::breakdown(&test, &prediction) {
+            println!(
+                "{material} {group:<16} {:>4} test cycles: mean SRE {:.2}%, p95 SRE {:.2}%, mean |energy error| {:.2}%",
+                sc.cycles,
+                100.0 * sc.mean_sre,
+                100.0 * sc.p95_sre,
+                100.0 * sc.mean_abs_energy_error
+            );
+        }
+    }
+    if cli.per_cycle > 0 {
+        per_cycle_floor(cli, material, &test, &prediction, &opts)?;
+    }
     println!("{material}: fit {fit_seconds:.1} s");
     println!(
         "{}",
         magnet::result_line(material, train.len(), &scores, last.parameters())
+    );
+    Ok(())
+}
+
+/// The model fitted to single test cycles (no temperature law, no energy
+/// term): its in-sample scores against the one parameter set's on the same
+/// cycles.
+fn per_cycle_floor(
+    cli: &Cli,
+    material: &str,
+    test: &[&Cycle],
+    prediction: &[Vec<f64>],
+    opts: &StagedOptions,
+) -> Result<(), String> {
+    let stride = test.len().div_ceil(cli.per_cycle).max(1);
+    let mut one = opts.clone();
+    one.temperature = false;
+    one.dynamic_temperature = false;
+    one.energy_weight = 0.0;
+    let t0 = Instant::now();
+    let (mut picked, mut alone, mut global) = (Vec::new(), Vec::new(), Vec::new());
+    for (c, p) in test.iter().zip(prediction).step_by(stride) {
+        let l = c.to_loop();
+        let Ok(stages) = staged::fit_staged(std::slice::from_ref(&l), &one, &mut |_| {}) else {
+            continue;
+        };
+        let Some(last) = stages.last() else { continue };
+        let Ok(mut own) = staged::predict_loops(last, std::slice::from_ref(&l), Drive::Flux, 1)
+        else {
+            continue;
+        };
+        picked.push(*c);
+        alone.push(own.remove(0));
+        global.push(p.clone());
+    }
+    let (a, g) = (
+        magnet::score(&picked, &alone),
+        magnet::score(&picked, &global),
+    );
+    println!(
+        "{material} per-cycle fits of {} test cycles ({:.1} s): each alone mean SRE {:.2}%, p95 {:.2}%, mean |energy error| {:.2}%; one parameter set on the same cycles {:.2}%, {:.2}%, {:.2}%",
+        a.cycles,
+        t0.elapsed().as_secs_f64(),
+        100.0 * a.mean_sre,
+        100.0 * a.p95_sre,
+        100.0 * a.mean_abs_energy_error,
+        100.0 * g.mean_sre,
+        100.0 * g.p95_sre,
+        100.0 * g.mean_abs_energy_error
     );
     Ok(())
 }
