@@ -483,6 +483,32 @@ impl Parametrization {
         })
     }
 
+    /// Brings coordinates where the maps have a slope: a fraction's to within
+    /// its soft limits, a dynamic coefficient's above its floor. A search
+    /// may leave them far out on a flat tail (where the objective no longer
+    /// changes); a search started there has a vanishing column in its
+    /// difference Jacobian, along which its scaled steps run away.
+    pub fn sanitize(&self, x: &mut [f64]) {
+        let mut i = 0;
+        for (slot, mode) in &self.slots {
+            let width = match mode {
+                Mode::Fixed(_) => 0,
+                Mode::Constant => 1,
+                Mode::Temperature => 2,
+            };
+            for v in &mut x[i..i + width] {
+                match slot {
+                    Slot::Coupling | Slot::C => {
+                        *v = v.clamp(-BOUNDED_COORDINATE, BOUNDED_COORDINATE)
+                    }
+                    Slot::Eddy | Slot::Excess | Slot::Second => *v = v.max(SOFTPLUS_FLOOR),
+                    _ => {}
+                }
+            }
+            i += width;
+        }
+    }
+
     /// Fitted coordinates that start from the model `previous(T)` gives at
     /// the anchors (and the middle, for constant slots); a slot that it
     /// leaves at zero (a dynamic term it does not have) takes its value from
@@ -536,15 +562,12 @@ const LOGIT_BOUND: f64 = 8.0;
 /// at an end keeps a derivative, and no step of the search, however long,
 /// jumps from one end to the other.
 fn bounded(x: f64) -> f64 {
-    // Constant beyond the coordinates of the soft limit: a search's
-    // difference Jacobian has an exact zero there (which it does not step
-    // along), not a vanishing slope (along which its scaled steps run away).
-    let x = x.clamp(-BOUNDED_COORDINATE, BOUNDED_COORDINATE);
     logistic(LOGIT_BOUND * (x / LOGIT_BOUND).tanh())
 }
 
-/// The largest |coordinate| of [`bounded`]: `8 atanh(0.964)`.
-const BOUNDED_COORDINATE: f64 = 15.97;
+/// The largest |coordinate| of a fraction a stage starts from:
+/// [`bounded_coordinate`]'s at the soft limit.
+const BOUNDED_COORDINATE: f64 = 15.9;
 
 /// Largest |tanh| of the coordinates [`bounded_coordinate`] gives: a
 /// fraction at its soft limit maps to a coordinate of +-16, where the map
@@ -567,14 +590,12 @@ fn coupling_coordinate(frac: f64) -> f64 {
     bounded_coordinate(frac)
 }
 
-/// The lowest coordinate of a dynamic coefficient.
+/// The lowest coordinate of a dynamic coefficient a stage starts from (4.5e-5
+/// of its unit).
 const SOFTPLUS_FLOOR: f64 = -10.0;
 
 /// `ln(1 + e^v)`: positive, `v` itself for large `v`.
 pub fn softplus(v: f64) -> f64 {
-    // Constant below the floor, for the reason of [`bounded`]: a
-    // coefficient the data do not want stops at 4.5e-5 of its unit.
-    let v = v.max(SOFTPLUS_FLOOR);
     if v > 30.0 {
         v
     } else {
@@ -648,7 +669,10 @@ mod tests {
         let want = 0.75 * 12.6f64.exp() + 0.25 * 12.5f64.exp();
         assert!((model.params.ms() / want - 1.0).abs() < 1e-12);
         // The FMU's parameters: sigma from k_e and d.
-        assert!((m.dynamic.sigma * 1e-6 / 12.0 / (0.5 * (2.0e-4 + 1.5e-4)) - 1.0).abs() < 1e-12);
+        // The coordinates 2.0 and 1.5 of k_e in its unit 1e-4: ln(1 + e^v).
+        let k_e = |v: f64| 1e-4 * (1.0 + v.exp()).ln();
+        let mid = 0.5 * (k_e(2.0) + k_e(1.5));
+        assert!((m.dynamic.sigma * 1e-6 / 12.0 / mid - 1.0).abs() < 1e-12);
     }
 
     #[test]

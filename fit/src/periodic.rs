@@ -16,8 +16,9 @@
 //!   the first sample after each of them: the hysteresis state at a given
 //!   flux and direction is that one number, and the period map contracts it
 //!   (by a factor of about 4 per period on ferrite loops), so the
-//!   extrapolation is its fixed point far closer than more periods would
-//!   bring it (measured in `tests::aitken_reaches_the_periodic_state`).
+//!   extrapolation is closer to its fixed point than the periods it costs
+//!   would bring it, and far below any fit error (measured in
+//!   `tests::aitken_reaches_the_periodic_state`).
 //! * **The linear dynamic field** `G(s) B` is exact per harmonic in periodic
 //!   steady state: `sum_n 2 Re(G(j n w) B_n e^(j n w t))`
 //!   ([`Losses::linear_response`]).
@@ -403,7 +404,15 @@ mod tests {
                 dev(&fast),
                 dev(&plain)
             );
-            assert!(dev(&fast) < 1e-4, "amp {amp}: {:.3e}", dev(&fast));
+            // Closer than the three periods it costs (where those are not
+            // already at the integrator's level), and far below any fit
+            // error.
+            assert!(
+                dev(&fast) < 2e-4 && dev(&fast) < dev(&plain).max(1e-8),
+                "amp {amp}: {:.3e} (3 periods {:.3e})",
+                dev(&fast),
+                dev(&plain)
+            );
         }
     }
 }

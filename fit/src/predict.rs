@@ -126,7 +126,7 @@ impl Prepared {
             Drive::Field => lp.m_scale(),
             Drive::Flux => (target.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt(),
         };
-        if !(scale > 0.0) {
+        if scale.is_nan() || scale <= 0.0 {
             return Err(format!("loop {}: the response is zero everywhere", lp.id));
         }
         let energy = crate::magnet::loop_energy(&b, &lp.h);

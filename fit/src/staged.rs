@@ -764,13 +764,17 @@ pub fn fit_staged(
             energy_weight,
             threads: opts.threads,
         };
+        let mut start = x0.to_vec();
+        param.sanitize(&mut start);
         let (mut x, mut c, mut evaluations, mut jacobians) =
-            minimize(&target, x0, opts.max_evaluations);
+            minimize(&target, &start, opts.max_evaluations);
         // Levenberg-Marquardt stops where a step along the difference
         // Jacobian fails to descend; a fresh start (a new damping) from
         // its best point often goes on. Until a round gains little.
         for _ in 1..POLISH_ROUNDS {
-            let (y, d, e, j) = minimize(&target, &x, opts.max_evaluations);
+            let mut again = x.clone();
+            param.sanitize(&mut again);
+            let (y, d, e, j) = minimize(&target, &again, opts.max_evaluations);
             evaluations += e;
             jacobians += j;
             let gain = c - d;
@@ -778,7 +782,7 @@ pub fn fit_staged(
                 x = y;
                 c = d;
             }
-            if !(gain > POLISH_GAIN * c) {
+            if gain.is_nan() || gain <= POLISH_GAIN * c {
                 break;
             }
         }

@@ -216,8 +216,7 @@ fn bad_files_are_refused_with_what_is_wrong() {
         ),
         (
             "nan",
-            good.replacen(",train\n", ",train\n", 1)
-                .lines()
+            good.lines()
                 .enumerate()
                 .map(|(i, l)| {
                     if i == 3 {
