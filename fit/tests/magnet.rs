@@ -372,6 +372,7 @@ fn ja_magnet_prints_each_stage_and_the_material_line_last() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_ja-magnet"))
         .arg(&path)
         .args(["--terms", "eddy,excess", "--max-evaluations", "60"])
+        .args(["--dynamic-temperature", "false", "--energy-weight", "0"])
         .output()
         .expect("runs");
     let stdout = String::from_utf8_lossy(&out.stdout);

@@ -62,10 +62,12 @@ struct Cli {
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     temperature: bool,
     /// Fit the temperature coefficients of k_e and k_exc too.
-    #[arg(long)]
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     dynamic_temperature: bool,
-    /// The weight of the cycles' energy errors in the objective (0: none).
-    #[arg(long, default_value_t = 0.0)]
+    /// The weight of the cycles' energy errors in the objective of a last
+    /// stage (0: none; the default is the weight of the measured table of
+    /// docs/ja-fit.md).
+    #[arg(long, default_value_t = 0.35)]
     energy_weight: f64,
     /// The temperature law.
     #[arg(long, value_enum, default_value = "linear")]
