@@ -255,12 +255,11 @@ mod tests {
 
     #[test]
     fn a_key_the_fmu_has_no_variable_for_is_refused_by_name() {
-        // The model description without its variable sigma.
-        let begin = XML
-            .find(r#"<ScalarVariable name="sigma""#)
-            .expect("has sigma");
-        let end = begin + XML[begin..].find("</ScalarVariable>").expect("closed") + 17;
-        let without = format!("{}{}", &XML[..begin], &XML[end..]);
+        // The model description without a variable named sigma (renamed, so
+        // that the model structure's indices still name variables).
+        let renamed = r#"<ScalarVariable name="sigma_renamed""#;
+        let without = XML.replacen(r#"<ScalarVariable name="sigma""#, renamed, 1);
+        assert!(without.contains(renamed), "has sigma");
         let e = load(DYNAMIC, &without).unwrap_err();
         assert!(
             e.contains("gives sigma, which this FMU does not have"),
