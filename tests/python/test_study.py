@@ -242,33 +242,24 @@ def test_cli_interrupted_on_local_cluster_resumes_serially(fmu_path, tmp_path):
             "Ms,a,k", "--mismatch-points", str(points), "--mismatch-signals",
             "triangle:6.5e5,sine:0.5Ms", "--batch-size", "2"]
     env = dict(os.environ, PYTHONPATH=str(EXAMPLES))
-
-    def interrupted_run(out):
-        proc = subprocess.Popen([sys.executable, "-m", "study", *args, "--workers", "2",
-                                 "--out", str(out)], env=env, cwd=REPO,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        runs = out / "runs"
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and proc.poll() is None:
-            batches = list(runs.glob("*/batch-*.parquet")) if runs.exists() else []
-            if len(batches) >= 3:
-                break
-            time.sleep(0.01)
-        assert proc.poll() is None, "the study finished before it could be interrupted"
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-        return proc.returncode, err
-
-    # On a heavily loaded machine a SIGINT has once gone unanswered (the run finished with
-    # 0; the cause is not established): the interruption is tried a second time, in a
-    # fresh folder, before the test fails.
     out = tmp_path / "interrupted"
-    code, err = interrupted_run(out)
-    if code == 0:
-        out = tmp_path / "interrupted-again"
-        code, err = interrupted_run(out)
+    # SIGINT at its default in the child whatever this process inherited (a shell's background
+    # job starts with it ignored, and Python then installs no KeyboardInterrupt for it)
+    proc = subprocess.Popen([sys.executable, "-m", "study", *args, "--workers", "2",
+                             "--out", str(out)], env=env, cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     runs = out / "runs"
-    assert code == 130, err
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        batches = list(runs.glob("*/batch-*.parquet")) if runs.exists() else []
+        if len(batches) >= 3:
+            break
+        time.sleep(0.01)
+    assert proc.poll() is None, "the study finished before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
     assert "resumes" in err
     (part_dir,) = runs.iterdir()
     n_before = len(list(part_dir.glob("batch-*.parquet")))
